@@ -1,0 +1,26 @@
+//! Subcommands of the `derail` CLI, one module each. `dispatch` is the only entry.
+//!
+//! Adding a subcommand: a module here with an `Args` struct (clap) and
+//! `run(args) -> anyhow::Result<()>`, a variant in `Command`, an arm in `dispatch`.
+
+use clap::{Parser, Subcommand};
+
+/// derail: rail-vehicle collision and derailment solver.
+#[derive(Debug, Parser)]
+#[command(name = "derail", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+}
+
+/// Run one subcommand.
+pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
+    match cmd {
+    }
+}

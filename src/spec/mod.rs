@@ -1,0 +1,10 @@
+//! Input files: serde types mirroring the TOML files users edit, and the helpers that
+//! read them with errors naming file, key path and reason.
+//!
+//! Keys carry their unit as a suffix (`mass_kg`, `kz_n_per_m`); conversion to SI
+//! happens once, when a spec is compiled into a model.
+
+pub mod load;
+pub mod validate;
+
+pub use load::{load_toml, parse_toml};
