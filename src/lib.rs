@@ -20,6 +20,7 @@
 
 pub mod cli;
 pub mod error;
+pub mod output;
 pub mod spec;
 pub mod util;
 
