@@ -3,10 +3,20 @@
 //!
 //! - [`mcap`]: [`McapLog`], the crash-tolerant MCAP writer (zstd chunks, `.partial`
 //!   until [`McapLog::finish`], periodic chunk flushes, decimation, metadata).
+//! - [`foxglove`]: serde types for `foxglove.FrameTransforms`, `foxglove.SceneUpdate`
+//!   and `foxglove.Log`, with their JSON schemas and small builders.
+//!
+//! Topic conventions (see README "MCAP output"): `/tf` (FrameTransforms of every
+//! body, parent frame `track`), `/scene` (SceneUpdate boxes), `/log` (Log events),
+//! flat JSON topics named by what they describe (`/wheel/car1.ws1.left`,
+//! `/wheelset/car1.ws1`, `/crush/car1.upper`, `/energy`), the run summary as the
+//! metadata record `summary`.
 //!
 //! Every position and orientation written here is in the track frame (x forward,
 //! y left, z up); every timestamp is simulation time.
 
+pub mod foxglove;
 pub mod mcap;
 
+pub use self::foxglove::FoxgloveSchema;
 pub use self::mcap::{flat_schema, ChannelId, Decimator, FinishStats, McapLog, McapOptions};
