@@ -8,10 +8,7 @@ use derail::output::{flat_schema, McapLog, McapOptions};
 
 /// A fresh scratch directory per test (under the target dir, removed first).
 fn scratch(name: &str) -> PathBuf {
-    let base = std::env::var_os("CARGO_TARGET_TMPDIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(std::env::temp_dir);
-    let dir = base.join(format!("derail-output-{name}"));
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("derail-output-{name}"));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
@@ -327,4 +324,362 @@ fn scene_update_and_log_match_embedded_schemas() {
     let mut bad = lv.clone();
     bad["level"] = serde_json::json!(9);
     assert!(check_schema(&log_schema, &bad, "$").is_err());
+}
+
+// ------------------------------------------------------------------ reader, recovery
+
+use derail::output::{recover, McapFile, ReadOptions};
+
+/// A deterministic JSON payload that zstd cannot shrink much (pseudo-random digits).
+fn noisy(rng: &mut derail::util::rng::Rng, t: f64) -> Value {
+    serde_json::json!({
+        "t_s": t,
+        "fz_n": rng.uniform() * 1e5,
+        "fy_n": rng.uniform() * 1e4,
+        "lift_mm": rng.uniform(),
+        "samples": (0..20).map(|_| rng.uniform()).collect::<Vec<f64>>(),
+    })
+}
+
+/// Contract: our reader reports exactly what was written: topics in declaration
+/// order with schema names, message counts, per-topic and file time ranges, the
+/// payloads in time order, decimation (every 3rd sample of one topic: ⌈n/3⌉
+/// messages, the 1st, 4th, …), and the run summary metadata rebuilt bit-exactly as
+/// JSON. Chunks follow the flush rule: a 0.05 s flush period over 0–0.499 s gives
+/// flushes at 0.05, 0.10, …, 0.45 s, hence 10 chunks.
+#[test]
+fn round_trip_through_our_reader() {
+    let dir = scratch("round-trip");
+    let path = dir.join("run.mcap");
+    let opts = McapOptions {
+        flush_every_s: 0.05,
+        flush_every_messages: 0,
+        ..McapOptions::default()
+    };
+    let mut log = McapLog::create(&path, opts).unwrap();
+    let tf = log.add_foxglove_channel::<FrameTransforms>("/tf").unwrap();
+    let w = log
+        .add_json_channel("/wheel/car1.ws1.left", "derail.Wheel", &wheel_schema())
+        .unwrap();
+    let e = log
+        .add_json_channel(
+            "/energy",
+            "derail.Energy",
+            &flat_schema("derail.Energy", &[("kinetic_j", "number")]),
+        )
+        .unwrap();
+    log.set_decimation(e, 3);
+    let mut rng = derail::util::rng::Rng::new(7);
+    let (mut want_tf, mut want_w, mut want_e) = (Vec::new(), Vec::new(), Vec::new());
+    for i in 0..500u32 {
+        let t = i as f64 * 1e-3;
+        let msg = FrameTransforms {
+            transforms: vec![FrameTransform::new(
+                t,
+                "track",
+                "car1.body",
+                [t * 30.0, 0.0, 1.8],
+                Quaternion::from_rpy(0.0, 0.0, rng.uniform() * 1e-3),
+            )],
+        };
+        log.write(tf, t, &msg).unwrap();
+        want_tf.push(serde_json::to_value(&msg).unwrap());
+        let v = serde_json::json!({"t_s": t, "fz_n": rng.uniform() * 1e5, "dc": (i % 5 != 0).then(|| rng.uniform())});
+        log.write(w, t, &v).unwrap();
+        want_w.push(v);
+        let ev = serde_json::json!({"kinetic_j": 1e7 - i as f64 * 1234.5678});
+        if log.write(e, t, &ev).unwrap() {
+            want_e.push((i, ev));
+        }
+    }
+    let summary = serde_json::json!({"derailed": true, "mode": "climbing", "derail_time_s": 0.123_456_789_012_345_6, "first_derailed": null, "energy": {"balance_error_rel": 1.234_567e-3}});
+    log.write_metadata_json("summary", &summary).unwrap();
+    let stats = log.finish().unwrap();
+    assert_eq!(stats.chunks, 10);
+
+    let file = McapFile::open(&path).unwrap();
+    let names: Vec<&str> = file.topics().iter().map(|t| t.topic.as_str()).collect();
+    assert_eq!(names, ["/tf", "/wheel/car1.ws1.left", "/energy"]);
+    assert_eq!(
+        file.topic("/tf").unwrap().schema_name,
+        "foxglove.FrameTransforms"
+    );
+    assert_eq!(file.topic("/tf").unwrap().message_encoding, "json");
+    assert_eq!(file.topic("/tf").unwrap().message_count, 500);
+    assert_eq!(file.topic("/energy").unwrap().message_count, 167); // ceil(500 / 3)
+    assert_eq!(file.message_count(), 1167);
+    assert_eq!(file.time_range_ns(), Some((0, 499_000_000)));
+    assert_eq!(
+        file.topic("/energy").unwrap().time_range_ns,
+        Some((0, 498_000_000))
+    );
+    assert_eq!(file.stopped_early(), None);
+
+    let got_tf: Vec<Value> = file
+        .messages("/tf")
+        .unwrap()
+        .map(|m| m.unwrap().value)
+        .collect();
+    assert!(got_tf == want_tf, "/tf payloads differ");
+    let got_w: Vec<_> = file
+        .messages("/wheel/car1.ws1.left")
+        .unwrap()
+        .map(|m| m.unwrap())
+        .collect();
+    assert_eq!(got_w.len(), 500);
+    for (i, (g, want)) in got_w.iter().zip(&want_w).enumerate() {
+        assert!(g.value == *want, "wheel message {i} differs");
+        assert_eq!(g.log_time_ns, (i as f64 * 1e-3 * 1e9).round() as u64);
+        assert_eq!(g.sequence, i as u32);
+    }
+    let got_e: Vec<_> = file
+        .messages("/energy")
+        .unwrap()
+        .map(|m| m.unwrap())
+        .collect();
+    assert_eq!(got_e.len(), want_e.len());
+    for (g, (i, want)) in got_e.iter().zip(&want_e) {
+        assert_eq!(i % 3, 0);
+        assert_eq!(g.log_time_ns, *i as u64 * 1_000_000);
+        assert!(g.value == *want);
+    }
+    // All topics interleaved: non-decreasing time.
+    let times: Vec<u64> = file
+        .all_messages()
+        .unwrap()
+        .map(|m| m.unwrap().log_time_ns)
+        .collect();
+    assert_eq!(times.len(), 1167);
+    assert!(times.windows(2).all(|w| w[0] <= w[1]));
+    assert_eq!(file.metadata_json("summary").unwrap(), summary);
+    assert_eq!(file.metadata("summary").unwrap()["mode"], "\"climbing\"");
+    assert!(file.messages("/nope").is_err());
+}
+
+/// Contract: the writer refuses what would break the file's conventions: a message
+/// earlier than the last one on any topic, a negative or NaN time, a topic
+/// registered twice; the refused message is not written.
+#[test]
+fn writer_enforces_time_order() {
+    let dir = scratch("time-order");
+    let path = dir.join("run.mcap");
+    let mut log = McapLog::create(&path, McapOptions::default()).unwrap();
+    let a = log
+        .add_json_channel("/a", "derail.Wheel", &wheel_schema())
+        .unwrap();
+    let b = log
+        .add_json_channel("/b", "derail.Wheel", &wheel_schema())
+        .unwrap();
+    assert!(log
+        .add_json_channel("/a", "derail.Wheel", &wheel_schema())
+        .is_err());
+    let v = serde_json::json!({"t_s": 0.0, "fz_n": 1.0, "dc": null});
+    log.write(a, 0.002, &v).unwrap();
+    log.write(b, 0.002, &v).unwrap(); // same time on another topic: fine
+    let err = log.write(b, 0.001, &v).unwrap_err().to_string();
+    assert!(err.contains("time order"), "{err}");
+    assert!(log.write(a, -1.0, &v).is_err());
+    assert!(log.write(a, f64::NAN, &v).is_err());
+    log.write(a, 0.003, &v).unwrap();
+    log.finish().unwrap();
+    assert_eq!(McapFile::open(&path).unwrap().message_count(), 3);
+}
+
+/// Contract: a killed writer leaves recoverable data. The bytes on disk at the
+/// moment of a kill (a copy of `.partial` taken while the writer is alive, after a
+/// flush and with a later chunk half written) do not open as a complete file
+/// (clean Input error, exit code 2), open with `allow_truncated` showing exactly the
+/// flushed messages, and `recover` turns them into a valid file holding exactly the
+/// flushed messages with their payloads. Dropping the writer without `finish`
+/// leaves `.partial` (never the final name) with every message recoverable.
+#[test]
+fn killed_writer_is_recovered() {
+    let dir = scratch("killed");
+    let path = dir.join("run.mcap");
+    let opts = McapOptions {
+        flush_every_s: 0.0,
+        flush_every_messages: 0,
+        ..McapOptions::default()
+    };
+    let mut log = McapLog::create(&path, opts).unwrap();
+    let a = log.add_json_channel("/a", "derail.Noisy", "{}").unwrap();
+    let b = log.add_json_channel("/b", "derail.Noisy", "{}").unwrap();
+    let mut rng = derail::util::rng::Rng::new(11);
+    let mut written = Vec::new();
+    let mut step = 0u32;
+    let mut write_steps = |log: &mut McapLog, n: u32, written: &mut Vec<Value>| {
+        for _ in 0..n {
+            let t = step as f64 * 1e-4;
+            for ch in [a, b] {
+                let v = noisy(&mut rng, t);
+                log.write(ch, t, &v).unwrap();
+                written.push(v);
+            }
+            step += 1;
+        }
+    };
+    write_steps(&mut log, 100, &mut written);
+    log.flush().unwrap();
+    let partial = dir.join("run.mcap.partial");
+    let size_at_flush = std::fs::metadata(&partial).unwrap().len();
+    write_steps(&mut log, 1500, &mut written); // ~1 MB of JSON, not flushed
+    let kill_image = dir.join("killed.mcap");
+    std::fs::copy(&partial, &kill_image).unwrap();
+    // The kill image really holds a half-written chunk after the flushed one.
+    assert!(std::fs::metadata(&kill_image).unwrap().len() > size_at_flush + 64 * 1024);
+
+    let err = McapFile::open(&kill_image).unwrap_err();
+    assert_eq!(err.exit_code(), 2);
+    assert!(err.to_string().contains("ends early"), "{err}");
+    let lenient = McapFile::open_with(
+        &kill_image,
+        &ReadOptions {
+            allow_truncated: true,
+            ..ReadOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(lenient.message_count(), 200);
+    assert!(lenient.stopped_early().is_some());
+    assert_eq!(lenient.all_messages().unwrap().count(), 200);
+
+    let recovered = dir.join("recovered.mcap");
+    let report = recover(&kill_image, &recovered).unwrap();
+    assert_eq!(report.messages, 200);
+    assert_eq!(report.channels, 2);
+    assert!(report.stopped_early.is_some());
+    assert_eq!(report.last_time_s, Some(99e-4));
+    let file = McapFile::open(&recovered).unwrap();
+    assert_eq!(file.topic("/a").unwrap().message_count, 100);
+    assert_eq!(file.topic("/b").unwrap().message_count, 100);
+    let got: Vec<Value> = file
+        .all_messages()
+        .unwrap()
+        .map(|m| m.unwrap().value)
+        .collect();
+    assert!(got == written[..200], "recovered payloads differ");
+    assert!(!dir.join("recovered.mcap.partial").exists());
+
+    drop(log); // an unfinished run: .partial stays, no file at the final name
+    assert!(!path.exists());
+    let report = recover(&partial, dir.join("dropped.mcap")).unwrap();
+    assert_eq!(report.messages, 3200);
+    let got: Vec<Value> = McapFile::open(dir.join("dropped.mcap"))
+        .unwrap()
+        .all_messages()
+        .unwrap()
+        .map(|m| m.unwrap().value)
+        .collect();
+    assert!(got == written, "payloads after drop differ");
+}
+
+/// A finished small file: 3 flushed chunks of 20 messages each (flush every 20),
+/// then a metadata record. `noisy_payload` picks large pseudo-random payloads or
+/// tiny ones (for the byte-flip sweep).
+fn small_file(dir: &std::path::Path, noisy_payload: bool) -> PathBuf {
+    let path = dir.join("small.mcap");
+    let opts = McapOptions {
+        flush_every_s: 0.0,
+        flush_every_messages: 20,
+        ..McapOptions::default()
+    };
+    let mut log = McapLog::create(&path, opts).unwrap();
+    let a = log.add_json_channel("/a", "derail.Noisy", "{}").unwrap();
+    let mut rng = derail::util::rng::Rng::new(3);
+    for i in 0..60 {
+        let t = i as f64 * 1e-3;
+        let v = if noisy_payload {
+            noisy(&mut rng, t)
+        } else {
+            serde_json::json!({"i": i})
+        };
+        log.write(a, t, &v).unwrap();
+    }
+    let mut meta = BTreeMap::new();
+    meta.insert("k".to_string(), "v".to_string());
+    log.write_metadata("summary", &meta).unwrap();
+    assert_eq!(log.finish().unwrap().chunks, 3);
+    path
+}
+
+/// Contract: one corrupted byte inside a chunk's compressed data gives a clean
+/// `Error::Input` (exit code 2) naming the file, never a panic; `recover` on the
+/// damaged file keeps exactly the messages of the chunk before it (20).
+#[test]
+fn corrupted_chunk_is_a_clean_error() {
+    let dir = scratch("corrupt");
+    let path = small_file(&dir, true);
+    let mut bytes = std::fs::read(&path).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let second = &summary.chunk_indexes[1];
+    let at =
+        (second.chunk_start_offset + second.chunk_length - second.compressed_size / 2) as usize;
+    bytes[at] ^= 0x40;
+    let bad = dir.join("bad.mcap");
+    std::fs::write(&bad, &bytes).unwrap();
+    let err = McapFile::open(&bad).unwrap_err();
+    assert_eq!(err.exit_code(), 2);
+    let text = err.to_string();
+    assert!(
+        text.contains("bad.mcap") && text.contains("corrupt"),
+        "{text}"
+    );
+    let report = recover(&bad, dir.join("salvaged.mcap")).unwrap();
+    assert_eq!(report.messages, 20);
+    assert_eq!(
+        McapFile::open(dir.join("salvaged.mcap"))
+            .unwrap()
+            .message_count(),
+        20
+    );
+}
+
+/// Contract: flipping any single byte of a small valid file never panics or
+/// aborts the reader, and every flip is detected (CRCs cover the data section,
+/// the summary and the footer; magic bytes are checked): `open` returns an error
+/// for each of them.
+#[test]
+fn every_single_byte_corruption_is_detected() {
+    let dir = scratch("flips");
+    let path = small_file(&dir, false);
+    let bytes = std::fs::read(&path).unwrap();
+    assert!(McapFile::open(&path).is_ok());
+    // Flip in place and restore: rewriting whole files is slow on some filesystems.
+    let mut file = std::fs::OpenOptions::new().write(true).open(&path).unwrap();
+    let mut put = |at: usize, byte: u8| {
+        use std::io::{Seek, SeekFrom, Write};
+        file.seek(SeekFrom::Start(at as u64)).unwrap();
+        file.write_all(&[byte]).unwrap();
+    };
+    let mut undetected = Vec::new();
+    for (i, &orig) in bytes.iter().enumerate() {
+        put(i, orig ^ 0x5A);
+        if McapFile::open(&path).is_ok() {
+            undetected.push(i);
+        }
+        put(i, orig);
+    }
+    assert!(
+        undetected.is_empty(),
+        "flips not detected at offsets {undetected:?} of {}",
+        bytes.len()
+    );
+}
+
+/// Contract: the record-length limit is enforced: a file whose chunks are larger
+/// than the limit is refused with a clean error instead of being buffered.
+#[test]
+fn record_length_limit_is_enforced() {
+    let dir = scratch("limit");
+    let path = small_file(&dir, true);
+    assert!(McapFile::open(&path).is_ok());
+    let err = McapFile::open_with(
+        &path,
+        &ReadOptions {
+            record_length_limit: 256,
+            ..ReadOptions::default()
+        },
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("limit"), "{err}");
 }

@@ -143,6 +143,8 @@ pub struct McapLog {
     buf: Vec<u8>,
     last_time_ns: u64,
     last_flush_ns: Option<u64>,
+    /// `flush_every_s` in ns (0 = off), so the time rule is exact integer arithmetic.
+    flush_every_ns: u64,
     since_flush: u64,
     messages: u64,
 }
@@ -208,6 +210,7 @@ impl McapLog {
                 format!("must be finite and >= 0, got {}", options.flush_every_s),
             ));
         }
+        let flush_every_ns = secs_to_ns(options.flush_every_s).unwrap_or(0);
         let file = File::create(&partial).map_err(|e| Error::output(&partial, e))?;
         let write_options = ::mcap::WriteOptions::new()
             .compression(Some(::mcap::Compression::Zstd))
@@ -227,6 +230,7 @@ impl McapLog {
             buf: Vec::with_capacity(4096),
             last_time_ns: 0,
             last_flush_ns: None,
+            flush_every_ns,
             since_flush: 0,
             messages: 0,
         })
@@ -385,8 +389,7 @@ impl McapLog {
         let since = *self.last_flush_ns.get_or_insert(time_ns);
         let by_count = self.options.flush_every_messages > 0
             && self.since_flush >= self.options.flush_every_messages;
-        let by_time = self.options.flush_every_s > 0.0
-            && ns_to_secs(time_ns - since) >= self.options.flush_every_s;
+        let by_time = self.flush_every_ns > 0 && time_ns - since >= self.flush_every_ns;
         if by_count || by_time {
             self.flush()?;
         }

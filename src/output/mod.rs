@@ -5,6 +5,8 @@
 //!   until [`McapLog::finish`], periodic chunk flushes, decimation, metadata).
 //! - [`foxglove`]: serde types for `foxglove.FrameTransforms`, `foxglove.SceneUpdate`
 //!   and `foxglove.Log`, with their JSON schemas and small builders.
+//! - [`reader`]: [`McapFile`], a validating reader (chunk CRCs, record-length limit,
+//!   clean errors on corrupt input), and [`recover`] for truncated files.
 //!
 //! Topic conventions (see README "MCAP output"): `/tf` (FrameTransforms of every
 //! body, parent frame `track`), `/scene` (SceneUpdate boxes), `/log` (Log events),
@@ -17,6 +19,10 @@
 
 pub mod foxglove;
 pub mod mcap;
+pub mod reader;
 
 pub use self::foxglove::FoxgloveSchema;
 pub use self::mcap::{flat_schema, ChannelId, Decimator, FinishStats, McapLog, McapOptions};
+pub use self::reader::{
+    recover, McapFile, Messages, ReadOptions, RecoverReport, TopicInfo, TopicMessage,
+};
