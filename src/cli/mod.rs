@@ -16,11 +16,9 @@ pub struct Cli {
 
 /// The subcommands.
 #[derive(Debug, Subcommand)]
-pub enum Command {
-}
+pub enum Command {}
 
 /// Run one subcommand.
 pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
-    match cmd {
-    }
+    match cmd {}
 }

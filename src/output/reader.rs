@@ -339,7 +339,7 @@ impl McapFile {
                         stop.describe(),
                         out.message_count,
                         if matches!(stop, Stop::Truncated) {
-                            "; `derail replay --recover OUT.mcap` salvages them"
+                            "; `recover` (derail replay --recover) salvages them"
                         } else {
                             ""
                         }
