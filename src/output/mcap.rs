@@ -55,7 +55,9 @@ pub struct McapOptions {
     /// Uncompressed chunk size, bytes, at which the mcap crate closes a chunk by
     /// itself (bounds memory and reader record sizes). Default 4 MiB.
     pub chunk_size_bytes: u64,
-    /// zstd level; 0 = zstd's default (3). Higher is smaller and slower.
+    /// zstd level. Default 1: zstd's default (3) spent about half of the writer's
+    /// time compressing (criterion bench `mcap/write_step_3car`, profiled); level
+    /// 1 is markedly faster for slightly larger files. 0 = zstd's default.
     pub zstd_level: u32,
 }
 
@@ -65,7 +67,7 @@ impl Default for McapOptions {
             flush_every_s: 0.05,
             flush_every_messages: 20_000,
             chunk_size_bytes: 4 * 1024 * 1024,
-            zstd_level: 0,
+            zstd_level: 1,
         }
     }
 }
