@@ -87,7 +87,7 @@ fn write_step(log: &mut McapLog, s: &mut Step, k: u64) {
         s.tfs.transforms.push(FrameTransform::new(
             t,
             "track",
-            name.clone(),
+            *name,
             [x, 0.001 * i as f64, 1.2],
             Quaternion::from_rpy(1e-3 * t, 0.0, 1e-4 * i as f64),
         ));
