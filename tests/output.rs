@@ -683,3 +683,101 @@ fn record_length_limit_is_enforced() {
     .unwrap_err();
     assert!(err.to_string().contains("limit"), "{err}");
 }
+
+// ------------------------------------------------------------------ allocation
+
+/// Counts allocations made by the current thread (tests run in parallel threads).
+struct CountingAlloc;
+
+thread_local! {
+    static ALLOCS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+unsafe impl std::alloc::GlobalAlloc for CountingAlloc {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+        unsafe { std::alloc::System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAlloc = CountingAlloc;
+
+/// Contract: the per-step write path does not allocate per message. Writing 2000
+/// steps of a `/tf` message (10 borrowed frame names, reused vector) and 10 flat
+/// messages after a warm-up costs fewer than 0.02 allocations per message: only
+/// the amortised growth of the mcap crate's per-chunk message index remains
+/// (about log2(n) per channel per chunk), no serialisation buffer, no strings.
+#[test]
+fn write_path_allocates_nothing_per_message() {
+    let dir = scratch("alloc");
+    let opts = McapOptions {
+        flush_every_s: 0.0,
+        flush_every_messages: 0,
+        ..McapOptions::default()
+    };
+    let mut log = McapLog::create(dir.join("run.mcap"), opts).unwrap();
+    let tf = log.add_foxglove_channel::<FrameTransforms>("/tf").unwrap();
+    let names: Vec<String> = (0..10).map(|i| format!("body{i}")).collect();
+    let flat: Vec<_> = (0..10)
+        .map(|i| {
+            log.add_json_channel(&format!("/w{i}"), "derail.Wheel", &wheel_schema())
+                .unwrap()
+        })
+        .collect();
+    #[derive(serde::Serialize)]
+    struct W {
+        t_s: f64,
+        fz_n: f64,
+        dc: Option<f64>,
+    }
+    let mut msg = FrameTransforms::default();
+    let mut step = |log: &mut McapLog, k: u32| {
+        let t = k as f64 * 1e-4;
+        msg.transforms.clear();
+        for (i, n) in names.iter().enumerate() {
+            msg.transforms.push(FrameTransform::new(
+                t,
+                "track",
+                n.as_str(),
+                [t, i as f64, 1.0],
+                Quaternion::from_rpy(0.0, 0.0, t),
+            ));
+        }
+        log.write(tf, t, &msg).unwrap();
+        for (i, &ch) in flat.iter().enumerate() {
+            log.write(
+                ch,
+                t,
+                &W {
+                    t_s: t,
+                    fz_n: 1e5 * t,
+                    dc: Some(i as f64 * t),
+                },
+            )
+            .unwrap();
+        }
+    };
+    for k in 0..200 {
+        step(&mut log, k);
+    }
+    let before = ALLOCS.with(|c| c.get());
+    for k in 200..2200 {
+        step(&mut log, k);
+    }
+    let allocs = ALLOCS.with(|c| c.get()) - before;
+    let messages = 2000.0 * 11.0;
+    eprintln!("write path: {allocs} allocations for {messages} messages");
+    assert!(
+        (allocs as f64) / messages < 0.02,
+        "{allocs} allocations for {messages} messages"
+    );
+    log.finish().unwrap();
+}
