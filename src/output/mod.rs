@@ -1,5 +1,5 @@
 //! Output layer shared by every model: MCAP run logs (writer, reader, recovery),
-//! Foxglove message types with their JSON schemas, and (later) small plot writers.
+//! Foxglove message types with their JSON schemas, and an SVG chart writer.
 //!
 //! - [`mcap`]: [`McapLog`], the crash-tolerant MCAP writer (zstd chunks, `.partial`
 //!   until [`McapLog::finish`], periodic chunk flushes, decimation, metadata).
@@ -7,6 +7,8 @@
 //!   and `foxglove.Log`, with their JSON schemas and small builders.
 //! - [`reader`]: [`McapFile`], a validating reader (chunk CRCs, record-length limit,
 //!   clean errors on corrupt input), and [`recover`] for truncated files.
+//! - [`svg`]: a dependency-free SVG chart writer (axes, polylines, markers,
+//!   cells, legend) for result plots.
 //!
 //! Topic conventions (see README "MCAP output"): `/tf` (FrameTransforms of every
 //! body, parent frame `track`), `/scene` (SceneUpdate boxes), `/log` (Log events),
@@ -20,6 +22,7 @@
 pub mod foxglove;
 pub mod mcap;
 pub mod reader;
+pub mod svg;
 
 pub use self::foxglove::FoxgloveSchema;
 pub use self::mcap::{flat_schema, ChannelId, Decimator, FinishStats, McapLog, McapOptions};
