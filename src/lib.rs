@@ -18,9 +18,15 @@
 //! - Errors: [`Error`] names the file, key path and reason; exit code 2 for bad
 //!   input, 1 for a failed run.
 
+pub mod analysis;
 pub mod cli;
+pub mod dynamics;
+pub mod elements;
 pub mod error;
+pub mod model;
 pub mod spec;
+pub mod state;
+pub mod support;
 pub mod util;
 
 pub use error::{Error, Result};

@@ -5,6 +5,9 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod equilibrium;
+pub mod modes;
+
 /// derail: rail-vehicle collision and derailment solver.
 #[derive(Debug, Parser)]
 #[command(name = "derail", version, about, long_about = None)]
@@ -17,10 +20,16 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Settle a vehicle under gravity: wheel loads, suspension deflections, body heights.
+    Equilibrium(equilibrium::Args),
+    /// Linear modes about equilibrium: natural frequency, damping ratio, label.
+    Modes(modes::Args),
 }
 
 /// Run one subcommand.
 pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
     match cmd {
+        Command::Equilibrium(a) => equilibrium::run(a),
+        Command::Modes(a) => modes::run(a),
     }
 }

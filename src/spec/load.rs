@@ -7,8 +7,13 @@ use std::path::Path;
 /// Read and parse a TOML file into `T`. Unknown keys are errors when `T` says
 /// `#[serde(deny_unknown_fields)]` (every spec struct does).
 pub fn load_toml<T: DeserializeOwned>(path: &Path) -> Result<T> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Error::input(path.display().to_string(), "-", format!("cannot read file: {e}")))?;
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        Error::input(
+            path.display().to_string(),
+            "-",
+            format!("cannot read file: {e}"),
+        )
+    })?;
     parse_toml(&text, &path.display().to_string())
 }
 
@@ -17,7 +22,11 @@ pub fn parse_toml<T: DeserializeOwned>(text: &str, file: &str) -> Result<T> {
     let de = toml::Deserializer::new(text);
     serde_path_to_error::deserialize(de).map_err(|e| {
         let key = e.path().to_string();
-        let key = if key.is_empty() || key == "." { "-".to_string() } else { key };
+        let key = if key.is_empty() || key == "." {
+            "-".to_string()
+        } else {
+            key
+        };
         // toml's message carries line/column and a snippet; keep only its first
         // meaningful line so the error stays one readable sentence.
         let inner = e.into_inner();

@@ -6,5 +6,6 @@
 
 pub mod load;
 pub mod validate;
+pub mod vehicle;
 
 pub use load::{load_toml, parse_toml};

@@ -53,7 +53,10 @@ impl Ctx {
     pub fn finite_all(&self, key: &str, vs: &[f64]) -> Result<()> {
         for (i, v) in vs.iter().enumerate() {
             if !v.is_finite() {
-                return Err(self.err(&format!("{key}[{i}]"), format!("must be a finite number, got {v}")));
+                return Err(self.err(
+                    &format!("{key}[{i}]"),
+                    format!("must be a finite number, got {v}"),
+                ));
             }
         }
         Ok(())

@@ -27,9 +27,18 @@ pub struct PiecewiseLinear {
 impl PiecewiseLinear {
     /// Build from breakpoints; errors (naming `key` in `ctx`) when fewer than two
     /// points, non-finite values or x not strictly increasing.
-    pub fn new(ctx: &Ctx, key: &str, xs: Vec<f64>, ys: Vec<f64>, extrapolation: Extrapolation) -> Result<Self> {
+    pub fn new(
+        ctx: &Ctx,
+        key: &str,
+        xs: Vec<f64>,
+        ys: Vec<f64>,
+        extrapolation: Extrapolation,
+    ) -> Result<Self> {
         if xs.len() != ys.len() {
-            return Err(ctx.err(key, format!("{} x values but {} y values", xs.len(), ys.len())));
+            return Err(ctx.err(
+                key,
+                format!("{} x values but {} y values", xs.len(), ys.len()),
+            ));
         }
         if xs.len() < 2 {
             return Err(ctx.err(key, "a table needs at least two points"));
@@ -41,11 +50,20 @@ impl PiecewiseLinear {
                 return Err(ctx.err(key, format!("x values must increase strictly; point {i} ({}) is not above point {} ({})", xs[i], i - 1, xs[i - 1])));
             }
         }
-        Ok(PiecewiseLinear { xs, ys, extrapolation })
+        Ok(PiecewiseLinear {
+            xs,
+            ys,
+            extrapolation,
+        })
     }
 
     /// Build from `[x, y]` pairs.
-    pub fn from_pairs(ctx: &Ctx, key: &str, pairs: &[[f64; 2]], extrapolation: Extrapolation) -> Result<Self> {
+    pub fn from_pairs(
+        ctx: &Ctx,
+        key: &str,
+        pairs: &[[f64; 2]],
+        extrapolation: Extrapolation,
+    ) -> Result<Self> {
         let xs = pairs.iter().map(|p| p[0]).collect();
         let ys = pairs.iter().map(|p| p[1]).collect();
         Self::new(ctx, key, xs, ys, extrapolation)
@@ -124,7 +142,14 @@ mod tests {
     use super::*;
 
     fn table(ex: Extrapolation) -> PiecewiseLinear {
-        PiecewiseLinear::new(&Ctx::new("t"), "k", vec![0.0, 1.0, 3.0], vec![0.0, 2.0, 3.0], ex).unwrap()
+        PiecewiseLinear::new(
+            &Ctx::new("t"),
+            "k",
+            vec![0.0, 1.0, 3.0],
+            vec![0.0, 2.0, 3.0],
+            ex,
+        )
+        .unwrap()
     }
 
     /// Interpolation, both extrapolation modes and slopes against hand values.
@@ -153,9 +178,30 @@ mod tests {
     /// Non-increasing x is refused with the key named.
     #[test]
     fn rejects_bad_tables() {
-        let e = PiecewiseLinear::new(&Ctx::new("f.toml"), "a.b", vec![0.0, 0.0], vec![1.0, 2.0], Extrapolation::Linear).unwrap_err();
+        let e = PiecewiseLinear::new(
+            &Ctx::new("f.toml"),
+            "a.b",
+            vec![0.0, 0.0],
+            vec![1.0, 2.0],
+            Extrapolation::Linear,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("f.toml: a.b:"), "{e}");
-        assert!(PiecewiseLinear::new(&Ctx::new("f"), "k", vec![0.0], vec![1.0], Extrapolation::Linear).is_err());
-        assert!(PiecewiseLinear::new(&Ctx::new("f"), "k", vec![0.0, f64::NAN], vec![1.0, 2.0], Extrapolation::Linear).is_err());
+        assert!(PiecewiseLinear::new(
+            &Ctx::new("f"),
+            "k",
+            vec![0.0],
+            vec![1.0],
+            Extrapolation::Linear
+        )
+        .is_err());
+        assert!(PiecewiseLinear::new(
+            &Ctx::new("f"),
+            "k",
+            vec![0.0, f64::NAN],
+            vec![1.0, 2.0],
+            Extrapolation::Linear
+        )
+        .is_err());
     }
 }

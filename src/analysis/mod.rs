@@ -1,0 +1,9 @@
+//! Static and linear analyses of a model: static equilibrium (Newton on the
+//! positions) and modes (linearisation and the damped eigenproblem, with faer).
+
+pub mod equilibrium;
+pub mod linearise;
+pub mod modes;
+
+pub use equilibrium::{equilibrium, Equilibrium};
+pub use modes::{modes, Mode};

@@ -1,0 +1,81 @@
+//! The equations of motion: from a state to its time derivative.
+
+use crate::dynamics::kinematics;
+use crate::elements::Coupling;
+use crate::model::{Model, Z_DAMPING_ENERGY, Z_EXTERNAL_ENERGY};
+use crate::state::{BodyKin, Eval, Loads, Rate, State};
+use nalgebra::Quaternion;
+
+/// Power and energy of the external forces in one evaluation.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ExternalPower {
+    /// Dissipated power (≥ 0), W.
+    pub dissipation: f64,
+    /// Elastic energy stored, J.
+    pub energy: f64,
+}
+
+/// Forces from outside the suspension: the wheelset test support now, wheel–rail
+/// and obstacle contact later. Implementations must be a pure function of
+/// (t, kinematics) — `&mut self` is for scratch space only — because multi-stage
+/// integrators evaluate them at trial states.
+pub trait ExternalForces {
+    /// Add forces and torques (track frame) to `loads`.
+    fn apply(&mut self, model: &Model, t: f64, kin: &[BodyKin], loads: &mut Loads)
+        -> ExternalPower;
+
+    /// Stiffness couplings for the step-size rule (ground to body).
+    fn couplings(&self, _model: &Model) -> Vec<Coupling> {
+        Vec::new()
+    }
+}
+
+/// No external forces.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoExternal;
+
+impl ExternalForces for NoExternal {
+    fn apply(&mut self, _: &Model, _: f64, _: &[BodyKin], _: &mut Loads) -> ExternalPower {
+        ExternalPower::default()
+    }
+}
+
+/// Evaluate the equations of motion at `state`, writing the rates into `rate` and
+/// everything computed on the way into `eval`. Allocates nothing.
+pub fn derivative<E: ExternalForces + ?Sized>(
+    model: &Model,
+    ext: &mut E,
+    state: &State,
+    eval: &mut Eval,
+    rate: &mut Rate,
+) {
+    kinematics::update(model, state, &mut eval.kin);
+    eval.loads.clear();
+    rate.z.iter_mut().for_each(|z| *z = 0.0);
+    eval.element_dissipation = model.elements.evaluate(
+        &eval.kin,
+        &state.z,
+        &mut eval.loads,
+        &mut eval.reports,
+        &mut rate.z,
+    );
+    let ext_power = ext.apply(model, state.t, &eval.kin, &mut eval.loads);
+    eval.external_dissipation = ext_power.dissipation;
+    eval.external_energy = ext_power.energy;
+    rate.z[Z_DAMPING_ENERGY] = eval.element_dissipation;
+    rate.z[Z_EXTERNAL_ENERGY] = eval.external_dissipation;
+
+    // Newton–Euler per body: m·a = F + m·g; I·ω̇ + ω × I·ω = τ (body frame).
+    for (i, (body, s)) in model.bodies.iter().zip(&state.bodies).enumerate() {
+        let k = &eval.kin[i];
+        let r = &mut rate.bodies[i];
+        r.dr = s.v;
+        r.dv = eval.loads.force[i] / body.mass + model.gravity;
+        let tau_body = k.rot.transpose() * eval.loads.torque[i];
+        let iw = body.inertia * s.w;
+        r.dw = body.inertia_inv * (tau_body - s.w.cross(&iw));
+        // q̇ = ½ q ⊗ (0, ω_body)
+        let dq = s.q.quaternion() * Quaternion::from_imag(s.w) * 0.5;
+        r.dq = dq.coords;
+    }
+}

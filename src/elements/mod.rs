@@ -1,0 +1,127 @@
+//! Force elements, one kind a file. Each kind computes its force from the body
+//! kinematics, applies it to the bodies, and reports force, deflection, stored
+//! energy and dissipated power (`ElementReport`).
+//!
+//! Sign conventions shared by all kinds: an element connects attachment `a` to
+//! attachment `b`; its local frame is fixed in `a`'s attachment frame (rotated by
+//! `axes`); the deflection is `b` relative to `a` in that frame minus the free
+//! (unstretched) value; the reported force is the force the element exerts **on `b`**
+//! (in the local frame); `a` receives the opposite force at the same world point, so
+//! every element conserves linear and angular momentum.
+
+pub mod axial;
+pub mod bump_stop;
+pub mod spring_damper;
+pub mod torsion;
+
+pub use axial::{Axial, DamperLaw};
+pub use bump_stop::{BumpAxis, BumpStop};
+pub use spring_damper::SpringDamper;
+pub use torsion::Torsion;
+
+use crate::dynamics::kinematics::Attachment;
+use crate::state::{BodyKin, ElementReport, Loads};
+
+/// All force elements of a model, grouped by kind (each kind a dense array).
+#[derive(Debug, Clone, Default)]
+pub struct Elements {
+    /// 3-D spring–dampers (primary and secondary springs, support springs).
+    pub spring_dampers: Vec<SpringDamper>,
+    /// Axial elements: rods, dampers with tables and series stiffness.
+    pub axials: Vec<Axial>,
+    /// Bump stops.
+    pub bump_stops: Vec<BumpStop>,
+    /// Rotational springs: anti-roll bars, bogie yaw stiffness.
+    pub torsions: Vec<Torsion>,
+    /// Element names in report order: spring_dampers, axials, bump_stops, torsions.
+    pub names: Vec<String>,
+}
+
+/// What the step-size rule needs to know about an element: the bodies it couples,
+/// where, and its largest stiffness and damping (translational and rotational).
+#[derive(Debug, Clone, Copy)]
+pub struct Coupling {
+    /// First attachment.
+    pub a: Attachment,
+    /// Second attachment.
+    pub b: Attachment,
+    /// Largest translational stiffness, N/m.
+    pub k: f64,
+    /// Largest translational damping, N·s/m.
+    pub c: f64,
+    /// Largest rotational stiffness, N·m/rad (torsion elements).
+    pub k_rot: f64,
+    /// Largest rotational damping, N·m·s/rad.
+    pub c_rot: f64,
+}
+
+impl Elements {
+    /// Number of elements (= number of reports).
+    pub fn len(&self) -> usize {
+        self.spring_dampers.len() + self.axials.len() + self.bump_stops.len() + self.torsions.len()
+    }
+
+    /// True if there are no elements.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Evaluate every element: apply its loads, fill `reports` (in report order) and
+    /// write internal-state rates into `dz` (same indexing as `State::z`).
+    /// Returns the total dissipated power, W.
+    pub fn evaluate(
+        &self,
+        kin: &[BodyKin],
+        z: &[f64],
+        loads: &mut Loads,
+        reports: &mut [ElementReport],
+        dz: &mut [f64],
+    ) -> f64 {
+        let mut power = 0.0;
+        let mut i = 0;
+        for e in &self.spring_dampers {
+            reports[i] = e.evaluate(kin, loads);
+            power += reports[i].dissipation;
+            i += 1;
+        }
+        for e in &self.axials {
+            reports[i] = e.evaluate(kin, z, loads, dz);
+            power += reports[i].dissipation;
+            i += 1;
+        }
+        for e in &self.bump_stops {
+            reports[i] = e.evaluate(kin, loads);
+            i += 1;
+        }
+        for e in &self.torsions {
+            reports[i] = e.evaluate(kin, loads);
+            power += reports[i].dissipation;
+            i += 1;
+        }
+        power
+    }
+
+    /// Couplings of every element, for the step-size rule.
+    pub fn couplings(&self) -> Vec<Coupling> {
+        let mut out = Vec::with_capacity(self.len());
+        out.extend(self.spring_dampers.iter().map(|e| e.coupling()));
+        out.extend(self.axials.iter().map(|e| e.coupling()));
+        out.extend(self.bump_stops.iter().map(|e| e.coupling()));
+        out.extend(self.torsions.iter().map(|e| e.coupling()));
+        out
+    }
+
+    /// Copy of these elements with every damping coefficient set to zero (for
+    /// conservation tests and undamped modes).
+    pub fn without_damping(&self) -> Elements {
+        let mut e = self.clone();
+        e.spring_dampers
+            .iter_mut()
+            .for_each(|s| s.c = nalgebra::Vector3::zeros());
+        e.axials.iter_mut().for_each(|a| a.damper = None);
+        e.torsions
+            .iter_mut()
+            .for_each(|t| t.c = nalgebra::Vector3::zeros());
+        e
+    }
+}

@@ -1,0 +1,600 @@
+//! Compile vehicle and consist files into a `Model`: validate every value (errors
+//! name file, key and reason), convert to SI, place bodies, build the elements.
+//!
+//! Follow one parameter: `secondary.kz_n_per_m` in a vehicle file becomes the z
+//! entry of `SpringDamper::k` of the four `carN.secondary.bogieM.{left,right}`
+//! elements (`add_stage` below), whose force `SpringDamper::evaluate` applies.
+
+use crate::dynamics::kinematics::Attachment;
+use crate::elements::{Axial, BumpAxis, BumpStop, DamperLaw, Elements, SpringDamper, Torsion};
+use crate::error::{Error, Result};
+use crate::model::{Body, BodyKind, Model, VehicleIndex, N_ACCUMULATORS};
+use crate::spec::validate::Ctx;
+use crate::spec::vehicle::{
+    BodySpec, BumpAxisSpec, BumpStopsSpec, ConsistSpec, LinkSpec, StageSpec, VehicleSpec,
+};
+use crate::spec::{load_toml, parse_toml};
+use crate::util::table::Extrapolation;
+use crate::util::PiecewiseLinear;
+use nalgebra::{Matrix3, Vector3};
+use std::path::Path;
+
+/// Standard gravity, m/s².
+pub const GRAVITY: f64 = 9.81;
+
+/// Accumulates bodies and elements while vehicles are compiled.
+#[derive(Debug, Default)]
+pub struct ModelBuilder {
+    /// Bodies so far.
+    pub bodies: Vec<Body>,
+    /// Elements so far.
+    pub elements: Elements,
+    /// Vehicles so far.
+    pub vehicles: Vec<VehicleIndex>,
+    /// Internal states allocated so far (after the accumulators).
+    pub n_internal: usize,
+    /// Element names per kind, concatenated in report order by `build`.
+    names: Names,
+}
+
+impl ModelBuilder {
+    /// Empty builder.
+    pub fn new() -> Self {
+        ModelBuilder {
+            n_internal: N_ACCUMULATORS,
+            ..Default::default()
+        }
+    }
+
+    /// Add a body; returns its index.
+    pub fn add_body(&mut self, body: Body) -> usize {
+        self.bodies.push(body);
+        self.bodies.len() - 1
+    }
+
+    /// Finish: elements sorted into report order with their names.
+    pub fn build(self) -> Model {
+        let mut elements = self.elements;
+        let n = self.names;
+        // Elements added directly (tests, other models) get generic names.
+        let pad = |mut v: Vec<String>, len: usize, kind: &str| {
+            for i in v.len()..len {
+                v.push(format!("{kind}[{i}]"));
+            }
+            v
+        };
+        elements.names = [
+            pad(
+                n.spring_dampers,
+                elements.spring_dampers.len(),
+                "spring_damper",
+            ),
+            pad(n.axials, elements.axials.len(), "axial"),
+            pad(n.bump_stops, elements.bump_stops.len(), "bump_stop"),
+            pad(n.torsions, elements.torsions.len(), "torsion"),
+        ]
+        .concat();
+        Model {
+            bodies: self.bodies,
+            elements,
+            vehicles: self.vehicles,
+            gravity: Vector3::new(0.0, 0.0, -GRAVITY),
+            n_internal: self.n_internal,
+        }
+    }
+}
+
+/// Names per kind before they are concatenated in report order.
+#[derive(Debug, Default)]
+struct Names {
+    spring_dampers: Vec<String>,
+    axials: Vec<String>,
+    bump_stops: Vec<String>,
+    torsions: Vec<String>,
+}
+
+/// Load a vehicle file or a consist file (a file with a `[train]` table).
+pub fn load_model(path: &Path) -> Result<Model> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::input(&file, "-", format!("cannot read file: {e}")))?;
+    let value: toml::Value = parse_toml(&text, &file)?;
+    let mut builder = ModelBuilder::new();
+    if value.get("train").is_some() {
+        let consist: ConsistSpec = parse_toml(&text, &file)?;
+        let ctx = Ctx::new(&file);
+        if consist.cars.is_empty() {
+            return Err(ctx.err("cars", "a train needs at least one car"));
+        }
+        ctx.non_negative("gap_m", consist.gap_m)?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let mut x_front = 0.0; // front end of the next car
+        for (i, car) in consist.cars.iter().enumerate() {
+            if consist.cars[..i].iter().any(|c| c.name == car.name) {
+                return Err(ctx.err(
+                    &format!("cars[{i}].name"),
+                    format!("duplicate car name `{}`", car.name),
+                ));
+            }
+            let vpath = dir.join(&car.vehicle);
+            if !vpath.exists() {
+                return Err(ctx.err(
+                    &format!("cars[{i}].vehicle"),
+                    format!("vehicle file {} not found", vpath.display()),
+                ));
+            }
+            let spec: VehicleSpec = load_toml(&vpath)?;
+            let len = spec.geometry.carbody_length_m;
+            add_vehicle(
+                &mut builder,
+                &spec,
+                &Ctx::new(vpath.display().to_string()),
+                &car.name,
+                x_front - 0.5 * len,
+            )?;
+            x_front -= len + consist.gap_m;
+        }
+    } else {
+        let spec: VehicleSpec = parse_toml(&text, &file)?;
+        add_vehicle(&mut builder, &spec, &Ctx::new(&file), "car1", 0.0)?;
+    }
+    Ok(builder.build())
+}
+
+/// Inertia tensor from principal moments and products, checked to be symmetric
+/// positive definite and to satisfy the triangle inequalities of a real body.
+fn inertia(ctx: &Ctx, key: &str, s: &BodySpec) -> Result<(Matrix3<f64>, Matrix3<f64>)> {
+    ctx.positive(&format!("{key}.mass_kg"), s.mass_kg)?;
+    let k = format!("{key}.inertia_kg_m2");
+    ctx.finite_all(&k, &s.inertia_kg_m2)?;
+    ctx.finite_all(&format!("{key}.products_kg_m2"), &s.products_kg_m2)?;
+    let [ixx, iyy, izz] = s.inertia_kg_m2;
+    let [ixy, ixz, iyz] = s.products_kg_m2;
+    let m = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
+    let Some(chol) = m.cholesky() else {
+        return Err(ctx.err(&k, "inertia tensor is not positive definite"));
+    };
+    if ixx + iyy < izz || iyy + izz < ixx || izz + ixx < iyy {
+        return Err(ctx.err(
+            &k,
+            format!(
+                "moments [{ixx}, {iyy}, {izz}] violate the triangle inequality of a rigid body"
+            ),
+        ));
+    }
+    Ok((m, chol.inverse()))
+}
+
+fn table(ctx: &Ctx, key: &str, pairs: &[[f64; 2]]) -> Result<PiecewiseLinear> {
+    PiecewiseLinear::from_pairs(ctx, key, pairs, Extrapolation::Linear)
+}
+
+fn bump_axis(ctx: &Ctx, key: &str, s: &BumpAxisSpec) -> Result<BumpAxis> {
+    ctx.non_negative(&format!("{key}.clearance_pos_m"), s.clearance_pos_m)?;
+    ctx.non_negative(&format!("{key}.clearance_neg_m"), s.clearance_neg_m)?;
+    let ck = format!("{key}.curve_m_n");
+    let curve = table(ctx, &ck, &s.curve_m_n)?;
+    if curve.xs()[0] != 0.0 || curve.ys()[0] != 0.0 {
+        return Err(ctx.err(
+            &ck,
+            "the curve must start at [0, 0] (penetration beyond the clearance)",
+        ));
+    }
+    if curve.ys().iter().any(|&f| f < 0.0) {
+        return Err(ctx.err(&ck, "bump-stop forces must not be negative"));
+    }
+    Ok(BumpAxis {
+        clearance_neg: s.clearance_neg_m,
+        clearance_pos: s.clearance_pos_m,
+        curve,
+    })
+}
+
+fn bump_stops(ctx: &Ctx, key: &str, s: &BumpStopsSpec) -> Result<Option<[Option<BumpAxis>; 3]>> {
+    let x =
+        s.x.as_ref()
+            .map(|a| bump_axis(ctx, &format!("{key}.x"), a))
+            .transpose()?;
+    let y =
+        s.y.as_ref()
+            .map(|a| bump_axis(ctx, &format!("{key}.y"), a))
+            .transpose()?;
+    let z =
+        s.z.as_ref()
+            .map(|a| bump_axis(ctx, &format!("{key}.z"), a))
+            .transpose()?;
+    Ok(if x.is_none() && y.is_none() && z.is_none() {
+        None
+    } else {
+        Some([x, y, z])
+    })
+}
+
+fn attach(b: &Body, idx: usize, world: Vector3<f64>) -> Attachment {
+    Attachment {
+        body: Some(idx),
+        point: world - b.nominal_position,
+    }
+}
+
+/// Stage validation shared by primary and secondary.
+fn check_stage(ctx: &Ctx, key: &str, s: &StageSpec) -> Result<()> {
+    ctx.positive(&format!("{key}.half_spacing_m"), s.half_spacing_m)?;
+    ctx.finite(&format!("{key}.height_m"), s.height_m)?;
+    for (k, v) in [
+        ("kx_n_per_m", s.kx_n_per_m),
+        ("ky_n_per_m", s.ky_n_per_m),
+        ("kz_n_per_m", s.kz_n_per_m),
+        ("cx_n_s_per_m", s.cx_n_s_per_m),
+        ("cy_n_s_per_m", s.cy_n_s_per_m),
+        ("cz_n_s_per_m", s.cz_n_s_per_m),
+    ] {
+        ctx.non_negative(&format!("{key}.{k}"), v)?;
+    }
+    if s.kz_n_per_m == 0.0 {
+        return Err(ctx.err(
+            &format!("{key}.kz_n_per_m"),
+            "a suspension stage needs vertical stiffness to carry the load",
+        ));
+    }
+    Ok(())
+}
+
+/// Spring–dampers (and bump stops) of one stage between `lower` (frame of the
+/// local axes) and `upper`, at lateral ±half_spacing through the point `centre`.
+/// `load_on_upper` is the static vertical force each element carries when levelled.
+#[allow(clippy::too_many_arguments)]
+fn add_stage(
+    b: &mut ModelBuilder,
+    s: &StageSpec,
+    stops: &Option<[Option<BumpAxis>; 3]>,
+    lower: usize,
+    upper: usize,
+    centre: Vector3<f64>,
+    load_on_upper: f64,
+    prefix: &str,
+) {
+    for (side, sign) in [("left", 1.0), ("right", -1.0)] {
+        let p = Vector3::new(centre.x, sign * s.half_spacing_m, s.height_m);
+        let a = attach(&b.bodies[lower], lower, p);
+        let bb = attach(&b.bodies[upper], upper, p);
+        let preload = if s.levelled {
+            Vector3::new(0.0, 0.0, load_on_upper)
+        } else {
+            Vector3::zeros()
+        };
+        b.elements.spring_dampers.push(SpringDamper {
+            a,
+            b: bb,
+            axes: Matrix3::identity(),
+            d0: Vector3::zeros(),
+            k: Vector3::new(s.kx_n_per_m, s.ky_n_per_m, s.kz_n_per_m),
+            c: Vector3::new(s.cx_n_s_per_m, s.cy_n_s_per_m, s.cz_n_s_per_m),
+            preload,
+        });
+        b.names.spring_dampers.push(format!("{prefix}.{side}"));
+        if let Some(stops) = stops {
+            b.elements.bump_stops.push(BumpStop {
+                a,
+                b: bb,
+                axes: Matrix3::identity(),
+                d0: Vector3::zeros(),
+                stops: stops.clone(),
+            });
+            b.names
+                .bump_stops
+                .push(format!("{prefix}.{side}.bump_stop"));
+        }
+    }
+}
+
+/// Axial links of one kind between `lower` and `upper`, with points given relative
+/// to `centre` (x, y) and absolute heights.
+#[allow(clippy::too_many_arguments)]
+fn add_link(
+    b: &mut ModelBuilder,
+    ctx: &Ctx,
+    key: &str,
+    l: &LinkSpec,
+    lower: usize,
+    upper: usize,
+    centre: Vector3<f64>,
+    prefix: &str,
+) -> Result<()> {
+    ctx.finite_all(&format!("{key}.lower_point_m"), &l.lower_point_m)?;
+    ctx.finite_all(&format!("{key}.upper_point_m"), &l.upper_point_m)?;
+    ctx.non_negative(&format!("{key}.k_n_per_m"), l.k_n_per_m)?;
+    let law = match (&l.c_n_s_per_m, &l.force_velocity_m_s_n) {
+        (Some(_), Some(_)) => {
+            return Err(ctx.err(
+                key,
+                "give either c_n_s_per_m or force_velocity_m_s_n, not both",
+            ))
+        }
+        (Some(c), None) => Some(DamperLaw::Linear(
+            ctx.positive(&format!("{key}.c_n_s_per_m"), *c)?,
+        )),
+        (None, Some(t)) => {
+            let tk = format!("{key}.force_velocity_m_s_n");
+            let force = table(ctx, &tk, t)?;
+            // The inverse table exists only for a strictly increasing characteristic.
+            let inverse = PiecewiseLinear::new(
+                ctx,
+                &tk,
+                force.ys().to_vec(),
+                force.xs().to_vec(),
+                Extrapolation::Linear,
+            )
+            .map_err(|_| ctx.err(&tk, "damper force must increase strictly with velocity"))?;
+            Some(DamperLaw::Table { force, inverse })
+        }
+        (None, None) => None,
+    };
+    if law.is_none() && l.k_n_per_m == 0.0 {
+        return Err(ctx.err(
+            key,
+            "a link needs a stiffness (k_n_per_m) or a damper (c_n_s_per_m / force_velocity_m_s_n)",
+        ));
+    }
+    let series = l
+        .series_stiffness_n_per_m
+        .map(|k| ctx.positive(&format!("{key}.series_stiffness_n_per_m"), k))
+        .transpose()?;
+    if series.is_some() && law.is_none() {
+        return Err(ctx.err(
+            &format!("{key}.series_stiffness_n_per_m"),
+            "series stiffness needs a damper",
+        ));
+    }
+    let sides: &[(&str, f64)] = if l.mirror {
+        &[("left", 1.0), ("right", -1.0)]
+    } else {
+        &[("", 1.0)]
+    };
+    for &(side, sign) in sides {
+        let pl = Vector3::new(
+            centre.x + l.lower_point_m[0],
+            sign * l.lower_point_m[1],
+            l.lower_point_m[2],
+        );
+        let pu = Vector3::new(
+            centre.x + l.upper_point_m[0],
+            sign * l.upper_point_m[1],
+            l.upper_point_m[2],
+        );
+        let len = (pu - pl).norm();
+        if len < 1e-3 {
+            return Err(ctx.err(key, "link end points coincide (length below 1 mm)"));
+        }
+        let z_index = if series.is_some() {
+            b.n_internal += 1;
+            b.n_internal - 1
+        } else {
+            0
+        };
+        b.elements.axials.push(Axial {
+            a: attach(&b.bodies[lower], lower, pl),
+            b: attach(&b.bodies[upper], upper, pu),
+            l0: len,
+            k: l.k_n_per_m,
+            preload: 0.0,
+            damper: law.clone(),
+            series_k: series,
+            z_index,
+        });
+        let suffix = if side.is_empty() {
+            String::new()
+        } else {
+            format!(".{side}")
+        };
+        b.names.axials.push(format!("{prefix}.{}{suffix}", l.name));
+    }
+    Ok(())
+}
+
+/// Compile one vehicle into `b`, its car-body centre at x = `x_centre`.
+pub fn add_vehicle(
+    b: &mut ModelBuilder,
+    spec: &VehicleSpec,
+    ctx: &Ctx,
+    car: &str,
+    x_centre: f64,
+) -> Result<()> {
+    let g = &spec.geometry;
+    let half_spacing = ctx.positive("geometry.half_bogie_spacing_m", g.half_bogie_spacing_m)?;
+    let half_wb = ctx.positive("geometry.half_wheelbase_m", g.half_wheelbase_m)?;
+    let r0 = ctx.positive("geometry.wheel_radius_m", g.wheel_radius_m)?;
+    let e0 = ctx.positive("geometry.contact_half_spacing_m", g.contact_half_spacing_m)?;
+    let h_cb = ctx.positive("geometry.carbody_cg_height_m", g.carbody_cg_height_m)?;
+    let h_b = ctx.positive("geometry.bogie_cg_height_m", g.bogie_cg_height_m)?;
+    let len = ctx.positive("geometry.carbody_length_m", g.carbody_length_m)?;
+    ctx.positive("geometry.carbody_width_m", g.carbody_width_m)?;
+    ctx.positive("geometry.carbody_height_m", g.carbody_height_m)?;
+    if half_wb >= half_spacing {
+        return Err(ctx.err("geometry.half_wheelbase_m", format!("half wheelbase {half_wb} m must be below half the bogie spacing {half_spacing} m (the bogies would overlap)")));
+    }
+    if half_spacing + half_wb > 0.5 * len + 2.0 * half_wb {
+        return Err(ctx.err(
+            "geometry.carbody_length_m",
+            format!(
+                "car body of {len} m is too short for wheelsets at ±{} m",
+                half_spacing + half_wb
+            ),
+        ));
+    }
+    if h_cb <= h_b {
+        return Err(ctx.err(
+            "geometry.carbody_cg_height_m",
+            "car-body CG must lie above the bogie CG",
+        ));
+    }
+    let (i_cb, i_cb_inv) = inertia(ctx, "carbody", &spec.carbody)?;
+    let (i_b, i_b_inv) = inertia(ctx, "bogie", &spec.bogie)?;
+    let (i_w, i_w_inv) = inertia(ctx, "wheelset", &spec.wheelset)?;
+    check_stage(ctx, "primary", &spec.primary)?;
+    check_stage(ctx, "secondary", &spec.secondary)?;
+    if spec.secondary.height_m <= spec.primary.height_m {
+        return Err(ctx.err(
+            "secondary.height_m",
+            "secondary suspension must sit above the primary",
+        ));
+    }
+    let primary_stops = bump_stops(ctx, "primary.bump_stops", &spec.primary.bump_stops)?;
+    let secondary_stops = bump_stops(ctx, "secondary.bump_stops", &spec.secondary.bump_stops)?;
+
+    let cb = b.add_body(Body {
+        name: format!("{car}.carbody"),
+        kind: BodyKind::Carbody,
+        mass: spec.carbody.mass_kg,
+        inertia: i_cb,
+        inertia_inv: i_cb_inv,
+        spins: false,
+        nominal_position: Vector3::new(x_centre, 0.0, h_cb),
+    });
+    let mut bogies = [0; 2];
+    let mut wheelsets = [0; 4];
+    for (j, s) in [1.0, -1.0].iter().enumerate() {
+        let xb = x_centre + s * half_spacing;
+        bogies[j] = b.add_body(Body {
+            name: format!("{car}.bogie{}", j + 1),
+            kind: BodyKind::Bogie,
+            mass: spec.bogie.mass_kg,
+            inertia: i_b,
+            inertia_inv: i_b_inv,
+            spins: false,
+            nominal_position: Vector3::new(xb, 0.0, h_b),
+        });
+        for (i, t) in [1.0, -1.0].iter().enumerate() {
+            wheelsets[2 * j + i] = b.add_body(Body {
+                name: format!("{car}.ws{}", 2 * j + i + 1),
+                kind: BodyKind::Wheelset,
+                mass: spec.wheelset.mass_kg,
+                inertia: i_w,
+                inertia_inv: i_w_inv,
+                spins: true,
+                nominal_position: Vector3::new(xb + t * half_wb, 0.0, r0),
+            });
+        }
+    }
+
+    // Static load path of a symmetric vehicle (used when a stage is levelled).
+    let w_cb = spec.carbody.mass_kg * GRAVITY;
+    let w_b = spec.bogie.mass_kg * GRAVITY;
+    let secondary_load = w_cb / 4.0;
+    let primary_load = (w_cb / 2.0 + w_b) / 4.0;
+
+    for j in 0..2 {
+        let bogie = bogies[j];
+        let cbody = b.bodies[bogie].nominal_position;
+        add_stage(
+            b,
+            &spec.secondary,
+            &secondary_stops,
+            bogie,
+            cb,
+            cbody,
+            secondary_load,
+            &format!("{car}.secondary.bogie{}", j + 1),
+        );
+        for i in 0..2 {
+            let ws = wheelsets[2 * j + i];
+            let c = b.bodies[ws].nominal_position;
+            // The wheelset is the upper body of nothing: the primary spring pushes it down.
+            add_stage_primary(
+                b,
+                &spec.primary,
+                &primary_stops,
+                bogie,
+                ws,
+                c,
+                primary_load,
+                &format!("{car}.primary.ws{}", 2 * j + i + 1),
+            );
+            for (n, l) in spec.primary_links.iter().enumerate() {
+                add_link(
+                    b,
+                    ctx,
+                    &format!("primary_links[{n}]"),
+                    l,
+                    ws,
+                    bogie,
+                    Vector3::new(c.x, 0.0, 0.0),
+                    &format!("{car}.ws{}", 2 * j + i + 1),
+                )?;
+            }
+        }
+        for (n, l) in spec.secondary_links.iter().enumerate() {
+            add_link(
+                b,
+                ctx,
+                &format!("secondary_links[{n}]"),
+                l,
+                bogie,
+                cb,
+                Vector3::new(cbody.x, 0.0, 0.0),
+                &format!("{car}.bogie{}", j + 1),
+            )?;
+        }
+        let zero = Attachment {
+            body: Some(bogie),
+            point: Vector3::zeros(),
+        };
+        let top = Attachment {
+            body: Some(cb),
+            point: Vector3::zeros(),
+        };
+        if let Some(t) = &spec.anti_roll_bar {
+            let k = ctx.non_negative("anti_roll_bar.k_n_m_per_rad", t.k_n_m_per_rad)?;
+            let c = ctx.non_negative("anti_roll_bar.c_n_m_s_per_rad", t.c_n_m_s_per_rad)?;
+            b.elements.torsions.push(Torsion {
+                a: zero,
+                b: top,
+                axes: Matrix3::identity(),
+                k: Vector3::new(k, 0.0, 0.0),
+                c: Vector3::new(c, 0.0, 0.0),
+            });
+            b.names
+                .torsions
+                .push(format!("{car}.bogie{}.anti_roll_bar", j + 1));
+        }
+        if let Some(t) = &spec.bogie_yaw {
+            let k = ctx.non_negative("bogie_yaw.k_n_m_per_rad", t.k_n_m_per_rad)?;
+            let c = ctx.non_negative("bogie_yaw.c_n_m_s_per_rad", t.c_n_m_s_per_rad)?;
+            b.elements.torsions.push(Torsion {
+                a: zero,
+                b: top,
+                axes: Matrix3::identity(),
+                k: Vector3::new(0.0, 0.0, k),
+                c: Vector3::new(0.0, 0.0, c),
+            });
+            b.names
+                .torsions
+                .push(format!("{car}.bogie{}.bogie_yaw", j + 1));
+        }
+    }
+    b.vehicles.push(VehicleIndex {
+        name: car.to_string(),
+        carbody: cb,
+        bogies,
+        wheelsets,
+        wheel_radius: r0,
+        contact_half_spacing: e0,
+    });
+    Ok(())
+}
+
+/// Primary stage: the bogie is body `a` (local axes), the wheelset body `b`; the
+/// levelled preload pushes the wheelset down.
+#[allow(clippy::too_many_arguments)]
+fn add_stage_primary(
+    b: &mut ModelBuilder,
+    s: &StageSpec,
+    stops: &Option<[Option<BumpAxis>; 3]>,
+    bogie: usize,
+    ws: usize,
+    centre: Vector3<f64>,
+    load: f64,
+    prefix: &str,
+) {
+    add_stage(b, s, stops, bogie, ws, centre, -load, prefix);
+}

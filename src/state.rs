@@ -1,0 +1,266 @@
+//! Per-run data: the `State` that the integrator advances and the `Workspace` of
+//! everything computed from it. Both are allocated once per run; a step allocates nothing.
+
+use crate::model::Model;
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+
+/// Position and velocity of one rigid body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyState {
+    /// CG position in the track frame, m.
+    pub r: Vector3<f64>,
+    /// Orientation: rotates body-frame vectors into the track frame.
+    pub q: UnitQuaternion<f64>,
+    /// CG velocity in the track frame, m/s.
+    pub v: Vector3<f64>,
+    /// Angular velocity in the body frame, rad/s.
+    pub w: Vector3<f64>,
+}
+
+/// The integrated state of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    /// Simulation time, s.
+    pub t: f64,
+    /// One entry per model body.
+    pub bodies: Vec<BodyState>,
+    /// Internal states: energy accumulators first (`model::N_ACCUMULATORS`), then
+    /// element states (series-damper displacements).
+    pub z: Vec<f64>,
+}
+
+impl State {
+    /// Every body at its nominal position, at rest, level; internal states zero.
+    pub fn nominal(model: &Model) -> Self {
+        State {
+            t: 0.0,
+            bodies: model
+                .bodies
+                .iter()
+                .map(|b| BodyState {
+                    r: b.nominal_position,
+                    q: UnitQuaternion::identity(),
+                    v: Vector3::zeros(),
+                    w: Vector3::zeros(),
+                })
+                .collect(),
+            z: vec![0.0; model.n_internal],
+        }
+    }
+
+    /// Give every body the forward speed `speed` (m/s, +x) and wheelsets the matching
+    /// rolling spin for wheel radius `radius_of(body)`.
+    pub fn set_forward_speed(&mut self, model: &Model, speed: f64) {
+        for (b, s) in model.bodies.iter().zip(self.bodies.iter_mut()) {
+            s.v = Vector3::new(speed, 0.0, 0.0);
+            if b.kind == crate::model::BodyKind::Wheelset {
+                let r0 = model
+                    .vehicles
+                    .iter()
+                    .find(|v| v.wheelsets.iter().any(|&w| model.bodies[w].name == b.name))
+                    .map(|v| v.wheel_radius)
+                    .unwrap_or(0.46);
+                // Rolling forward: positive spin about +y (axle to the left) moves the
+                // contact point backward, the centre forward.
+                s.w = s.q.inverse() * Vector3::new(0.0, speed / r0, 0.0);
+            }
+        }
+    }
+}
+
+/// Kinematic quantities of one body, derived from its state each evaluation.
+#[derive(Debug, Clone, Copy)]
+pub struct BodyKin {
+    /// CG position, track frame, m.
+    pub r: Vector3<f64>,
+    /// CG velocity, track frame, m/s.
+    pub v: Vector3<f64>,
+    /// Rotation body → track.
+    pub rot: Matrix3<f64>,
+    /// Angular velocity, track frame, rad/s.
+    pub w: Vector3<f64>,
+    /// Rotation of the attachment frame → track: the body frame, or for a wheelset
+    /// the non-spinning axle-box frame (same axle direction, no pitch).
+    pub frame: Matrix3<f64>,
+    /// Angular velocity of the attachment frame, track frame, rad/s.
+    pub frame_w: Vector3<f64>,
+    /// Unit axle direction for spinning bodies (zero otherwise).
+    pub axle: Vector3<f64>,
+}
+
+impl Default for BodyKin {
+    fn default() -> Self {
+        BodyKin {
+            r: Vector3::zeros(),
+            v: Vector3::zeros(),
+            rot: Matrix3::identity(),
+            w: Vector3::zeros(),
+            frame: Matrix3::identity(),
+            frame_w: Vector3::zeros(),
+            axle: Vector3::zeros(),
+        }
+    }
+}
+
+/// Time derivative of one body's state.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct BodyRate {
+    /// dr/dt, m/s (track frame).
+    pub dr: Vector3<f64>,
+    /// dq/dt as quaternion coordinates (i, j, k, w).
+    pub dq: nalgebra::Vector4<f64>,
+    /// dv/dt, m/s² (track frame).
+    pub dv: Vector3<f64>,
+    /// dω/dt, rad/s² (body frame).
+    pub dw: Vector3<f64>,
+}
+
+/// Derivative of a whole `State`.
+#[derive(Debug, Clone)]
+pub struct Rate {
+    /// Per body.
+    pub bodies: Vec<BodyRate>,
+    /// Of the internal states.
+    pub z: Vec<f64>,
+}
+
+impl Rate {
+    /// Zero rate sized for `model`.
+    pub fn zeros(model: &Model) -> Self {
+        Rate {
+            bodies: vec![BodyRate::default(); model.bodies.len()],
+            z: vec![0.0; model.n_internal],
+        }
+    }
+}
+
+/// Per-element output of the last force evaluation (for logs, energy, tests).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ElementReport {
+    /// Force (N) or torque (N·m) in the element's local frame.
+    pub force: Vector3<f64>,
+    /// Deflection from the free state (m or rad) in the local frame.
+    pub deflection: Vector3<f64>,
+    /// Elastic energy stored, J.
+    pub energy: f64,
+    /// Power dissipated (≥ 0), W.
+    pub dissipation: f64,
+}
+
+/// What one evaluation of the equations of motion computes besides the rates.
+#[derive(Debug, Clone)]
+pub struct Eval {
+    /// Kinematics per body.
+    pub kin: Vec<BodyKin>,
+    /// Applied forces and torques per body (gravity excluded).
+    pub loads: Loads,
+    /// One report per force element, in `Elements::names` order.
+    pub reports: Vec<ElementReport>,
+    /// Power dissipated by the force elements, W.
+    pub element_dissipation: f64,
+    /// Power dissipated by external forces (support, contact), W.
+    pub external_dissipation: f64,
+    /// Elastic energy stored in external forces (support, contact), J.
+    pub external_energy: f64,
+}
+
+/// Everything computed from a state, reused every evaluation.
+#[derive(Debug, Clone)]
+pub struct Workspace {
+    /// Results of the last evaluation.
+    pub eval: Eval,
+    /// Scratch state for multi-stage integrators.
+    pub stage: State,
+    /// Stage derivatives (RK4 uses four).
+    pub k: [Rate; 4],
+}
+
+impl Workspace {
+    /// Workspace sized for `model`.
+    pub fn new(model: &Model) -> Self {
+        let n = model.bodies.len();
+        Workspace {
+            eval: Eval {
+                kin: vec![BodyKin::default(); n],
+                loads: Loads::new(n),
+                reports: vec![ElementReport::default(); model.elements.len()],
+                element_dissipation: 0.0,
+                external_dissipation: 0.0,
+                external_energy: 0.0,
+            },
+            stage: State::nominal(model),
+            k: [
+                Rate::zeros(model),
+                Rate::zeros(model),
+                Rate::zeros(model),
+                Rate::zeros(model),
+            ],
+        }
+    }
+}
+
+/// Applied forces and torques per body, accumulated by the force stages.
+#[derive(Debug, Clone)]
+pub struct Loads {
+    /// Force per body, track frame, N.
+    pub force: Vec<Vector3<f64>>,
+    /// Torque about the CG per body, track frame, N·m.
+    pub torque: Vec<Vector3<f64>>,
+}
+
+impl Loads {
+    /// Zero loads for `n` bodies.
+    pub fn new(n: usize) -> Self {
+        Loads {
+            force: vec![Vector3::zeros(); n],
+            torque: vec![Vector3::zeros(); n],
+        }
+    }
+
+    /// Set every load to zero.
+    pub fn clear(&mut self) {
+        self.force.iter_mut().for_each(|f| *f = Vector3::zeros());
+        self.torque.iter_mut().for_each(|t| *t = Vector3::zeros());
+    }
+
+    /// Add force `f` (track frame) acting at world point `p` on `body` (None = ground,
+    /// ignored). For a spinning body (`axle` non-zero) the torque component about the
+    /// axle is dropped: element forces reach a wheelset through its axle-box bearings.
+    pub fn add_element_force(
+        &mut self,
+        kin: &[BodyKin],
+        body: Option<usize>,
+        p: Vector3<f64>,
+        f: Vector3<f64>,
+    ) {
+        if let Some(i) = body {
+            let k = &kin[i];
+            self.force[i] += f;
+            let mut t = (p - k.r).cross(&f);
+            t -= k.axle * k.axle.dot(&t);
+            self.torque[i] += t;
+        }
+    }
+
+    /// Add a pure torque `t` (track frame) from an element; the axle component is
+    /// dropped for spinning bodies (bearings).
+    pub fn add_element_torque(&mut self, kin: &[BodyKin], body: Option<usize>, t: Vector3<f64>) {
+        if let Some(i) = body {
+            let a = kin[i].axle;
+            self.torque[i] += t - a * a.dot(&t);
+        }
+    }
+
+    /// Add force `f` at world point `p` on `body` with its full moment (wheel–rail and
+    /// ground contact: these forces do drive the wheelset spin).
+    pub fn add_contact_force(
+        &mut self,
+        kin: &[BodyKin],
+        body: usize,
+        p: Vector3<f64>,
+        f: Vector3<f64>,
+    ) {
+        self.force[body] += f;
+        self.torque[body] += (p - kin[body].r).cross(&f);
+    }
+}
