@@ -400,6 +400,30 @@ fn round_trip_through_our_reader() {
     assert!(file.messages("/nope").is_err());
 }
 
+/// Contract: the same messages give a bit-identical file (single-threaded zstd,
+/// no wall-clock times in the file), so identical runs give identical logs.
+#[test]
+fn same_input_gives_identical_bytes() {
+    let dir = scratch("identical");
+    let make = |name: &str| {
+        let path = dir.join(name);
+        let mut log = McapLog::create(&path, McapOptions::default()).unwrap();
+        let a = log.add_json_channel("/a", "derail.Noisy", "{}").unwrap();
+        let mut rng = derail::util::rng::Rng::new(5);
+        for i in 0..3000 {
+            let t = i as f64 * 1e-4;
+            log.write(a, t, &noisy(&mut rng, t)).unwrap();
+        }
+        log.write_metadata_json("summary", &serde_json::json!({"ok": true}))
+            .unwrap();
+        log.finish().unwrap();
+        std::fs::read(path).unwrap()
+    };
+    let (x, y) = (make("x.mcap"), make("y.mcap"));
+    assert!(x.len() > 10_000);
+    assert!(x == y, "two identical runs wrote different bytes");
+}
+
 /// Contract: the writer refuses what would break the file's conventions: a message
 /// earlier than the last one on any topic, a negative or NaN time, a topic
 /// registered twice; the refused message is not written.
