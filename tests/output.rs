@@ -840,3 +840,109 @@ fn svg_nice_ticks() {
     assert_eq!(nice_ticks(-3.0, 3.0, 7), vec![-2.0, 0.0, 2.0]);
     assert!(nice_ticks(1.0, 1.0, 5).is_empty());
 }
+
+// ------------------------------------------------------------------ CSV export
+
+/// Split one RFC 4180 CSV line (quoted fields, doubled quotes).
+fn split_csv(line: &str) -> Vec<String> {
+    let (mut out, mut cur, mut quoted, mut chars) =
+        (Vec::new(), String::new(), false, line.chars().peekable());
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut cur)),
+            (c, _) => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
+}
+
+/// Contract: a topic exports to one CSV row per message: `time_s` then one column
+/// per JSON leaf (nested with `.`, arrays by index, object keys sorted);
+/// numbers parse back to exactly the logged f64; `null` is an empty cell; a string
+/// with a comma or quote is RFC 4180-quoted; a message with a new field is an error.
+#[test]
+fn csv_export_round_trips_values() {
+    use derail::output::csv::{csv_file_name, export_all, export_topic};
+    let dir = scratch("csv");
+    let path = dir.join("run.mcap");
+    let mut log = McapLog::create(&path, McapOptions::default()).unwrap();
+    let w = log
+        .add_json_channel("/wheel/car1.ws1.left", "derail.Wheel", &wheel_schema())
+        .unwrap();
+    let tf = log.add_foxglove_channel::<FrameTransforms>("/tf").unwrap();
+    let bad = log.add_json_channel("/bad", "derail.X", "{}").unwrap();
+    let mut rng = derail::util::rng::Rng::new(9);
+    let mut want = Vec::new();
+    for i in 0..50 {
+        let t = i as f64 * 1e-3;
+        let (fz, dc) = (rng.uniform() * 1e5, (i % 4 != 0).then(|| rng.uniform()));
+        log.write(
+            w,
+            t,
+            &serde_json::json!({"t_s": t, "fz_n": fz, "dc": dc, "note": "a, \"b\""}),
+        )
+        .unwrap();
+        want.push((t, fz, dc));
+        let m = FrameTransforms {
+            transforms: vec![FrameTransform::new(
+                t,
+                "track",
+                "car1.body",
+                [t, 0.0, 1.0],
+                Quaternion::default(),
+            )],
+        };
+        log.write(tf, t, &m).unwrap();
+        let v = if i == 0 {
+            serde_json::json!({"x": 1})
+        } else {
+            serde_json::json!({"x": 1, "y": 2})
+        };
+        log.write(bad, t, &v).unwrap();
+    }
+    log.finish().unwrap();
+    let file = McapFile::open(&path).unwrap();
+
+    assert_eq!(
+        csv_file_name("/wheel/car1.ws1.left"),
+        "wheel_car1.ws1.left.csv"
+    );
+    let csv_path = dir.join("w.csv");
+    assert_eq!(
+        export_topic(&file, "/wheel/car1.ws1.left", &csv_path).unwrap(),
+        50
+    );
+    let text = std::fs::read_to_string(&csv_path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), "time_s,dc,fz_n,note,t_s");
+    for (line, (t, fz, dc)) in lines.zip(&want) {
+        let cells = split_csv(line);
+        assert_eq!(cells.len(), 5);
+        // time_s is the log time: t rounded to the nanosecond.
+        assert_eq!(cells[0].parse::<f64>().unwrap(), (t * 1e9).round() / 1e9);
+        match dc {
+            Some(d) => assert_eq!(cells[1].parse::<f64>().unwrap().to_bits(), d.to_bits()),
+            None => assert_eq!(cells[1], ""),
+        }
+        assert_eq!(cells[2].parse::<f64>().unwrap().to_bits(), fz.to_bits());
+        assert_eq!(cells[3], "a, \"b\"");
+        assert_eq!(cells[4].parse::<f64>().unwrap().to_bits(), t.to_bits());
+    }
+    assert!(text.contains(",\"a, \"\"b\"\"\","), "quoting per RFC 4180");
+    assert!(export_topic(&file, "/bad", dir.join("bad.csv")).is_err());
+    assert!(!dir.join("bad.csv").exists() && !dir.join("bad.csv.partial").exists());
+
+    let out = dir.join("all");
+    assert!(export_all(&file, &out).is_err()); // stops at /bad
+    let tf_csv = std::fs::read_to_string(out.join("tf.csv")).unwrap();
+    assert!(tf_csv.starts_with(
+        "time_s,transforms.0.child_frame_id,transforms.0.parent_frame_id,transforms.0.rotation.w,"
+    ));
+    assert_eq!(tf_csv.lines().count(), 51);
+}

@@ -168,9 +168,10 @@ pub fn secs_to_ns(time_s: f64) -> Option<u64> {
     (ns < u64::MAX as f64).then_some(ns as u64)
 }
 
-/// MCAP time, ns, to seconds.
+/// MCAP time, ns, to seconds (a division, so whole milliseconds come back as the
+/// nearest f64 to their decimal value: 13 000 000 ns → 0.013).
 pub fn ns_to_secs(ns: u64) -> f64 {
-    ns as f64 * 1e-9
+    ns as f64 / 1e9
 }
 
 /// A JSON schema for a flat object of named fields, for the per-wheel, per-element

@@ -7,6 +7,7 @@
 //!   and `foxglove.Log`, with their JSON schemas and small builders.
 //! - [`reader`]: [`McapFile`], a validating reader (chunk CRCs, record-length limit,
 //!   clean errors on corrupt input), and [`recover`] for truncated files.
+//! - [`csv`]: export topics to CSV (one column per JSON leaf).
 //! - [`svg`]: a dependency-free SVG chart writer (axes, polylines, markers,
 //!   cells, legend) for result plots.
 //!
@@ -19,6 +20,7 @@
 //! Every position and orientation written here is in the track frame (x forward,
 //! y left, z up); every timestamp is simulation time.
 
+pub mod csv;
 pub mod foxglove;
 pub mod mcap;
 pub mod reader;
