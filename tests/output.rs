@@ -2,24 +2,12 @@
 //! recovery, Foxglove types.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
 
 use derail::output::{flat_schema, McapLog, McapOptions};
 
-/// A fresh scratch directory per test (under the target dir, removed first).
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("derail-output-{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn wheel_schema() -> String {
-    flat_schema(
-        "derail.Wheel",
-        &[("t_s", "number"), ("fz_n", "number"), ("dc", "number|null")],
-    )
-}
+#[path = "support/output_checks.rs"]
+mod checks;
+use checks::{check_schema, noisy, scratch, small_file, split_csv, wheel_schema};
 
 /// Contract: a finished log is at `<path>` (no `.partial` left), and the mcap crate's
 /// own independent reader sees every written message with the same topic, time (ns)
@@ -91,10 +79,6 @@ use derail::output::foxglove::{
 };
 use derail::output::FoxgloveSchema;
 use serde_json::Value;
-
-#[path = "support/output_checks.rs"]
-mod checks;
-use checks::{check_schema, check_xml};
 
 fn schema_of<T: FoxgloveSchema>() -> Value {
     serde_json::from_str(T::schema_text()).unwrap()
@@ -273,17 +257,6 @@ fn scene_update_and_log_match_embedded_schemas() {
 // ------------------------------------------------------------------ reader, recovery
 
 use derail::output::{recover, McapFile, ReadOptions};
-
-/// A deterministic JSON payload that zstd cannot shrink much (pseudo-random digits).
-fn noisy(rng: &mut derail::util::rng::Rng, t: f64) -> Value {
-    serde_json::json!({
-        "t_s": t,
-        "fz_n": rng.uniform() * 1e5,
-        "fy_n": rng.uniform() * 1e4,
-        "lift_mm": rng.uniform(),
-        "samples": (0..20).map(|_| rng.uniform()).collect::<Vec<f64>>(),
-    })
-}
 
 /// Contract: our reader reports exactly what was written: topics in declaration
 /// order with schema names, message counts, per-topic and file time ranges, the
@@ -541,35 +514,6 @@ fn killed_writer_is_recovered() {
     assert!(got == written, "payloads after drop differ");
 }
 
-/// A finished small file: 3 flushed chunks of 20 messages each (flush every 20),
-/// then a metadata record. `noisy_payload` picks large pseudo-random payloads or
-/// tiny ones (for the byte-flip sweep).
-fn small_file(dir: &std::path::Path, noisy_payload: bool) -> PathBuf {
-    let path = dir.join("small.mcap");
-    let opts = McapOptions {
-        flush_every_s: 0.0,
-        flush_every_messages: 20,
-        ..McapOptions::default()
-    };
-    let mut log = McapLog::create(&path, opts).unwrap();
-    let a = log.add_json_channel("/a", "derail.Noisy", "{}").unwrap();
-    let mut rng = derail::util::rng::Rng::new(3);
-    for i in 0..60 {
-        let t = i as f64 * 1e-3;
-        let v = if noisy_payload {
-            noisy(&mut rng, t)
-        } else {
-            serde_json::json!({"i": i})
-        };
-        log.write(a, t, &v).unwrap();
-    }
-    let mut meta = BTreeMap::new();
-    meta.insert("k".to_string(), "v".to_string());
-    log.write_metadata("summary", &meta).unwrap();
-    assert_eq!(log.finish().unwrap().chunks, 3);
-    path
-}
-
 /// Contract: one corrupted byte inside a chunk's compressed data gives a clean
 /// `Error::Input` (exit code 2) naming the file, never a panic; `recover` on the
 /// damaged file keeps exactly the messages of the chunk before it (20).
@@ -750,117 +694,7 @@ fn write_path_allocates_nothing_per_message() {
     log.finish().unwrap();
 }
 
-// ------------------------------------------------------------------ SVG charts
-
-use derail::output::svg::{nice_ticks, Chart, Marker};
-
-/// Contract: a chart with every series kind, a NaN gap, and text needing escapes
-/// (`<`, `&`, quotes) is well-formed XML with an `svg` root; it holds one polyline
-/// per NaN-separated piece, one marker per finite point, one rect per cell, a
-/// legend entry per named series, and the checker rejects a broken document.
-#[test]
-fn svg_chart_is_well_formed() {
-    let mut c = Chart::new("Boundary <v> & \"angle\"")
-        .x_label("θ0 (deg)")
-        .y_label("v (km/h)");
-    c.cells(
-        "derailed",
-        "#f5b7b1",
-        5.0,
-        10.0,
-        &[(0.0, 150.0), (5.0, 140.0), (10.0, 130.0)],
-    );
-    c.line(
-        "critical speed",
-        "#c0392b",
-        &[(0.0, 145.0), (5.0, f64::NAN), (10.0, 125.0), (15.0, 120.0)],
-    );
-    c.dashed_line("", "gray", &[(0.0, 110.0), (15.0, 110.0)]);
-    c.scatter(
-        "climbing",
-        "#2c3e50",
-        Marker::Triangle,
-        &[(0.0, 145.0), (10.0, 125.0), (f64::INFINITY, 1.0)],
-    );
-    c.scatter("jumping", "#27ae60", Marker::Cross, &[(15.0, 120.0)]);
-    let svg = c.to_svg();
-    let names = check_xml(&svg).unwrap_or_else(|e| panic!("not well-formed: {e}\n{svg}"));
-    assert_eq!(names[0], "svg");
-    assert!(svg.contains("Boundary &lt;v&gt; &amp; &quot;angle&quot;"));
-    // Polylines: the NaN splits the solid line in two, plus the dashed one.
-    assert_eq!(names.iter().filter(|n| *n == "polyline").count(), 3);
-    // Triangles and the cross: 2 finite climbing points + 1 legend marker each.
-    assert_eq!(svg.matches("<polygon").count(), 3);
-    assert_eq!(svg.matches("<path").count(), 2);
-    for entry in ["derailed", "critical speed", "climbing", "jumping"] {
-        assert!(
-            svg.contains(&format!(">{entry}</text>")),
-            "legend lacks {entry}"
-        );
-    }
-    assert!(check_xml("<svg><g></svg></g>").is_err());
-    assert!(check_xml("<svg a=b></svg>").is_err());
-    assert!(check_xml("<svg>&nbsp;</svg>").is_err());
-
-    let dir = scratch("svg");
-    c.write(dir.join("b.svg")).unwrap();
-    assert_eq!(std::fs::read_to_string(dir.join("b.svg")).unwrap(), svg);
-    assert!(!dir.join("b.svg.partial").exists());
-}
-
-/// Contract: data map linearly onto the plot area: with fixed ranges x 0..10 and
-/// y 0..100 on an 800 × 500 chart (margins left 72, right 24, top 40, bottom 56),
-/// (0, 0) is drawn at pixel (72, 444) and (10, 100) at (776, 40).
-#[test]
-fn svg_maps_data_to_pixels() {
-    let mut c = Chart::new("t").x_range(0.0, 10.0).y_range(0.0, 100.0);
-    c.line("", "black", &[(0.0, 0.0), (10.0, 100.0)]);
-    let svg = c.to_svg();
-    assert!(svg.contains(r#"<polyline points="72,444 776,40""#), "{svg}");
-}
-
-/// Contract: ticks follow Heckbert's nice-number procedure (Graphics Gems 1990):
-/// range = nice_ceil(hi − lo), step = nice_round(range / (n − 1)) with 1-2-5
-/// mantissas; ticks are the step's multiples inside [lo, hi]. Worked by hand:
-/// 0..45, n = 8 → range 50, 50/7 = 7.1 → step 10; 0..45, n = 10 → 50/9 = 5.6 →
-/// step 5; 50..250, n = 6 → range 200, 40 → step 50; 0..1, n = 6 → 0.2 → step
-/// 0.2 with clean decimals; −3..3, n = 7 → range 10, 1.67 → step 2.
-#[test]
-fn svg_nice_ticks() {
-    assert_eq!(nice_ticks(0.0, 45.0, 8), vec![0.0, 10.0, 20.0, 30.0, 40.0]);
-    assert_eq!(
-        nice_ticks(0.0, 45.0, 10),
-        (0..=9).map(|i| i as f64 * 5.0).collect::<Vec<_>>()
-    );
-    assert_eq!(
-        nice_ticks(50.0, 250.0, 6),
-        vec![50.0, 100.0, 150.0, 200.0, 250.0]
-    );
-    assert_eq!(nice_ticks(0.0, 1.0, 6), vec![0.0, 0.2, 0.4, 0.6, 0.8, 1.0]);
-    assert_eq!(nice_ticks(-3.0, 3.0, 7), vec![-2.0, 0.0, 2.0]);
-    assert!(nice_ticks(1.0, 1.0, 5).is_empty());
-}
-
 // ------------------------------------------------------------------ CSV export
-
-/// Split one RFC 4180 CSV line (quoted fields, doubled quotes).
-fn split_csv(line: &str) -> Vec<String> {
-    let (mut out, mut cur, mut quoted, mut chars) =
-        (Vec::new(), String::new(), false, line.chars().peekable());
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut cur)),
-            (c, _) => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
-}
 
 /// Contract: a topic exports to one CSV row per message: `time_s` then one column
 /// per JSON leaf (nested with `.`, arrays by index, object keys sorted);

@@ -1,7 +1,86 @@
-//! Independent checkers used by `tests/output.rs`: a JSON-schema subset
-//! validator and an XML well-formedness check (neither uses the code under test).
+//! Helpers of `tests/output.rs`: scratch directories, sample payloads and files,
+//! and independent checkers (a JSON-schema subset validator, a CSV splitter) that
+//! do not use the code under test.
 
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use derail::output::{flat_schema, McapLog, McapOptions};
 use serde_json::Value;
+
+/// A fresh scratch directory per test (under the target dir, removed first).
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("derail-output-{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+pub fn wheel_schema() -> String {
+    flat_schema(
+        "derail.Wheel",
+        &[("t_s", "number"), ("fz_n", "number"), ("dc", "number|null")],
+    )
+}
+
+/// A deterministic JSON payload that zstd cannot shrink much (pseudo-random digits).
+pub fn noisy(rng: &mut derail::util::rng::Rng, t: f64) -> Value {
+    serde_json::json!({
+        "t_s": t,
+        "fz_n": rng.uniform() * 1e5,
+        "fy_n": rng.uniform() * 1e4,
+        "lift_mm": rng.uniform(),
+        "samples": (0..20).map(|_| rng.uniform()).collect::<Vec<f64>>(),
+    })
+}
+
+/// A finished small file: 3 flushed chunks of 20 messages each (flush every 20),
+/// then a metadata record. `noisy_payload` picks large pseudo-random payloads or
+/// tiny ones (for the byte-flip sweep).
+pub fn small_file(dir: &std::path::Path, noisy_payload: bool) -> PathBuf {
+    let path = dir.join("small.mcap");
+    let opts = McapOptions {
+        flush_every_s: 0.0,
+        flush_every_messages: 20,
+        ..McapOptions::default()
+    };
+    let mut log = McapLog::create(&path, opts).unwrap();
+    let a = log.add_json_channel("/a", "derail.Noisy", "{}").unwrap();
+    let mut rng = derail::util::rng::Rng::new(3);
+    for i in 0..60 {
+        let t = i as f64 * 1e-3;
+        let v = if noisy_payload {
+            noisy(&mut rng, t)
+        } else {
+            serde_json::json!({"i": i})
+        };
+        log.write(a, t, &v).unwrap();
+    }
+    let mut meta = BTreeMap::new();
+    meta.insert("k".to_string(), "v".to_string());
+    log.write_metadata("summary", &meta).unwrap();
+    assert_eq!(log.finish().unwrap().chunks, 3);
+    path
+}
+
+/// Split one RFC 4180 CSV line (quoted fields, doubled quotes).
+pub fn split_csv(line: &str) -> Vec<String> {
+    let (mut out, mut cur, mut quoted, mut chars) =
+        (Vec::new(), String::new(), false, line.chars().peekable());
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut cur)),
+            (c, _) => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
+}
 
 /// A small JSON-schema checker for the subset Foxglove's schemas use: `type`
 /// (object, array, number, integer, boolean, string), `properties`, `required`,
@@ -61,92 +140,4 @@ pub fn check_schema(schema: &Value, v: &Value, at: &str) -> Result<(), String> {
         }
     }
     Ok(())
-}
-
-/// A strict little XML well-formedness check: one root element, every tag closed
-/// in order, attribute values quoted, no raw `<` or `&` outside markup except
-/// known entities. Returns the element names in document order.
-pub fn check_xml(doc: &str) -> Result<Vec<String>, String> {
-    let b = doc.as_bytes();
-    let (mut i, mut stack, mut names, mut roots) = (0usize, Vec::<String>::new(), Vec::new(), 0);
-    let entity_ok = |rest: &str| {
-        ["&amp;", "&lt;", "&gt;", "&quot;", "&apos;"]
-            .iter()
-            .any(|e| rest.starts_with(e))
-    };
-    while i < b.len() {
-        match b[i] {
-            b'<' => {
-                let end = doc[i..].find('>').ok_or("unterminated tag")? + i;
-                let tag = &doc[i + 1..end];
-                if let Some(name) = tag.strip_prefix('/') {
-                    let open = stack.pop().ok_or(format!("stray </{name}>"))?;
-                    if open != name.trim() {
-                        return Err(format!("</{name}> closes <{open}>"));
-                    }
-                } else {
-                    let self_closing = tag.ends_with('/');
-                    let body = tag.trim_end_matches('/');
-                    let name: String = body.chars().take_while(|c| !c.is_whitespace()).collect();
-                    if name.is_empty()
-                        || !name
-                            .chars()
-                            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == ':')
-                    {
-                        return Err(format!("bad tag name in <{tag}>"));
-                    }
-                    // Attributes: name="value" pairs, values without raw < or unknown &.
-                    let mut rest = body[name.len()..].trim();
-                    while !rest.is_empty() {
-                        let eq = rest
-                            .find("=\"")
-                            .ok_or(format!("unquoted attribute in <{tag}>"))?;
-                        let aname = &rest[..eq];
-                        if aname.is_empty() || aname.contains(char::is_whitespace) {
-                            return Err(format!("bad attribute name `{aname}` in <{tag}>"));
-                        }
-                        let vend =
-                            rest[eq + 2..].find('"').ok_or("unterminated attribute")? + eq + 2;
-                        let value = &rest[eq + 2..vend];
-                        if value.contains('<') {
-                            return Err(format!("raw < in attribute of <{tag}>"));
-                        }
-                        for (k, _) in value.match_indices('&') {
-                            if !entity_ok(&value[k..]) {
-                                return Err(format!("bad entity in attribute of <{tag}>"));
-                            }
-                        }
-                        rest = rest[vend + 1..].trim_start();
-                    }
-                    if stack.is_empty() {
-                        roots += 1;
-                    }
-                    names.push(name.clone());
-                    if !self_closing {
-                        stack.push(name);
-                    }
-                }
-                i = end + 1;
-            }
-            b'&' => {
-                if !entity_ok(&doc[i..]) {
-                    return Err(format!("bad entity at byte {i}"));
-                }
-                i += 1;
-            }
-            c => {
-                if stack.is_empty() && !c.is_ascii_whitespace() {
-                    return Err(format!("text outside the root at byte {i}"));
-                }
-                i += 1;
-            }
-        }
-    }
-    if !stack.is_empty() {
-        return Err(format!("unclosed <{}>", stack.join("> <")));
-    }
-    if roots != 1 {
-        return Err(format!("{roots} root elements"));
-    }
-    Ok(names)
 }
