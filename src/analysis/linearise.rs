@@ -17,7 +17,7 @@ pub fn displace(state: &mut State, dq: &[f64]) {
     for (i, b) in state.bodies.iter_mut().enumerate() {
         let d = &dq[6 * i..6 * i + 6];
         b.r += Vector3::new(d[0], d[1], d[2]);
-        b.q = b.q * UnitQuaternion::from_scaled_axis(Vector3::new(d[3], d[4], d[5]));
+        b.q *= UnitQuaternion::from_scaled_axis(Vector3::new(d[3], d[4], d[5]));
     }
 }
 

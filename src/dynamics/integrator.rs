@@ -84,7 +84,7 @@ impl Integrator {
                     b.w += r.dw * dt;
                     b.r += b.v * dt;
                     // Exact rotation by the new body-frame angular velocity.
-                    b.q = b.q * UnitQuaternion::from_scaled_axis(b.w * dt);
+                    b.q *= UnitQuaternion::from_scaled_axis(b.w * dt);
                     b.q.renormalize();
                 }
                 for (z, dz) in state.z.iter_mut().zip(&k.z) {
