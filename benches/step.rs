@@ -10,13 +10,23 @@ use derail::support::TestSupport;
 use std::path::Path;
 
 fn bench_vehicle(c: &mut Criterion, name: &str, file: &str) {
-    let model = load_model(&Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles").join(file)).unwrap();
+    let model = load_model(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("vehicles")
+            .join(file),
+    )
+    .unwrap();
     let mut sup = TestSupport::default_for(&model);
-    let mut s = equilibrium(&model, &mut sup, &State::nominal(&model)).unwrap().state;
+    let mut s = equilibrium(&model, &mut sup, &State::nominal(&model))
+        .unwrap()
+        .state;
     s.set_forward_speed(&model, 250.0 / 3.6);
     s.bodies[model.vehicles[0].carbody].r.z += 0.01;
     let dt = step_size::for_model(&model, &sup.couplings(&model), Method::Rk4).dt;
-    let integ = Integrator { method: Method::Rk4, dt };
+    let integ = Integrator {
+        method: Method::Rk4,
+        dt,
+    };
     let mut ws = Workspace::new(&model);
     c.bench_function(name, |b| {
         b.iter_batched_ref(

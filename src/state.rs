@@ -30,7 +30,8 @@ pub struct State {
 }
 
 impl State {
-    /// Every body at its nominal position, at rest, level; internal states zero.
+    /// Every body at its nominal position, at rest, level; internal states zero
+    /// (the model's only; see `with_external`).
     pub fn nominal(model: &Model) -> Self {
         State {
             t: 0.0,
@@ -46,6 +47,13 @@ impl State {
                 .collect(),
             z: vec![0.0; model.n_internal],
         }
+    }
+
+    /// This state with room for `n` external internal states (zeroed) after the
+    /// model's (`ExternalForces::n_internal`).
+    pub fn with_external(mut self, model: &Model, n: usize) -> Self {
+        self.z.resize(model.n_internal + n, 0.0);
+        self
     }
 
     /// Give every body the forward speed `speed` (m/s, +x) and wheelsets the matching
@@ -125,11 +133,16 @@ pub struct Rate {
 }
 
 impl Rate {
-    /// Zero rate sized for `model`.
+    /// Zero rate sized for `model` (its internal states only).
     pub fn zeros(model: &Model) -> Self {
+        Self::with_external(model, 0)
+    }
+
+    /// Zero rate with `n_ext` external internal states after the model's.
+    pub fn with_external(model: &Model, n_ext: usize) -> Self {
         Rate {
             bodies: vec![BodyRate::default(); model.bodies.len()],
-            z: vec![0.0; model.n_internal],
+            z: vec![0.0; model.n_internal + n_ext],
         }
     }
 }
@@ -176,8 +189,13 @@ pub struct Workspace {
 }
 
 impl Workspace {
-    /// Workspace sized for `model`.
+    /// Workspace sized for `model` without external internal states.
     pub fn new(model: &Model) -> Self {
+        Self::with_external(model, 0)
+    }
+
+    /// Workspace sized for `model` plus `n_ext` external internal states.
+    pub fn with_external(model: &Model, n_ext: usize) -> Self {
         let n = model.bodies.len();
         Workspace {
             eval: Eval {
@@ -188,12 +206,12 @@ impl Workspace {
                 external_dissipation: 0.0,
                 external_energy: 0.0,
             },
-            stage: State::nominal(model),
+            stage: State::nominal(model).with_external(model, n_ext),
             k: [
-                Rate::zeros(model),
-                Rate::zeros(model),
-                Rate::zeros(model),
-                Rate::zeros(model),
+                Rate::with_external(model, n_ext),
+                Rate::with_external(model, n_ext),
+                Rate::with_external(model, n_ext),
+                Rate::with_external(model, n_ext),
             ],
         }
     }

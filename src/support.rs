@@ -101,7 +101,9 @@ impl ExternalForces for TestSupport {
         _model: &Model,
         _t: f64,
         kin: &[BodyKin],
+        _z: &[f64],
         loads: &mut Loads,
+        _dz: &mut [f64],
     ) -> ExternalPower {
         let mut out = ExternalPower::default();
         for (sp, f_out) in self.points.iter().zip(self.forces.iter_mut()) {

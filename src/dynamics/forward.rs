@@ -15,14 +15,30 @@ pub struct ExternalPower {
     pub energy: f64,
 }
 
-/// Forces from outside the suspension: the wheelset test support now, wheel–rail
-/// and obstacle contact later. Implementations must be a pure function of
-/// (t, kinematics) — `&mut self` is for scratch space only — because multi-stage
-/// integrators evaluate them at trial states.
+/// Forces from outside the suspension: the wheelset test support, wheel–rail and
+/// obstacle contact. Implementations must be a pure function of (t, kinematics,
+/// their internal states) — `&mut self` is for scratch space and reporting only —
+/// because multi-stage integrators evaluate them at trial states. History (crush
+/// set, friction memory, energy accumulators) lives in internal states that the
+/// integrator advances: `n_internal` of them, stored in `State::z` after the
+/// model's own (`z[model.n_internal..]`).
 pub trait ExternalForces {
-    /// Add forces and torques (track frame) to `loads`.
-    fn apply(&mut self, model: &Model, t: f64, kin: &[BodyKin], loads: &mut Loads)
-        -> ExternalPower;
+    /// Number of internal states this force model keeps.
+    fn n_internal(&self) -> usize {
+        0
+    }
+
+    /// Add forces and torques (track frame) to `loads`; write the rates of the
+    /// internal states `z` into `dz` (both of length `n_internal`).
+    fn apply(
+        &mut self,
+        model: &Model,
+        t: f64,
+        kin: &[BodyKin],
+        z: &[f64],
+        loads: &mut Loads,
+        dz: &mut [f64],
+    ) -> ExternalPower;
 
     /// Stiffness couplings for the step-size rule (ground to body).
     fn couplings(&self, _model: &Model) -> Vec<Coupling> {
@@ -35,13 +51,22 @@ pub trait ExternalForces {
 pub struct NoExternal;
 
 impl ExternalForces for NoExternal {
-    fn apply(&mut self, _: &Model, _: f64, _: &[BodyKin], _: &mut Loads) -> ExternalPower {
+    fn apply(
+        &mut self,
+        _: &Model,
+        _: f64,
+        _: &[BodyKin],
+        _: &[f64],
+        _: &mut Loads,
+        _: &mut [f64],
+    ) -> ExternalPower {
         ExternalPower::default()
     }
 }
 
 /// Evaluate the equations of motion at `state`, writing the rates into `rate` and
-/// everything computed on the way into `eval`. Allocates nothing.
+/// everything computed on the way into `eval`. Allocates nothing. `state.z` and
+/// `rate.z` hold the model's internal states followed by the external ones.
 pub fn derivative<E: ExternalForces + ?Sized>(
     model: &Model,
     ext: &mut E,
@@ -59,7 +84,15 @@ pub fn derivative<E: ExternalForces + ?Sized>(
         &mut eval.reports,
         &mut rate.z,
     );
-    let ext_power = ext.apply(model, state.t, &eval.kin, &mut eval.loads);
+    let nz = model.n_internal;
+    let ext_power = ext.apply(
+        model,
+        state.t,
+        &eval.kin,
+        &state.z[nz..],
+        &mut eval.loads,
+        &mut rate.z[nz..],
+    );
     eval.external_dissipation = ext_power.dissipation;
     eval.external_energy = ext_power.energy;
     rate.z[Z_DAMPING_ENERGY] = eval.element_dissipation;
