@@ -11,11 +11,13 @@
 
 pub mod axial;
 pub mod bump_stop;
+pub mod crush;
 pub mod spring_damper;
 pub mod torsion;
 
 pub use axial::{Axial, DamperLaw};
 pub use bump_stop::{BumpAxis, BumpStop};
+pub use crush::CrushLaw;
 pub use spring_damper::SpringDamper;
 pub use torsion::Torsion;
 
