@@ -11,12 +11,14 @@
 
 pub mod axial;
 pub mod bump_stop;
+pub mod coupler;
 pub mod crush;
 pub mod spring_damper;
 pub mod torsion;
 
 pub use axial::{Axial, DamperLaw};
 pub use bump_stop::{BumpAxis, BumpStop};
+pub use coupler::{Coupler, CouplerLaw};
 pub use crush::CrushLaw;
 pub use spring_damper::SpringDamper;
 pub use torsion::Torsion;
