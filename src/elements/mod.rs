@@ -37,7 +37,10 @@ pub struct Elements {
     pub bump_stops: Vec<BumpStop>,
     /// Rotational springs: anti-roll bars, bogie yaw stiffness.
     pub torsions: Vec<Torsion>,
-    /// Element names in report order: spring_dampers, axials, bump_stops, torsions.
+    /// Inter-car couplers.
+    pub couplers: Vec<Coupler>,
+    /// Element names in report order: spring_dampers, axials, bump_stops, torsions,
+    /// couplers.
     pub names: Vec<String>,
 }
 
@@ -62,7 +65,11 @@ pub struct Coupling {
 impl Elements {
     /// Number of elements (= number of reports).
     pub fn len(&self) -> usize {
-        self.spring_dampers.len() + self.axials.len() + self.bump_stops.len() + self.torsions.len()
+        self.spring_dampers.len()
+            + self.axials.len()
+            + self.bump_stops.len()
+            + self.torsions.len()
+            + self.couplers.len()
     }
 
     /// True if there are no elements.
@@ -102,6 +109,11 @@ impl Elements {
             power += reports[i].dissipation;
             i += 1;
         }
+        for e in &self.couplers {
+            reports[i] = e.evaluate(kin, z, loads, dz);
+            power += reports[i].dissipation;
+            i += 1;
+        }
         power
     }
 
@@ -112,6 +124,7 @@ impl Elements {
         out.extend(self.axials.iter().map(|e| e.coupling()));
         out.extend(self.bump_stops.iter().map(|e| e.coupling()));
         out.extend(self.torsions.iter().map(|e| e.coupling()));
+        out.extend(self.couplers.iter().map(|e| e.coupling()));
         out
     }
 

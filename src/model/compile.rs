@@ -52,6 +52,14 @@ impl ModelBuilder {
         self.bodies.len() - 1
     }
 
+    /// Add a coupler named `name`; allocates its internal state.
+    pub fn add_coupler(&mut self, name: String, mut c: crate::elements::Coupler) {
+        c.z_index = self.n_internal;
+        self.n_internal += 1;
+        self.elements.couplers.push(c);
+        self.names.couplers.push(name);
+    }
+
     /// Finish: elements sorted into report order with their names.
     pub fn build(self) -> Model {
         let mut elements = self.elements;
@@ -72,6 +80,7 @@ impl ModelBuilder {
             pad(n.axials, elements.axials.len(), "axial"),
             pad(n.bump_stops, elements.bump_stops.len(), "bump_stop"),
             pad(n.torsions, elements.torsions.len(), "torsion"),
+            pad(n.couplers, elements.couplers.len(), "coupler"),
         ]
         .concat();
         Model {
@@ -91,6 +100,7 @@ struct Names {
     axials: Vec<String>,
     bump_stops: Vec<String>,
     torsions: Vec<String>,
+    couplers: Vec<String>,
 }
 
 /// Load a vehicle file or a consist file (a file with a `[train]` table).
