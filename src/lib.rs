@@ -20,6 +20,7 @@
 
 pub mod analysis;
 pub mod cli;
+pub mod collision;
 pub mod dynamics;
 pub mod elements;
 pub mod error;

@@ -1,0 +1,2 @@
+//! collision
+pub mod interface;
