@@ -1,2 +1,3 @@
 //! collision
+pub mod ground;
 pub mod interface;
