@@ -21,6 +21,7 @@
 pub mod analysis;
 pub mod cli;
 pub mod collision;
+pub mod criteria;
 pub mod dynamics;
 pub mod elements;
 pub mod error;
