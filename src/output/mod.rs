@@ -19,6 +19,36 @@
 //!
 //! Every position and orientation written here is in the track frame (x forward,
 //! y left, z up); every timestamp is simulation time.
+//!
+//! ```
+//! use derail::output::foxglove::{FrameTransform, FrameTransforms, Log, LogLevel, Quaternion};
+//! use derail::output::{flat_schema, McapFile, McapLog, McapOptions};
+//!
+//! let path = std::env::temp_dir().join(format!("derail-doc-{}.mcap", std::process::id()));
+//! let mut log = McapLog::create(&path, McapOptions::default())?;
+//! let tf = log.add_foxglove_channel::<FrameTransforms>("/tf")?;
+//! let events = log.add_foxglove_channel::<Log>("/log")?;
+//! let schema = flat_schema("derail.Wheel", &[("q_n", "number"), ("dc", "number|null")]);
+//! let wheel = log.add_json_channel("/wheel/car1.ws1.left", "derail.Wheel", &schema)?;
+//! let mut frames = FrameTransforms::default(); // reused every step
+//! for k in 0..10 {
+//!     let t = k as f64 * 1e-3; // simulation time, s; all topics in time order
+//!     frames.transforms.clear();
+//!     let pose = FrameTransform::new(t, "track", "car1.body", [30.0 * t, 0.0, 1.8], Quaternion::default());
+//!     frames.transforms.push(pose);
+//!     log.write(tf, t, &frames)?;
+//!     log.write(wheel, t, &serde_json::json!({"q_n": 80e3, "dc": null}))?;
+//! }
+//! log.write(events, 0.009, &Log::new(0.009, LogLevel::Info, "derail", "done"))?;
+//! log.write_metadata_json("summary", &serde_json::json!({"derailed": false}))?;
+//! log.finish()?; // writes the footer, renames .partial to the final name
+//!
+//! let file = McapFile::open(&path)?;
+//! assert_eq!(file.topic("/tf").unwrap().message_count, 10);
+//! assert_eq!(file.metadata_json("summary").unwrap()["derailed"], false);
+//! # std::fs::remove_file(&path).ok();
+//! # Ok::<(), derail::Error>(())
+//! ```
 
 pub mod csv;
 pub mod foxglove;
