@@ -263,7 +263,8 @@ use derail::output::{recover, McapFile, ReadOptions};
 /// payloads in time order, decimation (every 3rd sample of one topic: ⌈n/3⌉
 /// messages, the 1st, 4th, …), and the run summary metadata rebuilt bit-exactly as
 /// JSON. Chunks follow the flush rule: a 0.05 s flush period over 0–0.499 s gives
-/// flushes at 0.05, 0.10, …, 0.45 s, hence 10 chunks.
+/// flushes at 0.05, 0.10, …, 0.45 s, hence 10 chunks. `recover` of a complete file
+/// is a faithful copy (same topics, counts, ranges, metadata).
 #[test]
 fn round_trip_through_our_reader() {
     let dir = scratch("round-trip");
@@ -371,6 +372,18 @@ fn round_trip_through_our_reader() {
     assert_eq!(file.metadata_json("summary").unwrap(), summary);
     assert_eq!(file.metadata("summary").unwrap()["mode"], "\"climbing\"");
     assert!(file.messages("/nope").is_err());
+
+    // Recovering a complete file copies everything, metadata included.
+    let copy = dir.join("copy.mcap");
+    let report = recover(&path, &copy).unwrap();
+    assert_eq!(report.stopped_early, None);
+    assert_eq!(
+        (report.messages, report.channels, report.metadata_records),
+        (1167, 3, 1)
+    );
+    let copied = McapFile::open(&copy).unwrap();
+    assert_eq!(copied.topics(), file.topics());
+    assert_eq!(copied.metadata_json("summary").unwrap(), summary);
 }
 
 /// Contract: the same messages give a bit-identical file (single-threaded zstd,
