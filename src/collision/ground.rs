@@ -77,6 +77,19 @@ pub fn apply(
     out
 }
 
+/// Ground forces on every box of a body, summed.
+pub fn apply_all(law: &GroundLaw, parts: &[BoxPart], body: usize, kin: &[BodyKin], loads: &mut Loads) -> GroundPower {
+    let mut out = GroundPower::default();
+    for p in parts {
+        let g = apply(law, p, body, kin, loads);
+        out.damping += g.damping;
+        out.friction += g.friction;
+        out.energy += g.energy;
+        out.normal += g.normal;
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
