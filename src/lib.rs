@@ -30,6 +30,7 @@ pub mod output;
 pub mod spec;
 pub mod state;
 pub mod support;
+pub mod sweep;
 pub mod util;
 
 pub use error::{Error, Result};

@@ -1,0 +1,364 @@
+//! Sweep files on disk: the manifest (`sweep.json`), the append-as-you-go journal
+//! (`journal.csv`), and the final, sorted outputs (`grid.csv`, `refine.csv`,
+//! `boundary.csv`, `boundary.json`, `timing.csv`; plots in [`super::plot`]).
+//!
+//! Crash safety: every finished run is appended to the journal as one whole line
+//! and flushed before the next is reported, so a kill loses at most the runs in
+//! flight; a torn last line is cut off on resume. Final files are written to
+//! `X.partial` and renamed, and the journal is removed only after all of them
+//! exist. Determinism: final files hold no wall times (those go to `timing.csv`,
+//! the one file that differs between runs), rows are sorted by (angle, speed),
+//! and numbers use the shortest round-trip format of [`super::outcome::num`].
+
+use super::boundary::AngleBoundary;
+use super::outcome::{num, CellOutcome, OUTCOME_COLUMNS, OUTCOME_FIELDS};
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// Manifest file name.
+pub const MANIFEST: &str = "sweep.json";
+/// Journal file name.
+pub const JOURNAL: &str = "journal.csv";
+/// Grid rows.
+pub const GRID: &str = "grid.csv";
+/// Refinement rows.
+pub const REFINE: &str = "refine.csv";
+/// Boundary table.
+pub const BOUNDARY_CSV: &str = "boundary.csv";
+/// Boundary with diagnostics.
+pub const BOUNDARY_JSON: &str = "boundary.json";
+/// Wall times (not deterministic).
+pub const TIMING: &str = "timing.csv";
+
+/// What a sweep is: everything that decides its results (not the thread count).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    /// File format version.
+    pub format: u32,
+    /// The runner: the scenario path as given, or `synthetic:NAME`.
+    pub runner: String,
+    /// `--angles`, degrees.
+    pub angles: String,
+    /// `--speeds`, km/h.
+    pub speeds: String,
+    /// `--refine-kmh`.
+    pub refine_kmh: f64,
+    /// Classic procedure start, km/h.
+    pub start_kmh: f64,
+    /// `--mcap` policy.
+    pub mcap: String,
+    /// Runs stop early on a settled outcome.
+    pub early_stop: bool,
+    /// `I/N`, or None for a whole sweep (and for a merged one).
+    pub shard: Option<String>,
+}
+
+/// Kind of run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Kind {
+    /// A grid cell.
+    Grid,
+    /// A bisection refinement run.
+    Refine,
+}
+
+impl Kind {
+    fn as_str(self) -> &'static str {
+        match self {
+            Kind::Grid => "grid",
+            Kind::Refine => "refine",
+        }
+    }
+    fn parse(s: &str) -> Option<Kind> {
+        match s {
+            "grid" => Some(Kind::Grid),
+            "refine" => Some(Kind::Refine),
+            _ => None,
+        }
+    }
+}
+
+/// One run: where, and what came out.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    /// θ0, degrees.
+    pub angle_deg: f64,
+    /// v0, km/h.
+    pub speed_kmh: f64,
+    /// Summary.
+    pub outcome: CellOutcome,
+}
+
+/// Cache key: kind and the exact bits of angle and speed.
+pub type Key = (Kind, u64, u64);
+
+/// The key of a run.
+pub fn key(kind: Kind, angle_deg: f64, speed_kmh: f64) -> Key {
+    (kind, angle_deg.to_bits(), speed_kmh.to_bits())
+}
+
+/// Finished runs known before a sweep starts (resume, merge).
+pub type Cache = HashMap<Key, CellOutcome>;
+
+/// A whole sweep's results.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepResult {
+    /// What was swept.
+    pub manifest: Manifest,
+    /// Grid rows, sorted by (angle, speed).
+    pub grid: Vec<Run>,
+    /// Refinement rows, sorted by (angle, speed).
+    pub refine: Vec<Run>,
+    /// Boundary per angle, ascending angle.
+    pub boundaries: Vec<AngleBoundary>,
+}
+
+/// Write `bytes` to `path` via `path.partial` and a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = crate::output::mcap::partial_path(path);
+    std::fs::write(&tmp, bytes).map_err(|e| Error::output(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| Error::output(path, e))
+}
+
+/// Write the manifest.
+pub fn write_manifest(dir: &Path, m: &Manifest) -> Result<()> {
+    let mut text = serde_json::to_string_pretty(m).map_err(|e| Error::Run(e.to_string()))?;
+    text.push('\n');
+    write_atomic(&dir.join(MANIFEST), text.as_bytes())
+}
+
+/// Read a manifest.
+pub fn read_manifest(dir: &Path) -> Result<Manifest> {
+    let path = dir.join(MANIFEST);
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| Error::input(path.display().to_string(), "-", e.to_string()))?;
+    let de = &mut serde_json::Deserializer::from_str(&text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        Error::input(
+            path.display().to_string(),
+            e.path().to_string(),
+            e.inner().to_string(),
+        )
+    })
+}
+
+/// The append-as-you-go journal of finished runs.
+pub struct Journal {
+    path: PathBuf,
+    file: Mutex<std::fs::File>,
+}
+
+impl Journal {
+    /// Open `dir/journal.csv` for appending (created if missing).
+    pub fn open(dir: &Path) -> Result<Journal> {
+        let path = dir.join(JOURNAL);
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&path)
+            .map_err(|e| Error::output(&path, e))?;
+        Ok(Journal {
+            path,
+            file: Mutex::new(file),
+        })
+    }
+
+    /// Append one finished run as a single write of a whole line.
+    pub fn append(&self, kind: Kind, angle_deg: f64, speed_kmh: f64, o: &CellOutcome) -> Result<()> {
+        let line = format!(
+            "{},{},{},{},{}\n",
+            kind.as_str(),
+            num(angle_deg),
+            num(speed_kmh),
+            o.csv_fields(),
+            num(o.wall_s)
+        );
+        let mut f = self.file.lock().unwrap_or_else(|p| p.into_inner());
+        f.write_all(line.as_bytes())
+            .and_then(|_| f.flush())
+            .map_err(|e| Error::output(&self.path, e))
+    }
+
+    /// Remove the journal (after the final files are written).
+    pub fn remove(self) -> Result<()> {
+        drop(self.file);
+        std::fs::remove_file(&self.path).map_err(|e| Error::output(&self.path, e))
+    }
+}
+
+/// Load the journal of `dir` into `cache`, cutting a torn last line (a run killed
+/// mid-write) off the file so appends continue on a line boundary. Returns the
+/// number of runs read.
+pub fn load_journal(dir: &Path, cache: &mut Cache) -> Result<usize> {
+    let path = dir.join(JOURNAL);
+    let Ok(bytes) = std::fs::read(&path) else {
+        return Ok(0);
+    };
+    let complete = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    if complete < bytes.len() {
+        let f = std::fs::OpenOptions::new()
+            .write(true)
+            .open(&path)
+            .map_err(|e| Error::output(&path, e))?;
+        f.set_len(complete as u64)
+            .map_err(|e| Error::output(&path, e))?;
+    }
+    let text = String::from_utf8_lossy(&bytes[..complete]);
+    let what = path.display().to_string();
+    let mut n = 0;
+    for (i, line) in text.lines().enumerate() {
+        let f: Vec<&str> = line.split(',').collect();
+        let at = format!("{what} line {}", i + 1);
+        if f.len() != OUTCOME_FIELDS + 4 {
+            return Err(Error::input(&at, "-", "wrong number of fields"));
+        }
+        let kind = Kind::parse(f[0]).ok_or_else(|| Error::input(&at, "kind", f[0]))?;
+        let (a, v, w) = (parse_num(&at, "angle_deg", f[1])?, parse_num(&at, "speed_kmh", f[2])?, parse_num(&at, "wall_s", f[OUTCOME_FIELDS + 3])?);
+        let mut o = CellOutcome::from_fields(&f[3..3 + OUTCOME_FIELDS], &at)?;
+        o.wall_s = w;
+        cache.insert(key(kind, a, v), o);
+        n += 1;
+    }
+    Ok(n)
+}
+
+fn parse_num(at: &str, col: &str, s: &str) -> Result<f64> {
+    s.parse::<f64>()
+        .map_err(|_| Error::input(at, col, format!("cannot parse {s:?}")))
+}
+
+fn rows_csv(rows: &[Run]) -> String {
+    let mut s = format!("angle_deg,speed_kmh,{OUTCOME_COLUMNS}\n");
+    for r in rows {
+        s.push_str(&format!(
+            "{},{},{}\n",
+            num(r.angle_deg),
+            num(r.speed_kmh),
+            r.outcome.csv_fields()
+        ));
+    }
+    s
+}
+
+/// Read `grid.csv` or `refine.csv` written by [`write_results`].
+pub fn read_rows(path: &Path) -> Result<Vec<Run>> {
+    let what = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| Error::input(&what, "-", e.to_string()))?;
+    let mut lines = text.lines();
+    let header = format!("angle_deg,speed_kmh,{OUTCOME_COLUMNS}");
+    if lines.next() != Some(header.as_str()) {
+        return Err(Error::input(&what, "header", "not a derail sweep table"));
+    }
+    let mut rows = Vec::new();
+    for (i, line) in lines.enumerate() {
+        let at = format!("{what} line {}", i + 2);
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != OUTCOME_FIELDS + 2 {
+            return Err(Error::input(&at, "-", "wrong number of fields"));
+        }
+        rows.push(Run {
+            angle_deg: parse_num(&at, "angle_deg", f[0])?,
+            speed_kmh: parse_num(&at, "speed_kmh", f[1])?,
+            outcome: CellOutcome::from_fields(&f[2..], &at)?,
+        });
+    }
+    Ok(rows)
+}
+
+/// Read `timing.csv` into (kind, angle, speed) → wall s.
+pub fn read_timing(path: &Path) -> Result<HashMap<Key, f64>> {
+    let mut out = HashMap::new();
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return Ok(out);
+    };
+    let what = path.display().to_string();
+    for (i, line) in text.lines().enumerate().skip(1) {
+        let at = format!("{what} line {}", i + 1);
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != 4 {
+            return Err(Error::input(&at, "-", "wrong number of fields"));
+        }
+        let kind = Kind::parse(f[0]).ok_or_else(|| Error::input(&at, "kind", f[0]))?;
+        out.insert(
+            key(kind, parse_num(&at, "angle_deg", f[1])?, parse_num(&at, "speed_kmh", f[2])?),
+            parse_num(&at, "wall_s", f[3])?,
+        );
+    }
+    Ok(out)
+}
+
+/// Load the final files of a finished sweep directory into `cache` (resume of a
+/// finished sweep, merge of shards). Returns its manifest, or None if `dir` has no
+/// grid.csv.
+pub fn load_results(dir: &Path, cache: &mut Cache) -> Result<Option<Manifest>> {
+    if !dir.join(GRID).exists() {
+        return Ok(None);
+    }
+    let manifest = read_manifest(dir)?;
+    let timing = read_timing(&dir.join(TIMING))?;
+    for (kind, name) in [(Kind::Grid, GRID), (Kind::Refine, REFINE)] {
+        let path = dir.join(name);
+        if kind == Kind::Refine && !path.exists() {
+            continue;
+        }
+        for mut r in read_rows(&path)? {
+            let k = key(kind, r.angle_deg, r.speed_kmh);
+            r.outcome.wall_s = timing.get(&k).copied().unwrap_or(0.0);
+            cache.insert(k, r.outcome);
+        }
+    }
+    Ok(Some(manifest))
+}
+
+/// `boundary.csv`: `angle_deg,critical_speed_kmh,mode`; an angle that never
+/// derails has an empty speed and `none up to V km/h`.
+pub fn boundary_csv(b: &[AngleBoundary]) -> String {
+    let mut s = String::from("angle_deg,critical_speed_kmh,mode\n");
+    for a in b {
+        match a.critical_speed_kmh {
+            Some(v) => s.push_str(&format!("{},{},{}\n", num(a.angle_deg), num(v), a.mode.as_str())),
+            None => s.push_str(&format!("{},,none up to {} km/h\n", num(a.angle_deg), num(a.top_kmh))),
+        }
+    }
+    s
+}
+
+/// `boundary.json`: manifest, run counts and every angle's diagnostics.
+pub fn boundary_json(r: &SweepResult) -> Result<String> {
+    let v = serde_json::json!({
+        "manifest": r.manifest,
+        "runs": { "grid": r.grid.len(), "refine": r.refine.len() },
+        "non_monotone_angles_deg": r.boundaries.iter().filter(|b| b.non_monotone).map(|b| b.angle_deg).collect::<Vec<_>>(),
+        "angles": r.boundaries,
+    });
+    let mut text = serde_json::to_string_pretty(&v).map_err(|e| Error::Run(e.to_string()))?;
+    text.push('\n');
+    Ok(text)
+}
+
+/// Write every final file except the plots, then the plots.
+pub fn write_results(dir: &Path, r: &SweepResult) -> Result<()> {
+    write_atomic(&dir.join(GRID), rows_csv(&r.grid).as_bytes())?;
+    write_atomic(&dir.join(REFINE), rows_csv(&r.refine).as_bytes())?;
+    write_atomic(&dir.join(BOUNDARY_CSV), boundary_csv(&r.boundaries).as_bytes())?;
+    write_atomic(&dir.join(BOUNDARY_JSON), boundary_json(r)?.as_bytes())?;
+    let mut t = String::from("kind,angle_deg,speed_kmh,wall_s\n");
+    for (kind, rows) in [(Kind::Grid, &r.grid), (Kind::Refine, &r.refine)] {
+        for x in rows {
+            t.push_str(&format!(
+                "{},{},{},{}\n",
+                kind.as_str(),
+                num(x.angle_deg),
+                num(x.speed_kmh),
+                num(x.outcome.wall_s)
+            ));
+        }
+    }
+    write_atomic(&dir.join(TIMING), t.as_bytes())?;
+    super::plot::write_plots(dir, r)
+}
