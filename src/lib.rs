@@ -27,6 +27,7 @@ pub mod elements;
 pub mod error;
 pub mod model;
 pub mod output;
+pub mod replay;
 pub mod spec;
 pub mod state;
 pub mod support;

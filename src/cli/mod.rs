@@ -6,7 +6,10 @@
 use clap::{Parser, Subcommand};
 
 pub mod equilibrium;
+pub mod merge;
 pub mod modes;
+pub mod replay;
+pub mod sweep;
 
 /// derail: rail-vehicle collision and derailment solver.
 #[derive(Debug, Parser)]
@@ -24,6 +27,12 @@ pub enum Command {
     Equilibrium(equilibrium::Args),
     /// Linear modes about equilibrium: natural frequency, damping ratio, label.
     Modes(modes::Args),
+    /// Angle–speed sweep: grid, derailment boundary, plots (resumable, shardable).
+    Sweep(sweep::Args),
+    /// Combine `sweep --shard` outputs into one sweep's files.
+    Merge(merge::Args),
+    /// Inspect an MCAP run log: topics, counts, time range, summary check, CSV, recovery.
+    Replay(replay::Args),
 }
 
 /// Run one subcommand.
@@ -31,5 +40,8 @@ pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
     match cmd {
         Command::Equilibrium(a) => equilibrium::run(a),
         Command::Modes(a) => modes::run(a),
+        Command::Sweep(a) => sweep::run(a),
+        Command::Merge(a) => merge::run(a),
+        Command::Replay(a) => replay::run(a),
     }
 }

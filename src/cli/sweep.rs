@@ -1,0 +1,184 @@
+//! `derail sweep`: the angle–speed grid, the derailment boundary per angle, plots;
+//! resumable, shardable (see `derail::sweep`).
+
+use crate::error::Error;
+use crate::sweep::grid::Shard;
+use crate::sweep::store::{self, Cache, Journal, Manifest};
+use crate::sweep::synthetic::{SyntheticKind, SyntheticRunner};
+use crate::sweep::{execute, CellRunner, Context, Plan};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Arguments.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Collision scenario file (scenarios/*.toml).
+    #[arg(long, required_unless_present = "synthetic")]
+    pub scenario: Option<PathBuf>,
+    /// Collision angles θ0, degrees, FROM:TO:STEP.
+    #[arg(long, default_value = "0:45:5")]
+    pub angles: String,
+    /// Speeds, km/h, FROM:TO:STEP.
+    #[arg(long, default_value = "50:250:10")]
+    pub speeds: String,
+    /// Bisection refinement of each critical speed down to this bracket, km/h.
+    #[arg(long, default_value_t = 1.0)]
+    pub refine_kmh: f64,
+    /// Start speed of the classic boundary procedure, km/h.
+    #[arg(long, default_value_t = 110.0)]
+    pub start_kmh: f64,
+    /// Output directory.
+    #[arg(long, default_value = "sweep-out")]
+    pub out: PathBuf,
+    /// Which runs write an MCAP log to DIR/mcap: none, boundary, all.
+    #[arg(long, default_value = "none")]
+    pub mcap: String,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Continue an interrupted sweep in --out (finished runs are reused).
+    #[arg(long)]
+    pub resume: bool,
+    /// Run only shard I of N (0-based), split by angle; combine with `derail merge`.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Run every cell for the scenario's full duration (no early stop).
+    #[arg(long)]
+    pub no_early_stop: bool,
+    /// Testing aid: replace the physics by a closed-form outcome function
+    /// (monotone, never, always, non-monotone).
+    #[arg(long, hide = true)]
+    pub synthetic: Option<String>,
+    /// Testing aid: sleep this long per synthetic run, ms.
+    #[arg(long, hide = true, default_value_t = 0)]
+    pub synthetic_delay_ms: u64,
+}
+
+fn runner(args: &Args) -> crate::Result<(String, Box<dyn CellRunner>)> {
+    if let Some(name) = &args.synthetic {
+        let kind = SyntheticKind::parse(name)?;
+        let r = SyntheticRunner {
+            kind,
+            delay: Duration::from_millis(args.synthetic_delay_ms),
+        };
+        return Ok((format!("synthetic:{}", kind.name()), Box::new(r)));
+    }
+    let path = args.scenario.as_ref().expect("clap requires --scenario");
+    if !path.exists() {
+        return Err(Error::input(path.display().to_string(), "-", "no such file"));
+    }
+    // The collision adapter (src/sweep/collision.rs) joins the module tree with
+    // the collision run; until then a physical sweep cannot run in this build.
+    Err(Error::Run(
+        "this build has no collision runner yet (src/sweep/collision.rs is wired when the \
+         collision module lands); use the testing aid --synthetic NAME"
+            .into(),
+    ))
+}
+
+/// Progress bar on stderr with ETA (hidden when stderr is not a terminal).
+pub fn progress(len: u64) -> ProgressBar {
+    let pb = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
+    if let Ok(style) =
+        ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed} elapsed, ETA {eta}")
+    {
+        pb.set_style(style);
+    }
+    pb
+}
+
+/// Load what `dir` already holds for a resume, checking it is the same sweep.
+fn resume_cache(dir: &Path, manifest: &Manifest) -> crate::Result<(Cache, usize)> {
+    let mut cache = Cache::new();
+    if dir.join(store::MANIFEST).exists() {
+        let old = store::read_manifest(dir)?;
+        if &old != manifest {
+            return Err(Error::input(
+                dir.join(store::MANIFEST).display().to_string(),
+                "-",
+                "--resume with different sweep parameters than the interrupted run",
+            ));
+        }
+    }
+    store::load_results(dir, &mut cache)?;
+    let n = store::load_journal(dir, &mut cache)?;
+    Ok((cache, n))
+}
+
+/// Run the subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let (runner_name, runner) = runner(&args)?;
+    let shard = match &args.shard {
+        Some(s) => Some(Shard::parse(s)?).filter(|s| s.count > 1),
+        None => None,
+    };
+    let manifest = Manifest {
+        format: 1,
+        runner: runner_name,
+        angles: args.angles.clone(),
+        speeds: args.speeds.clone(),
+        refine_kmh: args.refine_kmh,
+        start_kmh: args.start_kmh,
+        mcap: args.mcap.clone(),
+        early_stop: !args.no_early_stop,
+        shard: shard.map(|s| s.spelling()),
+    };
+    let plan = Plan::from_manifest(&manifest)?;
+    let dir = &args.out;
+    std::fs::create_dir_all(dir).map_err(|e| Error::output(dir, e))?;
+    let (cache, journaled) = if args.resume {
+        resume_cache(dir, &manifest)?
+    } else {
+        if dir.join(store::JOURNAL).exists() {
+            return Err(Error::input(
+                "--out",
+                "-",
+                format!(
+                    "{} holds an interrupted sweep ({}); pass --resume or remove it",
+                    dir.display(),
+                    store::JOURNAL
+                ),
+            )
+            .into());
+        }
+        (Cache::new(), 0)
+    };
+    store::write_manifest(dir, &manifest)?;
+    let threads = args.threads.unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    });
+    let journal = Journal::open(dir)?;
+    let pb = progress(plan.expected_runs());
+    let wall = Instant::now();
+    let ctx = Context {
+        runner: runner.as_ref(),
+        cache: &cache,
+        journal: Some(&journal),
+        progress: &pb,
+        dir,
+    };
+    let result = execute(&plan, &ctx, threads)?;
+    pb.finish_and_clear();
+    store::write_results(dir, &result)?;
+    journal.remove()?;
+    let runs = result.grid.len() + result.refine.len();
+    let reused = cache.len().min(runs);
+    println!(
+        "sweep {}: {} angles, {} runs ({} grid, {} refinement; {} reused{}), {:.2} s wall on {} threads",
+        plan.manifest.runner,
+        result.boundaries.len(),
+        runs,
+        result.grid.len(),
+        result.refine.len(),
+        reused,
+        if journaled > 0 { format!(", {journaled} from the journal") } else { String::new() },
+        wall.elapsed().as_secs_f64(),
+        threads
+    );
+    for b in &result.boundaries {
+        println!("  {:>6}°  {}", b.angle_deg, b.note);
+    }
+    println!("results in {}", dir.display());
+    Ok(())
+}
