@@ -34,6 +34,8 @@ const TIME_TOLERANCE_S: f64 = 1e-9;
 pub struct Recomputed {
     /// Samples (steps) replayed.
     pub samples: usize,
+    /// The log ended mid-step (a salvaged file); that step was left out.
+    pub incomplete_last_step: bool,
     /// Verdict.
     pub derailed: bool,
     /// Mode.
@@ -167,10 +169,13 @@ pub fn recompute(file: &McapFile) -> Result<Option<Recomputed>> {
             }
         }
     }
-    let n = series[0].len();
+    // A salvaged log may end mid-step (some wheels logged, others not): replay
+    // the common prefix only.
+    let longest = series.iter().map(Vec::len).max().unwrap_or(0);
+    let n = series.iter().map(Vec::len).min().unwrap_or(0);
     for (i, s) in series.iter().enumerate() {
         let id = &monitor.wheels[i].id;
-        if s.len() != n || s.iter().zip(&series[0]).any(|(a, b)| a.0 != b.0) {
+        if s[..n].iter().zip(&series[0]).any(|(a, b)| a.0 != b.0) || longest > n + 1 {
             return Err(Error::input(
                 &name,
                 format!("/wheels/{id}"),
@@ -187,6 +192,7 @@ pub fn recompute(file: &McapFile) -> Result<Option<Recomputed>> {
     }
     Ok(Some(Recomputed {
         samples: n,
+        incomplete_last_step: longest > n,
         derailed: monitor.derailed,
         mode: monitor.mode,
         derail_time_s: monitor.derail_time,

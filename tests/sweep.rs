@@ -1,0 +1,402 @@
+//! Sweep, merge and replay: boundary search against closed-form synthetic outcome
+//! functions, determinism across thread counts, shards merged equal to the
+//! unsharded result, resume after a kill, replay of valid, tampered, truncated
+//! and corrupted MCAP logs.
+
+use derail::criteria::Mode;
+use derail::output::{flat_schema, McapLog, McapOptions};
+use derail::sweep::store::{self, Cache, Manifest, SweepResult};
+use derail::sweep::synthetic::{
+    monotone_critical_kmh, non_monotone_bands_kmh, SyntheticKind, SyntheticRunner,
+};
+use derail::sweep::{execute, Context, Plan};
+use indicatif::ProgressBar;
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const EXE: &str = env!("CARGO_BIN_EXE_derail");
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("derail-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn manifest(kind: SyntheticKind) -> Manifest {
+    Manifest {
+        format: 1,
+        runner: format!("synthetic:{}", kind.name()),
+        angles: "0:45:5".into(),
+        speeds: "50:250:10".into(),
+        refine_kmh: 1.0,
+        start_kmh: 110.0,
+        mcap: "none".into(),
+        early_stop: true,
+        shard: None,
+    }
+}
+
+fn sweep(kind: SyntheticKind, threads: usize, dir: &Path) -> SweepResult {
+    let plan = Plan::from_manifest(&manifest(kind)).unwrap();
+    let runner = SyntheticRunner::new(kind);
+    let cache = Cache::new();
+    let pb = ProgressBar::hidden();
+    let ctx = Context {
+        runner: &runner,
+        cache: &cache,
+        journal: None,
+        progress: &pb,
+        dir,
+    };
+    execute(&plan, &ctx, threads).unwrap()
+}
+
+/// Contract: for a monotone outcome with critical speed vc(θ) = 97.3 + 2.9θ, every
+/// angle's refined critical speed v satisfies vc ≤ v ≤ vc + 1 km/h (the refine
+/// bracket), the safe end of the bracket lies below vc, the classic procedure and
+/// the lowest derailing grid speed agree, nothing is flagged non-monotone, and the
+/// mode is the one of the run at the critical speed (jumping below 20°).
+#[test]
+fn boundary_of_monotone_outcome() {
+    let r = sweep(SyntheticKind::Monotone, 2, &tmp("mono"));
+    assert_eq!(r.grid.len(), 210);
+    assert_eq!(r.boundaries.len(), 10);
+    for b in &r.boundaries {
+        let vc = monotone_critical_kmh(b.angle_deg);
+        let v = b.critical_speed_kmh.unwrap();
+        assert!(v >= vc && v <= vc + 1.0, "θ {} v {v} vc {vc}", b.angle_deg);
+        let lo = b.safe_below_kmh.unwrap();
+        assert!(lo < vc && v - lo <= 1.0);
+        let grid_vc = (vc / 10.0).ceil() * 10.0;
+        assert_eq!(b.grid_critical_kmh, Some(grid_vc));
+        assert_eq!(b.classic_kmh, b.grid_critical_kmh);
+        assert!(!b.non_monotone);
+        // 10 km/h bracket halved to ≤ 1 km/h: 4 runs.
+        assert_eq!(b.refinement_speeds_kmh.len(), 4);
+        let want = if b.angle_deg < 20.0 { Mode::Jumping } else { Mode::Climbing };
+        assert_eq!(b.mode, want);
+    }
+    assert_eq!(r.refine.len(), 40);
+}
+
+/// Contract: an outcome that never derails reports an empty critical speed and
+/// "none up to 250 km/h" in boundary.csv, with no refinement runs.
+#[test]
+fn boundary_of_never_derailing_outcome() {
+    let r = sweep(SyntheticKind::Never, 1, &tmp("never"));
+    assert!(r.boundaries.iter().all(|b| b.critical_speed_kmh.is_none() && b.mode == Mode::None));
+    assert!(r.refine.is_empty());
+    let csv = store::boundary_csv(&r.boundaries);
+    assert!(csv.starts_with("angle_deg,critical_speed_kmh,mode\n0,,none up to 250 km/h\n"), "{csv}");
+    assert_eq!(csv.lines().count(), 11);
+}
+
+/// Contract: an outcome that always derails has its critical speed at the bottom
+/// of the range (50 km/h), nothing to bisect below it, and says so.
+#[test]
+fn boundary_of_always_derailing_outcome() {
+    let r = sweep(SyntheticKind::Always, 2, &tmp("always"));
+    for b in &r.boundaries {
+        assert_eq!(b.critical_speed_kmh, Some(50.0));
+        assert_eq!(b.safe_below_kmh, None);
+        assert!(b.refinement_speeds_kmh.is_empty());
+        assert!(b.note.contains("at or below 50"), "{}", b.note);
+        assert!(!b.non_monotone);
+    }
+}
+
+/// Contract: for an outcome derailing in [lo, lo + 25) and again from hi, the
+/// critical speed is the lowest derailing one (lo ≤ v ≤ lo + 1), the safe grid
+/// speeds above it and the derailing ones above those are reported, the angle is
+/// flagged non-monotone, and the classic procedure's different answer (first
+/// derailing grid speed ≥ hi where 110 km/h is safe) is kept and noted.
+#[test]
+fn boundary_of_non_monotone_outcome() {
+    let r = sweep(SyntheticKind::NonMonotone, 2, &tmp("nonmono"));
+    for b in &r.boundaries {
+        let (lo, up, hi) = non_monotone_bands_kmh(b.angle_deg);
+        let v = b.critical_speed_kmh.unwrap();
+        assert!(v >= lo && v <= lo + 1.0, "θ {} v {v}", b.angle_deg);
+        assert!(b.non_monotone);
+        let grid: Vec<f64> = (0..21).map(|i| 50.0 + 10.0 * i as f64).collect();
+        let safe_above: Vec<f64> = grid.iter().copied().filter(|&s| s > lo && s >= up && s < hi).collect();
+        let again: Vec<f64> = grid.iter().copied().filter(|&s| s >= hi).collect();
+        assert_eq!(b.safe_above_critical_kmh, safe_above);
+        assert_eq!(b.derail_again_kmh, again);
+        if SyntheticKind::NonMonotone.derails(b.angle_deg, 110.0) {
+            // Stepping down from 110 km/h stays inside the low band.
+            assert_eq!(b.classic_kmh, b.grid_critical_kmh);
+        } else {
+            assert_eq!(b.classic_kmh, Some(again[0]));
+            assert!(b.note.contains("classic procedure"), "{}", b.note);
+        }
+        assert!(b.note.contains("NOT MONOTONE"), "{}", b.note);
+    }
+    let json = store::boundary_json(&r).unwrap();
+    assert!(json.contains("\"non_monotone_angles_deg\""));
+}
+
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.path().is_file())
+        .map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap()))
+        .filter(|(n, _)| n != store::TIMING)
+        .collect();
+    v.sort();
+    v
+}
+
+fn assert_same_files(a: &Path, b: &Path) {
+    let (fa, fb) = (files(a), files(b));
+    let names = |f: &[(String, Vec<u8>)]| f.iter().map(|x| x.0.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&fa), names(&fb));
+    for ((n, x), (_, y)) in fa.iter().zip(&fb) {
+        assert!(x == y, "{n} differs between {} and {}", a.display(), b.display());
+    }
+}
+
+/// Contract: the files written for 1 and 2 threads are bit-identical (all but
+/// timing.csv), and contain the eight expected outputs.
+#[test]
+fn thread_count_does_not_change_files() {
+    let (a, b) = (tmp("t1"), tmp("t2"));
+    for (dir, threads) in [(&a, 1), (&b, 2)] {
+        let r = sweep(SyntheticKind::NonMonotone, threads, dir);
+        store::write_manifest(dir, &r.manifest).unwrap();
+        store::write_results(dir, &r).unwrap();
+    }
+    assert_same_files(&a, &b);
+    let names: Vec<String> = files(&a).into_iter().map(|f| f.0).collect();
+    assert_eq!(
+        names,
+        ["boundary.csv", "boundary.json", "boundary.png", "boundary.svg", "grid.csv", "refine.csv", "sweep.json"]
+    );
+    assert!(a.join(store::TIMING).exists());
+}
+
+fn derail(args: &[&str]) -> std::process::Output {
+    Command::new(EXE).args(args).output().unwrap()
+}
+
+fn sweep_cli(out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut a = vec!["sweep", "--synthetic", "non-monotone", "--angles", "0:45:5", "--out", out.to_str().unwrap()];
+    a.extend_from_slice(extra);
+    derail(&a)
+}
+
+/// Contract: three shards (0/3, 1/3, 2/3, on different thread counts) merged with
+/// `derail merge` give the same files as one unsharded run; a merge missing a
+/// shard, or mixing sweeps, is an input error (exit 2).
+#[test]
+fn shards_merged_equal_unsharded() {
+    let root = tmp("shards");
+    let whole = root.join("whole");
+    assert!(sweep_cli(&whole, &["--threads", "2"]).status.success());
+    let mut dirs = Vec::new();
+    for i in 0..3 {
+        let d = root.join(format!("s{i}"));
+        let threads = (i + 1).to_string();
+        let o = sweep_cli(&d, &["--shard", &format!("{i}/3"), "--threads", &threads]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        dirs.push(d.to_str().unwrap().to_string());
+    }
+    let merged = root.join("merged");
+    let mut a = vec!["merge", "--out", merged.to_str().unwrap()];
+    a.extend(dirs.iter().map(String::as_str));
+    let o = derail(&a);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_same_files(&whole, &merged);
+    // A missing shard.
+    let o = derail(&["merge", "--out", root.join("bad").to_str().unwrap(), &dirs[0], &dirs[2]]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("missing shards 1/3"));
+    // A shard of another sweep.
+    let other = root.join("other");
+    assert!(derail(&["sweep", "--synthetic", "monotone", "--shard", "1/3", "--out", other.to_str().unwrap()]).status.success());
+    let o = derail(&["merge", "--out", root.join("bad2").to_str().unwrap(), &dirs[0], other.to_str().unwrap(), &dirs[2]]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+/// Contract: a sweep killed mid-way keeps its finished runs in journal.csv; a
+/// torn last line is tolerated; `--resume` finishes with files identical to an
+/// uninterrupted run and removes the journal; without `--resume` the interrupted
+/// directory is refused (exit 2).
+#[test]
+fn resume_after_kill_gives_same_files() {
+    let root = tmp("resume");
+    let whole = root.join("whole");
+    assert!(sweep_cli(&whole, &[]).status.success());
+    let dir = root.join("killed");
+    let mut child = Command::new(EXE)
+        .args(["sweep", "--synthetic", "non-monotone", "--synthetic-delay-ms", "20", "--threads", "2", "--out"])
+        .arg(&dir)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let journal = dir.join(store::JOURNAL);
+    let t0 = std::time::Instant::now();
+    loop {
+        let n = std::fs::read_to_string(&journal).map_or(0, |s| s.lines().count());
+        if n >= 40 || t0.elapsed().as_secs() > 20 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!dir.join(store::GRID).exists(), "killed before the end");
+    let done = std::fs::read_to_string(&journal).unwrap().lines().count();
+    assert!((40..250).contains(&done), "{done} runs journaled");
+    // A run killed mid-write leaves a torn line.
+    use std::io::Write;
+    std::fs::OpenOptions::new().append(true).open(&journal).unwrap().write_all(b"grid,45,2").unwrap();
+    let o = sweep_cli(&dir, &[]);
+    assert_eq!(o.status.code(), Some(2), "refused without --resume");
+    let o = sweep_cli(&dir, &["--resume"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains(&format!("{done} from the journal")));
+    assert!(!journal.exists());
+    assert_same_files(&whole, &dir);
+    // Resuming with other parameters is refused.
+    let o = sweep_cli(&dir, &["--resume", "--refine-kmh", "2"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+/// Contract: bad sweep options are one-line input errors (exit 2) naming the flag.
+#[test]
+fn bad_sweep_options_are_input_errors() {
+    let out = tmp("badopts");
+    for (flag, value) in [("--angles", "0:45"), ("--speeds", "250:50:10"), ("--shard", "3/3"), ("--mcap", "some"), ("--refine-kmh", "0")] {
+        let o = sweep_cli(&out.join("x"), &[flag, value]);
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains(flag), "{flag}");
+    }
+}
+
+// ------------------------------------------------------------------ replay
+
+/// Writes a run log by the replay contract: one wheelset, 200 steps of 1 ms. The
+/// left wheel climbs with its flange (DC 78/60 = 1.3, lift 0.625 mm per step from
+/// step 50) to 31.25 mm, leaves the rail at step 100 and drifts 3 mm per step
+/// sideways to 125 mm; lateral passes 55 mm at step 118 (57 mm). Hand-derived
+/// summary: derailed (climbing) at 0.118 s; max DC 1.3 (left), 0 (right); max
+/// lift 31.25 mm; max lateral 125 mm; WLRR 20/140 before step 100 and 1 after
+/// (max 1, 100 exceedances); DC exceedances 50.
+fn write_log(path: &Path, summary: serde_json::Value) {
+    let opts = McapOptions { flush_every_s: 0.02, ..Default::default() };
+    let mut log = McapLog::create(path, opts).unwrap();
+    let fields = [("p_n", "number"), ("q_n", "number"), ("lift_m", "number"), ("lateral_m", "number"), ("rail_contact", "boolean"), ("flange_contact", "boolean")];
+    let schema = flat_schema("derail.Wheel", &fields);
+    let l = log.add_json_channel("/wheels/car1.ws1.left", "derail.Wheel", &schema).unwrap();
+    let r = log.add_json_channel("/wheels/car1.ws1.right", "derail.Wheel", &schema).unwrap();
+    let ws = log.add_json_channel("/wheelsets/car1.ws1", "derail.Wheelset", &flat_schema("derail.Wheelset", &[("wlrr", "number|null")])).unwrap();
+    for k in 0..200u32 {
+        let t = k as f64 * 1e-3;
+        let (p, q, lift, lat, rc, fc) = match k {
+            0..=49 => (60e3, 24e3, 0.0, 0.0, true, false),
+            50..=99 => (60e3, 78e3, (k - 50) as f64 * 0.000625, 0.0, true, true),
+            _ => (0.0, 0.0, 0.03125, (0.003 * (k - 99) as f64).min(0.125), false, false),
+        };
+        log.write(l, t, &json!({"p_n": p, "q_n": q, "lift_m": lift, "lateral_m": lat, "rail_contact": rc, "flange_contact": fc})).unwrap();
+        log.write(r, t, &json!({"p_n": 80e3, "q_n": 0.0, "lift_m": 0.0, "lateral_m": 0.0, "rail_contact": true, "flange_contact": false})).unwrap();
+        let wlrr = if k < 100 { 20.0 / 140.0 } else { 1.0 };
+        log.write(ws, t, &json!({"wlrr": wlrr})).unwrap();
+    }
+    log.write_metadata_json("summary", &summary).unwrap();
+    log.finish().unwrap();
+}
+
+fn hand_summary() -> serde_json::Value {
+    json!({
+        "derailed": true, "mode": "climbing", "derail_time_s": 0.118, "first_derailed": "car1.ws1",
+        "wheels": [
+            {"id": "car1.ws1.left", "max_dc": 1.3, "max_lift_mm": 31.25, "max_lateral_mm": 125.0},
+            {"id": "car1.ws1.right", "max_dc": 0.0, "max_lift_mm": 0.0, "max_lateral_mm": 0.0}
+        ],
+        "wheelsets": [{"id": "car1.ws1", "max_wlrr": 1.0}],
+        "dc_exceedances": 50, "wlrr_exceedances": 100
+    })
+}
+
+/// Contract: replay lists the three topics with 200 messages over 0–0.199 s,
+/// recomputes the hand-derived summary from the series and reports agreement;
+/// --csv writes one CSV per topic with a header and 200 rows.
+#[test]
+fn replay_recomputes_the_stored_summary() {
+    let dir = tmp("replay-ok");
+    let path = dir.join("run.mcap");
+    write_log(&path, hand_summary());
+    let csv = dir.join("csv");
+    let o = derail(&["replay", path.to_str().unwrap(), "--json", "--csv", csv.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["messages"], 600);
+    assert_eq!(v["topics"].as_array().unwrap().len(), 3);
+    assert_eq!(v["topics"][0]["messages"], 200);
+    assert_eq!(v["time_range_s"][1].as_f64().unwrap(), 0.199);
+    assert_eq!(v["summary_check"]["agrees"], true, "{:#}", v["summary_check"]);
+    assert_eq!(v["recomputed_summary"]["samples"], 200);
+    let files = v["csv"].as_array().unwrap();
+    assert_eq!(files.len(), 3);
+    let text = std::fs::read_to_string(files[0].as_str().unwrap()).unwrap();
+    assert_eq!(text.lines().count(), 201);
+}
+
+/// Contract: a stored summary that disagrees with the series (a max DC of 1.2
+/// instead of 1.3, a jumping mode) is reported field by field and the command
+/// fails with exit code 1.
+#[test]
+fn replay_reports_a_wrong_summary() {
+    let dir = tmp("replay-bad");
+    let path = dir.join("run.mcap");
+    let mut s = hand_summary();
+    s["wheels"][0]["max_dc"] = json!(1.2);
+    s["mode"] = json!("jumping");
+    write_log(&path, s);
+    let o = derail(&["replay", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("DISAGREES") && out.contains("wheels[car1.ws1.left].max_dc: stored 1.2, recomputed 1.3"), "{out}");
+    assert!(out.contains("mode: stored \"jumping\", recomputed \"climbing\""), "{out}");
+}
+
+/// Contract: a truncated log (no footer, no summary) is a clean input error
+/// (exit 2, names the file, no panic); --recover salvages the complete chunks
+/// into a valid file that replay reads, with the summary check marked as not
+/// stored; a corrupted byte inside a chunk is a clean input error too.
+#[test]
+fn replay_of_truncated_and_corrupted_files() {
+    let dir = tmp("replay-damaged");
+    let path = dir.join("run.mcap");
+    write_log(&path, hand_summary());
+    let bytes = std::fs::read(&path).unwrap();
+    let cut = dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();
+    let o = derail(&["replay", cut.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("cut.mcap") && !err.contains("panicked"), "{err}");
+    let fixed = dir.join("fixed.mcap");
+    let o = derail(&["replay", cut.to_str().unwrap(), "--recover", fixed.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let n = v["messages"].as_u64().unwrap();
+    assert!(n > 0 && n < 600, "{n}");
+    // Whole steps replayed; a step cut between its wheel messages is left out.
+    let steps = v["recomputed_summary"]["samples"].as_u64().unwrap();
+    assert!(steps > 0 && steps * 3 <= n && n < steps * 3 + 3, "{steps} steps, {n} messages");
+    assert_eq!(v["summary_check"]["stored"], false);
+    assert!(derail(&["replay", fixed.to_str().unwrap()]).status.success());
+    let mut bad = bytes.clone();
+    let mid = bad.len() / 2;
+    bad[mid] ^= 0x5a;
+    let corrupt = dir.join("corrupt.mcap");
+    std::fs::write(&corrupt, &bad).unwrap();
+    let o = derail(&["replay", corrupt.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"));
+}
