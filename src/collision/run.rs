@@ -117,16 +117,16 @@ pub struct RunSummary {
 
 /// Something that watches a run (MCAP writer, progress display).
 pub trait Observer {
-    /// Called at t = 0 and at every output interval with a freshly evaluated
-    /// workspace for `state`.
-    fn sample(&mut self, sc: &Scenario, state: &State, ws: &Workspace, forces: &CollisionForces, wheels: &[WheelSample], monitor: &Monitor) -> Result<()>;
+    /// Called at t = 0 and after every step with a freshly evaluated workspace
+    /// for `state`; `output_due` marks the output interval (and the last sample).
+    fn sample(&mut self, sc: &Scenario, state: &State, ws: &Workspace, forces: &CollisionForces, wheels: &[WheelSample], monitor: &Monitor, output_due: bool) -> Result<()>;
 }
 
 /// An observer that does nothing.
 pub struct NoObserver;
 
 impl Observer for NoObserver {
-    fn sample(&mut self, _: &Scenario, _: &State, _: &Workspace, _: &CollisionForces, _: &[WheelSample], _: &Monitor) -> Result<()> {
+    fn sample(&mut self, _: &Scenario, _: &State, _: &Workspace, _: &CollisionForces, _: &[WheelSample], _: &Monitor, _: bool) -> Result<()> {
         Ok(())
     }
 }
@@ -221,7 +221,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
     let mut samples = vec![WheelSample::default(); reference.len()];
     forces.wheel_rail.samples(&sc.model, &ws.eval.kin, &reference, &mut samples);
     monitor.update(0.0, &samples);
-    observer.sample(sc, &state, &ws, &forces, &samples, &monitor)?;
+    observer.sample(sc, &state, &ws, &forces, &samples, &monitor, true)?;
     let steps_total = (duration / dt).round() as usize;
     let out_every = ((sc.run.output_interval_s / dt).round() as usize).max(1);
     let mut worst_balance: f64 = 0.0;
@@ -247,14 +247,10 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
         let extent = sc.obstacle_parts.iter().map(|p| p.centre.norm() + p.half.norm()).fold(0.0, f64::max);
         let clear = (ob.r.y.abs() - extent > half_width) || ob.r.x + extent < state.bodies[sc.head].r.x - 30.0;
         quiet = if !touching && steady && clear { quiet + dt } else { 0.0 };
-        if k % out_every == 0 || k == steps_total {
-            observer.sample(sc, &state, &ws, &forces, &samples, &monitor)?;
-        }
-        if opts.early_stop && settled_rule(monitor.derailed, quiet) {
+        let stop = opts.early_stop && settled_rule(monitor.derailed, quiet);
+        observer.sample(sc, &state, &ws, &forces, &samples, &monitor, k % out_every == 0 || k == steps_total || stop)?;
+        if stop {
             stopped_early = k < steps_total;
-            if stopped_early {
-                observer.sample(sc, &state, &ws, &forces, &samples, &monitor)?;
-            }
             break;
         }
     }

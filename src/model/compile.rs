@@ -589,6 +589,7 @@ pub fn add_vehicle(
         wheelsets,
         wheel_radius: r0,
         contact_half_spacing: e0,
+        carbody_size: Vector3::new(len, g.carbody_width_m, g.carbody_height_m),
     });
     Ok(())
 }

@@ -58,6 +58,8 @@ pub struct VehicleIndex {
     pub wheel_radius: f64,
     /// Lateral half distance between the nominal wheel–rail contact points, m.
     pub contact_half_spacing: f64,
+    /// Car-body length, width, height (for drawing and placing), m.
+    pub carbody_size: Vector3<f64>,
 }
 
 /// The compiled model.
