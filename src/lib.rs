@@ -19,6 +19,7 @@
 //!   input, 1 for a failed run.
 
 pub mod cli;
+pub mod contact;
 pub mod error;
 pub mod spec;
 pub mod util;

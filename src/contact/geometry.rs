@@ -1,0 +1,273 @@
+//! Contact search of one wheel against its rail on the true 3-D wheel surface.
+//!
+//! Method. The wheel is a surface of revolution p(s, θ) = c + σ(d + s)·a + r(s)·u(θ)
+//! (a the axle direction, u ⊥ a, σ the side sign, d the taping-line half distance).
+//! The rail is a straight extrusion along x, so every rail normal is ⊥ x and a
+//! contact point on the wheel must have its normal ⊥ x too. For each profile
+//! abscissa s that fixes the angle on the rolling circle in closed form — the
+//! normal is ∝ u − σ r′(s)·a, so u·x = σ r′ a_x, i.e. u = α e1 + √(1−α²) e2 with
+//! e1 = unit(x − a_x a), e2 = a × e1 (downward), α = σ r′ a_x/√(1 − a_x²). The
+//! resulting curve ("contact locus", the wheel silhouette seen along x) is exact for
+//! any yaw, roll and lift, and the 3-D problem becomes a 2-D one in the y–z plane.
+//!
+//! Along the locus the vertical gap g(s) = p_z − z_rail(σ p_y) is scanned at 1 mm,
+//! local minima are refined by two parabolic fits (1 mm, then 0.1 mm), and every
+//! connected region with g < 0 gives one patch at its deepest point, where wheel and
+//! rail slopes agree; the normal approach is δ = −g·cos γ (γ the contact angle).
+//! Principal relative curvatures: along x, A = ½·cos φ_w/r (wheel parallel circle;
+//! the rail is straight); across, B = ½(κ_wheel + κ_rail) from the profile
+//! curvatures (convex positive). The small misalignment (yaw) of the wheel's and the
+//! rail's principal directions is neglected. B is floored at 1e-3·A (conformal
+//! contact lies outside Hertz theory).
+
+use super::track::{Side, TrackGeometry};
+use nalgebra::{Matrix3, Vector3};
+
+/// Most patches reported per wheel.
+pub const MAX_PATCHES: usize = 4;
+
+/// Geometry of one contact patch (track frame, SI).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct GeomPatch {
+    /// Profile coordinate of the contact point on the wheel (from the taping line,
+    /// positive toward the field side), m.
+    pub s_wheel: f64,
+    /// Side-local lateral position of the contact point on the rail (from the track
+    /// centre), m.
+    pub l_rail: f64,
+    /// Contact point on the wheel surface, m.
+    pub wheel_point: Vector3<f64>,
+    /// Contact point on the rail surface (vertically below/above the wheel point), m.
+    pub rail_point: Vector3<f64>,
+    /// Unit normal of the rail surface, pointing into the wheel.
+    pub normal: Vector3<f64>,
+    /// Contact angle (normal from vertical), rad; positive when the normal points
+    /// toward the track centre (flange side).
+    pub contact_angle: f64,
+    /// Normal approach (penetration), m, > 0.
+    pub penetration: f64,
+    /// Wheel radius at the contact point (rolling radius), m.
+    pub rolling_radius: f64,
+    /// Relative curvature along the rolling direction, A (1/m).
+    pub curv_a: f64,
+    /// Relative curvature across, B (1/m).
+    pub curv_b: f64,
+}
+
+/// Wheelset pose quantities shared by both wheels.
+#[derive(Debug, Clone, Copy)]
+pub struct PoseFrame {
+    /// Wheelset centre, m.
+    pub c: Vector3<f64>,
+    /// Axle direction (wheelset y), unit.
+    pub a: Vector3<f64>,
+    /// Forward direction in the wheel plane, unit.
+    pub e1: Vector3<f64>,
+    /// Downward direction in the wheel plane, unit (e2 = a × e1).
+    pub e2: Vector3<f64>,
+    /// |x − a_x a| = √(1 − a_x²).
+    pub q: f64,
+}
+
+impl PoseFrame {
+    /// From the centre and the rotation wheelset → track.
+    #[inline]
+    pub fn new(c: Vector3<f64>, rot: &Matrix3<f64>) -> PoseFrame {
+        let a: Vector3<f64> = rot.column(1).into_owned();
+        let ex = Vector3::x();
+        let mut e1 = ex - a * a.x;
+        let mut q = e1.norm();
+        if q < 1e-9 {
+            // Axle along the track: degenerate; use the wheelset's own x.
+            e1 = rot.column(0).into_owned();
+            q = 1e-9;
+        } else {
+            e1 /= q;
+        }
+        let e2 = a.cross(&e1);
+        PoseFrame { c, a, e1, e2, q }
+    }
+}
+
+/// A point of the contact locus at profile abscissa s.
+#[derive(Debug, Clone, Copy)]
+struct LocusPoint {
+    p: Vector3<f64>,
+}
+
+#[inline]
+fn locus(f: &PoseFrame, sigma: f64, d: f64, s: f64, r: f64, r1: f64) -> LocusPoint {
+    let alpha = (sigma * r1 * f.a.x / f.q).clamp(-0.999, 0.999);
+    let beta = (1.0 - alpha * alpha).sqrt();
+    let u = f.e1 * alpha + f.e2 * beta;
+    LocusPoint { p: f.c + f.a * (sigma * (d + s)) + u * r }
+}
+
+/// Coarse stride over the wheel table (1 mm).
+const STRIDE: usize = 10;
+const MAX_NODES: usize = 256;
+
+/// Vertical gap along the locus at `s` (+∞ off the wheel or the rail) and the point.
+#[inline]
+fn gap_at(g: &TrackGeometry, f: &PoseFrame, sigma: f64, s: f64) -> (f64, Vector3<f64>, [f64; 3], [f64; 3]) {
+    let Some(w) = g.wheel.eval(s) else {
+        return (f64::INFINITY, f.c, [0.0; 3], [0.0; 3]);
+    };
+    let lp = locus(f, sigma, g.taping_half, s, w[0], w[1]);
+    match g.rail.eval(sigma * lp.p.y) {
+        Some(rz) => (lp.p.z - rz[0], lp.p, w, rz),
+        None => (f64::INFINITY, lp.p, w, [0.0; 3]),
+    }
+}
+
+/// Vertex of the parabola through (−h, gm), (0, g0), (h, gp), as an offset in [−h, h].
+#[inline]
+fn parabola(gm: f64, g0: f64, gp: f64, h: f64) -> f64 {
+    let den = gm - 2.0 * g0 + gp;
+    if den > 0.0 && gm.is_finite() && gp.is_finite() {
+        (0.5 * (gm - gp) / den * h).clamp(-h, h)
+    } else {
+        0.0
+    }
+}
+
+/// Search the contact patches of the wheel on `side`; writes up to `MAX_PATCHES`
+/// into `out` and returns how many. `max_pen` (m) discards regions deeper than it.
+/// Allocation-free.
+pub fn search_wheel(g: &TrackGeometry, side: Side, f: &PoseFrame, max_pen: f64, out: &mut [GeomPatch; MAX_PATCHES]) -> usize {
+    let sigma = side.sign();
+    let d = g.taping_half;
+    // Quick reject: every wheel point is at least this high.
+    let lowest = f.c.z - (d + g.wheel.u1().abs().max(g.wheel.u0.abs())) * f.a.z.abs() - g.r_max;
+    if lowest > 1e-3 {
+        return 0;
+    }
+    // Range of s whose locus lies over the rail: ℓ(s) ≈ σ(c_y + r0 e2_y) + (d + s) a_y.
+    let (w0, w1) = (g.wheel.u0, g.wheel.u1());
+    let (mut s_lo, mut s_hi) = (w0, w1);
+    if f.a.y > 0.2 {
+        let base = sigma * (f.c.y + g.r0 * f.e2.y);
+        let margin = 5e-3 + 0.05 * f.e2.y.abs();
+        s_lo = ((g.rail.u0 - margin - base) / f.a.y - d).max(w0);
+        s_hi = ((g.rail.u1() + margin - base) / f.a.y - d).min(w1);
+        if s_lo >= s_hi {
+            return 0;
+        }
+    }
+    let hs = g.wheel.h;
+    let i0 = ((s_lo - w0) / hs).floor().max(0.0) as usize;
+    let i1 = (((s_hi - w0) / hs).ceil() as usize).min(g.wheel.nodes.len() - 1);
+    let mut gaps = [f64::INFINITY; MAX_NODES];
+    let mut n = 0;
+    let mut i = i0;
+    while i <= i1 && n < MAX_NODES {
+        let w = g.wheel.nodes[i];
+        let s = w0 + hs * i as f64;
+        let lp = locus(f, sigma, d, s, w[0], w[1]);
+        gaps[n] = match g.rail.value(sigma * lp.p.y) {
+            Some(z) => lp.p.z - z,
+            None => f64::INFINITY,
+        };
+        n += 1;
+        i += STRIDE;
+    }
+    let big_h = hs * STRIDE as f64;
+    let s_of = |k: usize| w0 + hs * (i0 + k * STRIDE) as f64;
+
+    let mut count = 0;
+    // Highest gap seen since the last candidate: a region boundary lies between two
+    // minima iff it is ≥ 0.
+    let mut sep = f64::INFINITY;
+    let mut prev_candidate = false;
+    let mut region_deep = false;
+    let mut region_has_patch = false;
+    for k in 0..n {
+        let g0 = gaps[k];
+        let gm = if k > 0 { gaps[k - 1] } else { f64::INFINITY };
+        let gp = if k + 1 < n { gaps[k + 1] } else { f64::INFINITY };
+        if k > 0 {
+            sep = sep.max(gm);
+        }
+        // Candidate: discrete local minimum that is near contact.
+        if !(g0.is_finite() && g0 <= gm && g0 < gp && g0 < 5e-4) {
+            continue;
+        }
+        // Two-level parabolic refinement.
+        let mut s = s_of(k) + parabola(gm, g0, gp, big_h);
+        let hf = 0.1 * big_h;
+        let (a, _, _, _) = gap_at(g, f, sigma, s - hf);
+        let (b, _, _, _) = gap_at(g, f, sigma, s);
+        let (c, _, _, _) = gap_at(g, f, sigma, s + hf);
+        if a.is_finite() && c.is_finite() && b.is_finite() {
+            s += parabola(a, b, c, hf);
+        }
+        let (gs, p, w, rz) = gap_at(g, f, sigma, s);
+        if !(gs < 0.0) || !gs.is_finite() {
+            continue;
+        }
+        let same_region = prev_candidate && sep < 0.0;
+        prev_candidate = true;
+        sep = f64::NEG_INFINITY;
+        if !same_region {
+            region_deep = false;
+            region_has_patch = false;
+        }
+        if region_deep {
+            continue;
+        }
+        if -gs > max_pen {
+            // Under or beside the head, not a surface contact: drop the whole region.
+            if region_has_patch {
+                count -= 1;
+            }
+            region_deep = true;
+            region_has_patch = false;
+            continue;
+        }
+        let rail_slope = rz[1];
+        let cos_g = 1.0 / (1.0 + rail_slope * rail_slope).sqrt();
+        let pen = -gs * cos_g;
+        let (r, r1, r2) = (w[0], w[1], w[2]);
+        let kw_x = 1.0 / (r * (1.0 + r1 * r1).sqrt());
+        let kw_y = -r2 / (1.0 + r1 * r1).powf(1.5);
+        let kr_y = -rz[2] * cos_g * cos_g * cos_g;
+        let ca = 0.5 * kw_x;
+        let cb = (0.5 * (kw_y + kr_y)).max(1e-3 * ca);
+        let patch = GeomPatch {
+            s_wheel: s,
+            l_rail: sigma * p.y,
+            wheel_point: p,
+            rail_point: Vector3::new(p.x, p.y, rz[0]),
+            normal: Vector3::new(0.0, -sigma * rail_slope * cos_g, cos_g),
+            contact_angle: rail_slope.atan(),
+            penetration: pen,
+            rolling_radius: r,
+            curv_a: ca,
+            curv_b: cb,
+        };
+        if region_has_patch {
+            // Same penetration region as the previous patch: keep the deeper one.
+            if pen > out[count - 1].penetration {
+                out[count - 1] = patch;
+            }
+        } else if count < MAX_PATCHES {
+            out[count] = patch;
+            count += 1;
+            region_has_patch = true;
+        }
+    }
+    count
+}
+
+/// Smallest vertical gap between the wheel locus and the rail (m; +∞ when no part
+/// of the wheel is over the rail). Used to seed quasi-static solutions.
+pub fn min_gap(g: &TrackGeometry, side: Side, f: &PoseFrame) -> f64 {
+    let sigma = side.sign();
+    let mut best = f64::INFINITY;
+    let mut s = g.wheel.u0;
+    while s <= g.wheel.u1() {
+        best = best.min(gap_at(g, f, sigma, s).0);
+        s += 2e-4;
+    }
+    best
+}

@@ -1,0 +1,174 @@
+//! Profile file loaders: two-column text (lateral, vertical; mm) and SIMPACK-style
+//! `.prw` (wheel) / `.prr` (rail) ASCII profiles. Errors name file, line and reason.
+//!
+//! Two-column files use the conventions of [`Profile`](super::profile::Profile):
+//! lateral positive toward the field side, vertical positive up, mm; `#` starts a
+//! comment; blank lines are ignored; columns separated by spaces, tabs, `,` or `;`.
+//!
+//! SIMPACK-style files: blocks `header.begin … header.end` (keys `version`, `type`
+//! 0 = rail, 1 = wheel) and `spline.begin … spline.end` holding
+//! `units.len.f = F` (file lengths divided by F give metres; 1000 = mm, the default)
+//! and a `point.begin … point.end` list of `y z` pairs. SIMPACK's z axis points
+//! **down**, so z is negated on reading. A wheel file whose flange lies at positive y
+//! (the flange is where the profile reaches lowest) is mirrored so that the flange
+//! ends up at negative lateral, as in every other derail profile. Other keys
+//! (`approx.smooth`, `comment`, `units.ang.f`, …) are accepted and ignored.
+
+use super::profile::{Profile, ProfileKind};
+use crate::error::{Error, Result};
+use std::path::Path;
+
+/// Load a profile file; `.prw`/`.prr` (any case) are read as SIMPACK-style, anything
+/// else as two-column text. `kind` says what the caller expects.
+pub fn load_profile(path: &Path, kind: ProfileKind) -> Result<Profile> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| Error::input(&file, "-", format!("cannot read file: {e}")))?;
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("profile").to_string();
+    let p = if ext == "prw" || ext == "prr" {
+        parse_simpack(&text, &file, name, kind)?
+    } else {
+        parse_two_column(&text, &file, name, kind)?
+    };
+    check_points(&p, &file)?;
+    Ok(p)
+}
+
+fn line_err(file: &str, line: usize, reason: impl Into<String>) -> Error {
+    Error::input(file, format!("line {line}"), reason)
+}
+
+fn parse_pair(s: &str, file: &str, line: usize) -> Result<[f64; 2]> {
+    let cols: Vec<&str> = s.split(|c: char| c.is_whitespace() || c == ',' || c == ';').filter(|c| !c.is_empty()).collect();
+    if cols.len() != 2 {
+        return Err(line_err(file, line, format!("expected two numbers (lateral vertical), found {} fields", cols.len())));
+    }
+    let mut v = [0.0; 2];
+    for (k, c) in cols.iter().enumerate() {
+        v[k] = c.parse::<f64>().map_err(|_| line_err(file, line, format!("`{c}` is not a number")))?;
+        if !v[k].is_finite() {
+            return Err(line_err(file, line, format!("`{c}` is not a finite number")));
+        }
+    }
+    Ok(v)
+}
+
+/// Parse two-column text (see module docs).
+pub fn parse_two_column(text: &str, file: &str, name: String, kind: ProfileKind) -> Result<Profile> {
+    let mut points = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        let s = raw.split('#').next().unwrap_or("").trim();
+        if s.is_empty() {
+            continue;
+        }
+        points.push(parse_pair(s, file, i + 1)?);
+    }
+    Ok(Profile { name, kind, points })
+}
+
+/// Parse a SIMPACK-style `.prw`/`.prr` profile (see module docs).
+pub fn parse_simpack(text: &str, file: &str, name: String, kind: ProfileKind) -> Result<Profile> {
+    let mut len_f = 1000.0;
+    let mut in_points = false;
+    let mut seen_points = false;
+    let mut file_type: Option<(i64, usize)> = None;
+    let mut pts: Vec<[f64; 2]> = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        let line = i + 1;
+        let s = raw.split(['!', '#']).next().unwrap_or("").trim();
+        if s.is_empty() {
+            continue;
+        }
+        if in_points {
+            if s == "point.end" {
+                in_points = false;
+                continue;
+            }
+            let p = parse_pair(s, file, line)?;
+            pts.push(p);
+            continue;
+        }
+        if s == "point.begin" {
+            in_points = true;
+            seen_points = true;
+            continue;
+        }
+        if let Some((k, v)) = s.split_once('=') {
+            let (k, v) = (k.trim(), v.trim());
+            match k {
+                "units.len.f" => {
+                    len_f = v.parse::<f64>().map_err(|_| line_err(file, line, format!("units.len.f `{v}` is not a number")))?;
+                    if !(len_f.is_finite() && len_f > 0.0) {
+                        return Err(line_err(file, line, "units.len.f must be positive"));
+                    }
+                }
+                "type" => {
+                    let t = v.parse::<i64>().map_err(|_| line_err(file, line, format!("type `{v}` is not an integer")))?;
+                    file_type = Some((t, line));
+                }
+                _ => {}
+            }
+        }
+        // Block markers and other keys are accepted as they are.
+    }
+    if in_points {
+        return Err(Error::input(file, "-", "point.begin without point.end"));
+    }
+    if !seen_points {
+        return Err(Error::input(file, "-", "no point.begin … point.end block"));
+    }
+    if let Some((t, line)) = file_type {
+        let want = if kind == ProfileKind::Wheel { 1 } else { 0 };
+        if t != want {
+            let what = if t == 1 { "a wheel" } else { "a rail" };
+            return Err(line_err(file, line, format!("file declares type = {t} ({what} profile) but a {kind:?} profile was expected")));
+        }
+    }
+    // To mm, z up.
+    let scale = 1000.0 / len_f;
+    let mut points: Vec<[f64; 2]> = pts.iter().map(|p| [p[0] * scale, -p[1] * scale]).collect();
+    if kind == ProfileKind::Wheel {
+        // The flange is the lowest part of a wheel profile (z up): put it at negative lateral.
+        if let Some(low) = points.iter().min_by(|a, b| a[1].total_cmp(&b[1])) {
+            let mean = points.iter().map(|p| p[0]).sum::<f64>() / points.len().max(1) as f64;
+            if low[0] > mean {
+                for p in &mut points {
+                    p[0] = -p[0];
+                }
+            }
+        }
+    }
+    Ok(Profile { name, kind, points })
+}
+
+fn check_points(p: &Profile, file: &str) -> Result<()> {
+    if p.points.len() < 4 {
+        return Err(Error::input(file, "-", format!("a profile needs at least 4 points, found {}", p.points.len())));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Contract: a SIMPACK wheel file (z down, metres via units.len.f = 1, flange at
+    /// +y) reads as mm, z up, flange at negative lateral.
+    #[test]
+    fn simpack_wheel_units_and_mirroring() {
+        let text = "header.begin\n version = 1\n type = 1\nheader.end\nspline.begin\n units.len.f = 1.\n point.begin\n  0.030 0.0005\n  0.0 0.0\n -0.010 0.0003\n -0.030 -0.001\n  0.035 0.028\n point.end\nspline.end\n";
+        let p = parse_simpack(text, "w.prw", "w".into(), ProfileKind::Wheel).unwrap();
+        // flange point (0.035, 0.028 down) becomes lateral -35 mm, vertical -28 mm
+        assert!(p.points.iter().any(|q| (q[0] + 35.0).abs() < 1e-9 && (q[1] + 28.0).abs() < 1e-9));
+    }
+
+    /// Contract: a bad number names the file and the line.
+    #[test]
+    fn two_column_error_names_line() {
+        let e = parse_two_column("# c\n1 2\n3 x\n", "r.txt", "r".into(), ProfileKind::Rail).unwrap_err();
+        let m = e.to_string();
+        assert!(m.contains("r.txt") && m.contains("line 3") && m.contains("`x`"), "{m}");
+        let e = parse_simpack("type = 1\npoint.begin\n1 2\n", "r.prr", "r".into(), ProfileKind::Rail).unwrap_err();
+        assert!(e.to_string().contains("r.prr"), "{e}");
+    }
+}

@@ -1,0 +1,304 @@
+//! Track and wheelset set-up: the serde spec the vehicle and scenario files embed
+//! ([`WheelRailSpec`]) and its compiled, SI form ([`TrackGeometry`]) — wheel radius
+//! and rail height tables placed in the track frame.
+//!
+//! Defaults (ref: shared/reference/wheel-rail.md, "Track and wheelset set-up"):
+//! gauge 1435 mm measured 14 mm below the rail top, rails inclined 1:40 toward the
+//! track centre (a rotation of the rail profile, not an edit of it), flange-back
+//! distance 1360 mm, taping line 70 mm from the flange back, r0 = 460 mm (S1002),
+//! G = 82 GPa, ν = 0.28, μ = 0.3. Rails are rigid; left and right use the same wheel
+//! and rail profiles, mirrored.
+//!
+//! Side-local lateral coordinate: ℓ = σ·y with σ = +1 for the left and −1 for the
+//! right side, so ℓ grows from the track centre toward each field side.
+
+use super::creep::CreepLawKind;
+use super::loader::load_profile;
+use super::profile::{builtin, Profile, ProfileKind};
+use super::sampled::{graph_run, Sampled};
+use crate::error::{Error, Result};
+use crate::spec::validate::Ctx;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Track section of a scenario or vehicle file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrackSpec {
+    /// Rail profile: a file path (two-column or `.prr`) or `builtin:60E1`.
+    pub rail_profile: String,
+    /// Track gauge, mm.
+    pub gauge_mm: f64,
+    /// Depth below the rail top at which the gauge is measured, mm.
+    pub gauge_depth_mm: f64,
+    /// Rail inclination toward the track centre as 1:n; `0` means upright rails.
+    pub rail_inclination_one_in: f64,
+    /// Ground (sleeper/ballast top) depth below the rail top, mm. Default 182 =
+    /// 172 mm rail height (ref) + 10 mm rail pad (assumed).
+    pub ground_depth_mm: f64,
+    /// Ground penalty stiffness per wheel, N/m (assumed: 2e8, sleeper/ballast order).
+    pub ground_stiffness_n_per_m: f64,
+    /// Ground penalty damping per wheel, N·s/m (assumed: 2e5, ≈ 17 % of critical
+    /// for a 1.8 t wheelset).
+    pub ground_damping_n_s_per_m: f64,
+    /// Coulomb friction of a wheel on the ground (assumed 0.5).
+    pub ground_friction: f64,
+    /// Speed below which ground friction is regularised (linear), m/s.
+    pub ground_friction_reg_speed_m_per_s: f64,
+}
+
+impl Default for TrackSpec {
+    fn default() -> Self {
+        TrackSpec {
+            rail_profile: "builtin:60E1".into(),
+            gauge_mm: 1435.0,
+            gauge_depth_mm: 14.0,
+            rail_inclination_one_in: 40.0,
+            ground_depth_mm: 182.0,
+            ground_stiffness_n_per_m: 2.0e8,
+            ground_damping_n_s_per_m: 2.0e5,
+            ground_friction: 0.5,
+            ground_friction_reg_speed_m_per_s: 0.01,
+        }
+    }
+}
+
+/// Wheelset geometry seen by the contact.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WheelSpec {
+    /// Wheel profile: a file path (two-column or `.prw`) or `builtin:S1002`.
+    pub wheel_profile: String,
+    /// Nominal rolling radius r0 at the taping line, mm (460 S1002 benchmarks; 430
+    /// for the high-speed car).
+    pub nominal_radius_mm: f64,
+    /// Flange-back (back-to-back) distance, mm.
+    pub flange_back_mm: f64,
+    /// Taping line distance from the flange back, mm.
+    pub taping_line_from_flange_back_mm: f64,
+}
+
+impl Default for WheelSpec {
+    fn default() -> Self {
+        WheelSpec {
+            wheel_profile: "builtin:S1002".into(),
+            nominal_radius_mm: 460.0,
+            flange_back_mm: 1360.0,
+            taping_line_from_flange_back_mm: 70.0,
+        }
+    }
+}
+
+/// Contact laws.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContactLawSpec {
+    /// Wheel–rail friction coefficient μ (per scenario).
+    pub friction: f64,
+    /// Tangential law: `shen_hedrick_elkins` (default), `polach`, `coulomb`.
+    pub creep_law: CreepLawKind,
+    /// Shear modulus of wheel and rail steel, GPa.
+    pub shear_modulus_gpa: f64,
+    /// Poisson ratio of steel (Hertz modulus; Kalker coefficients stay at ν = 0.25).
+    pub poisson_ratio: f64,
+    /// Hunt–Crossley contact damping χ: N = N_hertz·(1 + χ·dδ/dt), s/m. 0 = off.
+    pub contact_damping_s_per_m: f64,
+    /// Rolling speed floor for creepages (standstill regularisation), m/s.
+    pub min_rolling_speed_m_per_s: f64,
+    /// Regularisation creepage of the `coulomb` law.
+    pub coulomb_reg_creepage: f64,
+    /// A penetration region deeper than this (vertical, mm) is a wheel under or beside
+    /// the head, not a surface contact, and is ignored.
+    pub max_penetration_mm: f64,
+}
+
+impl Default for ContactLawSpec {
+    fn default() -> Self {
+        ContactLawSpec {
+            friction: 0.3,
+            creep_law: CreepLawKind::ShenHedrickElkins,
+            shear_modulus_gpa: 82.0,
+            poisson_ratio: 0.28,
+            contact_damping_s_per_m: 0.0,
+            min_rolling_speed_m_per_s: 0.1,
+            coulomb_reg_creepage: 1e-3,
+            max_penetration_mm: 10.0,
+        }
+    }
+}
+
+/// Everything the wheel–rail contact needs; embedded as `[wheel_rail]` (with
+/// `[wheel_rail.track]`, `[wheel_rail.wheel]`, `[wheel_rail.contact]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct WheelRailSpec {
+    /// Track and ground.
+    pub track: TrackSpec,
+    /// Wheelset geometry.
+    pub wheel: WheelSpec,
+    /// Contact laws.
+    pub contact: ContactLawSpec,
+}
+
+/// Side of the wheelset/track.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// y > 0.
+    Left = 0,
+    /// y < 0.
+    Right = 1,
+}
+
+impl Side {
+    /// σ = +1 left, −1 right.
+    #[inline]
+    pub fn sign(self) -> f64 {
+        match self {
+            Side::Left => 1.0,
+            Side::Right => -1.0,
+        }
+    }
+}
+
+/// Compiled track geometry, SI. Tables are shared by both sides (mirrored).
+#[derive(Debug, Clone)]
+pub struct TrackGeometry {
+    /// Wheel radius r(s) (m) over the profile lateral coordinate s (m, from the
+    /// taping line, positive toward the field side), with dr/ds, d²r/ds².
+    pub wheel: Sampled,
+    /// Rail top height z(ℓ) in the track frame (m) over side-local lateral ℓ (m).
+    pub rail: Sampled,
+    /// Nominal rolling radius r0, m.
+    pub r0: f64,
+    /// Largest wheel radius (flange tip), m.
+    pub r_max: f64,
+    /// Lateral distance of each taping line from the wheelset centre, m.
+    pub taping_half: f64,
+    /// Height of the ground plane in the track frame (negative), m.
+    pub z_ground: f64,
+    /// Largest flange contact angle of the wheel profile (between taping line and
+    /// flange tip), rad.
+    pub max_flange_angle: f64,
+    /// ℓ of the gauge point (for checks), m.
+    pub gauge_point: f64,
+}
+
+/// Resolve a profile reference: `builtin:NAME` or a path relative to `base`.
+pub fn resolve_profile(reference: &str, base: &Path, kind: ProfileKind, file: &str, key: &str) -> Result<Profile> {
+    if let Some(name) = reference.strip_prefix("builtin:") {
+        let p = builtin(name).ok_or_else(|| Error::input(file, key, format!("unknown built-in profile `{name}` (have S1002, 60E1)")))?;
+        if p.kind != kind {
+            return Err(Error::input(file, key, format!("`{reference}` is a {:?} profile, a {kind:?} profile is needed here", p.kind)));
+        }
+        return Ok(p);
+    }
+    load_profile(&base.join(reference), kind)
+}
+
+/// Wheel table step and rail table step, m (fine; the search strides over them).
+pub const WHEEL_STEP: f64 = 1e-4;
+/// Rail table step, m.
+pub const RAIL_STEP: f64 = 5e-5;
+
+impl TrackGeometry {
+    /// Compile the geometry from a spec and the two profiles. `file` names the spec
+    /// in errors.
+    pub fn new(spec: &WheelRailSpec, wheel: &Profile, rail: &Profile, file: &str) -> Result<TrackGeometry> {
+        let ctx = Ctx::new(file);
+        let t = &spec.track;
+        let w = &spec.wheel;
+        let gauge = ctx.positive("track.gauge_mm", t.gauge_mm)? * 1e-3;
+        let depth = ctx.positive("track.gauge_depth_mm", t.gauge_depth_mm)? * 1e-3;
+        let incl = ctx.non_negative("track.rail_inclination_one_in", t.rail_inclination_one_in)?;
+        let r0 = ctx.positive("wheel.nominal_radius_mm", w.nominal_radius_mm)? * 1e-3;
+        let fb = ctx.positive("wheel.flange_back_mm", w.flange_back_mm)? * 1e-3;
+        let tl = ctx.non_negative("wheel.taping_line_from_flange_back_mm", w.taping_line_from_flange_back_mm)? * 1e-3;
+        let gd = ctx.positive("track.ground_depth_mm", t.ground_depth_mm)? * 1e-3;
+
+        // Wheel: the graph run around the taping line, trimmed where the flange back
+        // turns vertical (slope > 10, 84°) — that part never meets the running rail.
+        let anchor = nearest(&wheel.points, 0.0);
+        let run = graph_run(&wheel.points, anchor, 10.0);
+        if run.len() < 4 || run[0][0] > -1.0 || run[run.len() - 1][0] < 1.0 {
+            return Err(ctx.err("wheel.wheel_profile", format!("profile `{}` has no usable tread around the taping line (lateral 0)", wheel.name)));
+        }
+        let xs: Vec<f64> = run.iter().map(|p| p[0] * 1e-3).collect();
+        let ys: Vec<f64> = run.iter().map(|p| r0 - p[1] * 1e-3).collect();
+        let wheel_t = Sampled::from_spline(&xs, &ys, WHEEL_STEP);
+        let r_max = wheel_t.nodes.iter().map(|n| n[0]).fold(f64::MIN, f64::max);
+        let i_tip = wheel_t.nodes.iter().enumerate().max_by(|a, b| a.1[0].total_cmp(&b.1[0])).map(|x| x.0).unwrap_or(0);
+        let i_tape = (((0.0 - wheel_t.u0) / WHEEL_STEP).round() as usize).min(wheel_t.nodes.len() - 1);
+        let max_flange_angle = wheel_t.nodes[i_tip.min(i_tape)..=i_tape.max(i_tip)].iter().map(|n| (-n[1]).atan()).fold(0.0, f64::max);
+
+        // Rail: rotate by the inclination (head tilts toward the centre, i.e. toward
+        // −ℓ), keep the upper graph around the top, put the top at z = 0 and the gauge
+        // point (depth below the top, on the gauge side) at ℓ = gauge/2.
+        let beta = if incl > 0.0 { (1.0 / incl).atan() } else { 0.0 };
+        let (sb, cb) = beta.sin_cos();
+        let rot: Vec<[f64; 2]> = rail.points.iter().map(|p| [p[0] * cb - p[1] * sb, p[0] * sb + p[1] * cb]).collect();
+        let top = rot.iter().enumerate().max_by(|a, b| a.1[1].total_cmp(&b.1[1])).map(|x| x.0).unwrap_or(0);
+        let run = graph_run(&rot, top, 60.0);
+        if run.len() < 4 {
+            return Err(ctx.err("track.rail_profile", format!("profile `{}` has no usable rail head", rail.name)));
+        }
+        let ztop = run.iter().map(|p| p[1]).fold(f64::MIN, f64::max);
+        let itop = run.iter().position(|p| p[1] == ztop).unwrap_or(0);
+        let zg = ztop - depth * 1e3;
+        let mut lg = None;
+        for i in (0..itop).rev() {
+            let (p, q) = (run[i], run[i + 1]);
+            if p[1] <= zg && q[1] >= zg {
+                let f = (zg - p[1]) / (q[1] - p[1]);
+                lg = Some(p[0] + f * (q[0] - p[0]));
+                break;
+            }
+        }
+        let lg = lg.ok_or_else(|| ctx.err("track.gauge_depth_mm", format!("rail profile `{}` does not reach {} mm below its top on the gauge side", rail.name, t.gauge_depth_mm)))?;
+        let shift = gauge / 2.0 - lg * 1e-3;
+        let xs: Vec<f64> = run.iter().map(|p| p[0] * 1e-3 + shift).collect();
+        let ys: Vec<f64> = run.iter().map(|p| (p[1] - ztop) * 1e-3).collect();
+        let rail_t = Sampled::from_spline(&xs, &ys, RAIL_STEP);
+
+        Ok(TrackGeometry {
+            wheel: wheel_t,
+            rail: rail_t,
+            r0,
+            r_max,
+            taping_half: fb / 2.0 + tl,
+            z_ground: -gd,
+            max_flange_angle,
+            gauge_point: gauge / 2.0,
+        })
+    }
+}
+
+fn nearest(points: &[[f64; 2]], lateral: f64) -> usize {
+    points
+        .iter()
+        .enumerate()
+        .min_by(|a, b| (a.1[0] - lateral).abs().total_cmp(&(b.1[0] - lateral).abs()))
+        .map(|x| x.0)
+        .unwrap_or(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Contract: with default set-up the rail top is at z = 0, the rail surface
+    /// passes 14 mm below the top at ℓ = 717.5 mm (gauge point), and S1002's maximum
+    /// flange angle is the 70° flank (section E, slope 2.747477419).
+    #[test]
+    fn default_geometry() {
+        let spec = WheelRailSpec::default();
+        let g = TrackGeometry::new(&spec, &builtin("S1002").unwrap(), &builtin("60E1").unwrap(), "test").unwrap();
+        let top = g.rail.nodes.iter().map(|n| n[0]).fold(f64::MIN, f64::max);
+        assert!(top.abs() < 1e-7, "top {top}");
+        let z = g.rail.value(0.7175).unwrap();
+        assert!((z + 0.014).abs() < 2e-5, "gauge point height {z}");
+        let want = 2.747477419f64.atan();
+        assert!((g.max_flange_angle - want).abs() < 2e-3, "{} vs {want}", g.max_flange_angle);
+        assert!((g.taping_half - 0.75).abs() < 1e-12);
+        assert!((g.r_max - 0.488).abs() < 1e-6);
+    }
+}
