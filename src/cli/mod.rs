@@ -3,6 +3,8 @@
 //! Adding a subcommand: a module here with an `Args` struct (clap) and
 //! `run(args) -> anyhow::Result<()>`, a variant in `Command`, an arm in `dispatch`.
 
+pub mod contact;
+
 use clap::{Parser, Subcommand};
 
 /// derail: rail-vehicle collision and derailment solver.
@@ -17,10 +19,13 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Quasi-static wheelset on track: contact patches for a lateral shift and yaw.
+    Contact(contact::Args),
 }
 
 /// Run one subcommand.
 pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
     match cmd {
+        Command::Contact(a) => contact::run(a),
     }
 }

@@ -110,11 +110,11 @@ const MAX_NODES: usize = 256;
 /// Vertical gap along the locus at `s` (+∞ off the wheel or the rail) and the point.
 #[inline]
 fn gap_at(g: &TrackGeometry, f: &PoseFrame, sigma: f64, s: f64) -> (f64, Vector3<f64>, [f64; 3], [f64; 3]) {
-    let Some(w) = g.wheel.eval(s) else {
+    let Some(w) = g.wheel.eval_hermite(s) else {
         return (f64::INFINITY, f.c, [0.0; 3], [0.0; 3]);
     };
     let lp = locus(f, sigma, g.taping_half, s, w[0], w[1]);
-    match g.rail.eval(sigma * lp.p.y) {
+    match g.rail.eval_hermite(sigma * lp.p.y) {
         Some(rz) => (lp.p.z - rz[0], lp.p, w, rz),
         None => (f64::INFINITY, lp.p, w, [0.0; 3]),
     }
@@ -164,8 +164,8 @@ pub fn search_wheel(g: &TrackGeometry, side: Side, f: &PoseFrame, max_pen: f64, 
         let w = g.wheel.nodes[i];
         let s = w0 + hs * i as f64;
         let lp = locus(f, sigma, d, s, w[0], w[1]);
-        gaps[n] = match g.rail.value(sigma * lp.p.y) {
-            Some(z) => lp.p.z - z,
+        gaps[n] = match g.rail.eval_hermite(sigma * lp.p.y) {
+            Some(z) => lp.p.z - z[0],
             None => f64::INFINITY,
         };
         n += 1;
@@ -174,87 +174,133 @@ pub fn search_wheel(g: &TrackGeometry, side: Side, f: &PoseFrame, max_pen: f64, 
     let big_h = hs * STRIDE as f64;
     let s_of = |k: usize| w0 + hs * (i0 + k * STRIDE) as f64;
 
-    let mut count = 0;
-    // Highest gap seen since the last candidate: a region boundary lies between two
-    // minima iff it is ≥ 0.
-    let mut sep = f64::INFINITY;
-    let mut prev_candidate = false;
-    let mut region_deep = false;
-    let mut region_has_patch = false;
+    // Candidates: discrete local minima near contact, refined.
+    const MAX_CAND: usize = 16;
+    let mut cand_k = [0usize; MAX_CAND];
+    let mut cand = [(0.0f64, 0.0f64, Vector3::zeros(), [0.0f64; 3], [0.0f64; 3]); MAX_CAND];
+    let mut nc = 0;
     for k in 0..n {
         let g0 = gaps[k];
         let gm = if k > 0 { gaps[k - 1] } else { f64::INFINITY };
         let gp = if k + 1 < n { gaps[k + 1] } else { f64::INFINITY };
-        if k > 0 {
-            sep = sep.max(gm);
-        }
-        // Candidate: discrete local minimum that is near contact.
-        if !(g0.is_finite() && g0 <= gm && g0 < gp && g0 < 5e-4) {
+        if !(g0.is_finite() && g0 <= gm && g0 < gp && g0 < 5e-4) || nc == MAX_CAND {
             continue;
         }
-        // Two-level parabolic refinement.
+        // Parabolic refinement with shrinking spacing (1 mm → 16 µm); near steep
+        // flanks the vertical gap is far from quadratic over 1 mm.
         let mut s = s_of(k) + parabola(gm, g0, gp, big_h);
-        let hf = 0.1 * big_h;
-        let (a, _, _, _) = gap_at(g, f, sigma, s - hf);
-        let (b, _, _, _) = gap_at(g, f, sigma, s);
-        let (c, _, _, _) = gap_at(g, f, sigma, s + hf);
-        if a.is_finite() && c.is_finite() && b.is_finite() {
-            s += parabola(a, b, c, hf);
+        let mut hf = 0.25 * big_h;
+        for _ in 0..16 {
+            let (a, _, _, _) = gap_at(g, f, sigma, s - hf);
+            let (b, _, _, _) = gap_at(g, f, sigma, s);
+            let (c, _, _, _) = gap_at(g, f, sigma, s + hf);
+            if !(a.is_finite() && c.is_finite() && b.is_finite()) {
+                break;
+            }
+            // Move to the lowest of the three if the parabola is not convex.
+            let ds = if a - 2.0 * b + c > 0.0 { parabola(a, b, c, hf) } else if a < c { -hf } else { hf };
+            s += ds;
+            // Shrink only once the vertex lies well inside the stencil.
+            if ds.abs() < 0.5 * hf {
+                hf *= 0.25;
+                if hf < 2e-6 {
+                    break;
+                }
+            }
         }
         let (gs, p, w, rz) = gap_at(g, f, sigma, s);
-        if !(gs < 0.0) || !gs.is_finite() {
+        let (gs, s, p, w, rz) = if gs.is_finite() && gs <= g0 {
+            (gs, s, p, w, rz)
+        } else {
+            let (g1, p1, w1, r1) = gap_at(g, f, sigma, s_of(k));
+            (g1, s_of(k), p1, w1, r1)
+        };
+        if !gs.is_finite() {
             continue;
         }
-        let same_region = prev_candidate && sep < 0.0;
-        prev_candidate = true;
-        sep = f64::NEG_INFINITY;
-        if !same_region {
-            region_deep = false;
-            region_has_patch = false;
-        }
-        if region_deep {
+        cand_k[nc] = k;
+        cand[nc] = (gs, s, p, w, rz);
+        nc += 1;
+    }
+    // Effective depth of each minimum = its topographic prominence, capped by its
+    // depth: a shallower minimum counts only below the saddle that separates it
+    // from the nearest deeper one. New minima then start from zero force and
+    // merging penetration regions hand over continuously — no force jumps.
+    let mut depth = [0.0f64; MAX_CAND];
+    for i in 0..nc {
+        let gi = cand[i].0;
+        if !(gi < 0.0) {
             continue;
         }
-        if -gs > max_pen {
-            // Under or beside the head, not a surface contact: drop the whole region.
-            if region_has_patch {
-                count -= 1;
+        let deeper = |j: usize| cand[j].0 < gi || (cand[j].0 == gi && j < i);
+        let mut key = f64::INFINITY;
+        // left
+        let mut run = f64::NEG_INFINITY;
+        for j in (0..i).rev() {
+            for &gv in &gaps[cand_k[j]..=cand_k[j + 1]] {
+                run = run.max(gv);
             }
-            region_deep = true;
-            region_has_patch = false;
+            if deeper(j) {
+                key = key.min(run);
+                break;
+            }
+        }
+        let mut run = f64::NEG_INFINITY;
+        for j in i + 1..nc {
+            for &gv in &gaps[cand_k[j - 1]..=cand_k[j]] {
+                run = run.max(gv);
+            }
+            if deeper(j) {
+                key = key.min(run);
+                break;
+            }
+        }
+        depth[i] = (-gi).min((key - gi).max(0.0));
+        if -gi > max_pen {
+            depth[i] = 0.0; // under or beside the head, not a surface contact
+        }
+    }
+    // Keep the MAX_PATCHES deepest, in profile order.
+    let mut count = 0;
+    let mut used = [false; MAX_CAND];
+    for _ in 0..MAX_PATCHES {
+        let mut best = None;
+        for i in 0..nc {
+            if !used[i] && depth[i] > 0.0 && best.is_none_or(|b: usize| depth[i] > depth[b]) {
+                best = Some(i);
+            }
+        }
+        let Some(i) = best else { break };
+        used[i] = true;
+        count += 1;
+    }
+    let mut m = 0;
+    for i in 0..nc {
+        if !used[i] {
             continue;
         }
+        let (_, s, p, w, rz) = cand[i];
         let rail_slope = rz[1];
         let cos_g = 1.0 / (1.0 + rail_slope * rail_slope).sqrt();
-        let pen = -gs * cos_g;
         let (r, r1, r2) = (w[0], w[1], w[2]);
         let kw_x = 1.0 / (r * (1.0 + r1 * r1).sqrt());
         let kw_y = -r2 / (1.0 + r1 * r1).powf(1.5);
         let kr_y = -rz[2] * cos_g * cos_g * cos_g;
         let ca = 0.5 * kw_x;
         let cb = (0.5 * (kw_y + kr_y)).max(1e-3 * ca);
-        let patch = GeomPatch {
+        out[m] = GeomPatch {
             s_wheel: s,
             l_rail: sigma * p.y,
             wheel_point: p,
             rail_point: Vector3::new(p.x, p.y, rz[0]),
             normal: Vector3::new(0.0, -sigma * rail_slope * cos_g, cos_g),
             contact_angle: rail_slope.atan(),
-            penetration: pen,
+            penetration: depth[i] * cos_g,
             rolling_radius: r,
             curv_a: ca,
             curv_b: cb,
         };
-        if region_has_patch {
-            // Same penetration region as the previous patch: keep the deeper one.
-            if pen > out[count - 1].penetration {
-                out[count - 1] = patch;
-            }
-        } else if count < MAX_PATCHES {
-            out[count] = patch;
-            count += 1;
-            region_has_patch = true;
-        }
+        m += 1;
     }
     count
 }

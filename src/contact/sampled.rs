@@ -50,6 +50,28 @@ impl Sampled {
         Some(self.nodes[i][0] + w * (self.nodes[i + 1][0] - self.nodes[i][0]))
     }
 
+    /// `[f, f′, f″]` at `u` with f and f′ from the cubic Hermite interpolant of the
+    /// node values and slopes (C¹, so gap functions built on it have no kinks at
+    /// nodes) and f″ blended linearly; `None` outside the grid.
+    #[inline]
+    pub fn eval_hermite(&self, u: f64) -> Option<[f64; 3]> {
+        let t = (u - self.u0) / self.h;
+        if !(t >= 0.0) {
+            return None;
+        }
+        let i = t as usize;
+        if i + 1 >= self.nodes.len() {
+            return None;
+        }
+        let w = t - i as f64;
+        let (a, b) = (self.nodes[i], self.nodes[i + 1]);
+        let (w2, w3) = (w * w, w * w * w);
+        let h = self.h;
+        let f = (2.0 * w3 - 3.0 * w2 + 1.0) * a[0] + (w3 - 2.0 * w2 + w) * h * a[1] + (-2.0 * w3 + 3.0 * w2) * b[0] + (w3 - w2) * h * b[1];
+        let d = ((6.0 * w2 - 6.0 * w) * a[0] + (-6.0 * w2 + 6.0 * w) * b[0]) / h + (3.0 * w2 - 4.0 * w + 1.0) * a[1] + (3.0 * w2 - 2.0 * w) * b[1];
+        Some([f, d, a[2] + w * (b[2] - a[2])])
+    }
+
     /// Tabulate a natural cubic spline through `(xs, ys)` (strictly increasing xs)
     /// with step `h`.
     pub fn from_spline(xs: &[f64], ys: &[f64], h: f64) -> Sampled {

@@ -1,0 +1,212 @@
+//! `derail contact`: a rigid wheelset placed on the track with lateral shift and yaw,
+//! height and roll solved so each wheel carries the vertical load; prints every patch
+//! (text or JSON), or a sweep over lateral shifts with the equivalent conicity.
+
+use crate::contact::profile::ProfileKind;
+use crate::contact::quasistatic::{equivalent_conicity, main_patch, solve, QuasiStaticInput};
+use crate::contact::track::WheelRailSpec;
+use crate::contact::wheelset::{WheelContact, WheelRailModel};
+use crate::contact::loader::load_profile;
+use crate::error::Error;
+use serde_json::json;
+use std::path::PathBuf;
+
+/// Arguments of `derail contact`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Wheel profile file (two-column mm, or SIMPACK .prw).
+    #[arg(long)]
+    pub wheel: PathBuf,
+    /// Rail profile file (two-column mm, or SIMPACK .prr).
+    #[arg(long)]
+    pub rail: PathBuf,
+    /// Lateral shift of the wheelset, mm, positive toward the right rail.
+    #[arg(long, allow_hyphen_values = true)]
+    pub lateral_mm: Option<f64>,
+    /// Yaw, mrad, positive moves the right wheel rearward.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub yaw_mrad: f64,
+    /// Vertical load per wheel, N.
+    #[arg(long)]
+    pub load_n: f64,
+    /// Nominal rolling radius, mm (default 460).
+    #[arg(long)]
+    pub radius_mm: Option<f64>,
+    /// Friction coefficient (reported Nadal limit; default 0.3).
+    #[arg(long)]
+    pub mu: Option<f64>,
+    /// Track/contact set-up file (TOML, a `WheelRailSpec`); profile keys in it are
+    /// overridden by --wheel/--rail.
+    #[arg(long)]
+    pub track: Option<PathBuf>,
+    /// Sweep the lateral shift FROM:TO:STEP (mm) instead of one position.
+    #[arg(long, allow_hyphen_values = true)]
+    pub sweep_lateral: Option<String>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn input_err(key: &str, reason: impl Into<String>) -> anyhow::Error {
+    Error::input("command line", key, reason).into()
+}
+
+fn parse_sweep(s: &str) -> anyhow::Result<(f64, f64, f64)> {
+    let parts: Vec<&str> = s.split(':').collect();
+    if parts.len() != 3 {
+        return Err(input_err("--sweep-lateral", format!("expected FROM:TO:STEP, got `{s}`")));
+    }
+    let mut v = [0.0; 3];
+    for (i, p) in parts.iter().enumerate() {
+        v[i] = p.trim().parse::<f64>().map_err(|_| input_err("--sweep-lateral", format!("`{p}` is not a number")))?;
+        if !v[i].is_finite() {
+            return Err(input_err("--sweep-lateral", format!("`{p}` is not finite")));
+        }
+    }
+    if !(v[2] > 0.0) {
+        return Err(input_err("--sweep-lateral", "STEP must be positive"));
+    }
+    if v[1] < v[0] {
+        return Err(input_err("--sweep-lateral", "TO must not be below FROM"));
+    }
+    if (v[1] - v[0]) / v[2] > 10_000.0 {
+        return Err(input_err("--sweep-lateral", "more than 10000 steps"));
+    }
+    Ok((v[0], v[1], v[2]))
+}
+
+fn patch_json(w: &WheelContact) -> Vec<serde_json::Value> {
+    w.patches()
+        .iter()
+        .map(|p| {
+            json!({
+                "y_track_mm": p.point.y * 1e3,
+                "contact_angle_deg": p.geom.contact_angle.abs().to_degrees(),
+                "normal_n": p.normal_force,
+                "a_mm": p.hertz.a * 1e3,
+                "b_mm": p.hertz.b * 1e3,
+                "pmax_mpa": p.hertz.p0 * 1e-6,
+                "rolling_radius_mm": p.geom.rolling_radius * 1e3,
+            })
+        })
+        .collect()
+}
+
+/// Run `derail contact`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let mut spec = match &args.track {
+        Some(p) => crate::spec::load_toml::<WheelRailSpec>(p)?,
+        None => WheelRailSpec::default(),
+    };
+    if !(args.load_n.is_finite() && args.load_n > 0.0) {
+        return Err(input_err("--load-n", format!("must be a positive number, got {}", args.load_n)));
+    }
+    if !args.yaw_mrad.is_finite() || args.yaw_mrad.abs() > 200.0 {
+        return Err(input_err("--yaw-mrad", format!("must be finite and within ±200 mrad, got {}", args.yaw_mrad)));
+    }
+    if let Some(r) = args.radius_mm {
+        if !(r.is_finite() && r > 100.0 && r < 2000.0) {
+            return Err(input_err("--radius-mm", format!("must be between 100 and 2000 mm, got {r}")));
+        }
+        spec.wheel.nominal_radius_mm = r;
+    }
+    if let Some(mu) = args.mu {
+        if !(mu.is_finite() && (0.0..=2.0).contains(&mu)) {
+            return Err(input_err("--mu", format!("must be between 0 and 2, got {mu}")));
+        }
+        spec.contact.friction = mu;
+    }
+    let wheel = load_profile(&args.wheel, ProfileKind::Wheel)?;
+    let rail = load_profile(&args.rail, ProfileKind::Rail)?;
+    let file = args.track.as_ref().map(|p| p.display().to_string()).unwrap_or_else(|| "command line".into());
+    let model = WheelRailModel::from_profiles(&spec, &wheel, &rail, &file)?;
+    let yaw = args.yaw_mrad * 1e-3;
+    let load = args.load_n;
+
+    if let Some(sw) = &args.sweep_lateral {
+        let (from, to, step) = parse_sweep(sw)?;
+        let n = ((to - from) / step + 1e-9).floor() as usize;
+        let mut rows = Vec::new();
+        if !args.json {
+            println!("# {} on {}, load {load} N per wheel, yaw {} mrad", wheel.name, rail.name, args.yaw_mrad);
+            println!("# lateral_mm  roll_mrad  dr_mm(R-L)  dgamma_deg(R-L)  yL_mm  yR_mm  sL_mm  sR_mm  patches(L,R)");
+        }
+        for i in 0..=n {
+            let y = from + step * i as f64;
+            let e = solve(&model, &QuasiStaticInput { lateral: y * 1e-3, yaw, load, speed: 0.0, spin: 0.0 })?;
+            let (wl, wr) = (&e.contact.wheels[0], &e.contact.wheels[1]);
+            let (pl, pr) = (main_patch(wl.patches()), main_patch(wr.patches()));
+            let (Some(pl), Some(pr)) = (pl, pr) else {
+                return Err(Error::Run(format!("no rail contact at lateral {y} mm")).into());
+            };
+            let dr = (pr.geom.rolling_radius - pl.geom.rolling_radius) * 1e3;
+            let dg = (pr.geom.contact_angle.abs() - pl.geom.contact_angle.abs()).to_degrees();
+            if args.json {
+                rows.push(json!({
+                    "lateral_mm": y, "roll_mrad": e.roll * 1e3,
+                    "rolling_radius_difference_mm": dr, "contact_angle_difference_deg": dg,
+                    "wheels": {"left": patch_json(wl), "right": patch_json(wr)},
+                }));
+            } else {
+                println!(
+                    "{y:10.3} {:10.4} {dr:11.4} {dg:16.3} {:8.2} {:8.2} {:6.2} {:6.2}  {},{}",
+                    e.roll * 1e3,
+                    pl.point.y * 1e3,
+                    pr.point.y * 1e3,
+                    pl.geom.s_wheel * 1e3,
+                    pr.geom.s_wheel * 1e3,
+                    wl.n_patches,
+                    wr.n_patches
+                );
+            }
+        }
+        let lambda = equivalent_conicity(&model, 3e-3, load)?;
+        if args.json {
+            println!("{}", serde_json::to_string_pretty(&json!({"sweep": rows, "equivalent_conicity_3mm": lambda}))?);
+        } else {
+            println!("# equivalent conicity at 3 mm amplitude (harmonic linearisation): {lambda:.4}");
+        }
+        return Ok(());
+    }
+
+    let y = args.lateral_mm.ok_or_else(|| input_err("--lateral-mm", "required unless --sweep-lateral is given"))?;
+    if !(y.is_finite() && y.abs() <= 100.0) {
+        return Err(input_err("--lateral-mm", format!("must be finite and within ±100 mm, got {y}")));
+    }
+    let e = solve(&model, &QuasiStaticInput { lateral: y * 1e-3, yaw, load, speed: 0.0, spin: 0.0 })?;
+    let (wl, wr) = (&e.contact.wheels[0], &e.contact.wheels[1]);
+    if args.json {
+        let v = json!({
+            "lateral_mm": y,
+            "roll_mrad": e.roll * 1e3,
+            "wheels": {"left": patch_json(wl), "right": patch_json(wr)},
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!("{} on {}: lateral {y} mm, yaw {} mrad, load {load} N per wheel", wheel.name, rail.name, args.yaw_mrad);
+        println!("centre height {:.4} mm, roll {:.4} mrad", e.z * 1e3, e.roll * 1e3);
+        for (name, w) in [("left", wl), ("right", wr)] {
+            println!("{name} wheel: {} patch(es), P = {:.1} N, Q = {:.1} N", w.n_patches, w.p_vertical, w.q_lateral);
+            for p in w.patches() {
+                println!(
+                    "  y {:9.3} mm  angle {:7.3} deg  N {:10.1} N  a {:6.3} mm  b {:6.3} mm  pmax {:7.1} MPa  r {:8.3} mm",
+                    p.point.y * 1e3,
+                    p.geom.contact_angle.abs().to_degrees(),
+                    p.normal_force,
+                    p.hertz.a * 1e3,
+                    p.hertz.b * 1e3,
+                    p.hertz.p0 * 1e-6,
+                    p.geom.rolling_radius * 1e3
+                );
+            }
+        }
+        let mu = model.friction;
+        let t = model.geometry.max_flange_angle.tan();
+        println!(
+            "max flange angle {:.2} deg; Nadal L/V limit at mu = {mu}: {:.3}",
+            model.geometry.max_flange_angle.to_degrees(),
+            (t - mu) / (1.0 + mu * t)
+        );
+    }
+    Ok(())
+}
