@@ -173,3 +173,225 @@ fn flange_climb_matches_nadal() {
         assert!((lv / nadal - 1.0).abs() < 0.05, "mu {mu}: climb L/V {lv} vs Nadal {nadal}");
     }
 }
+
+fn kin(pos: Vector3<f64>, roll: f64, yaw: f64, v: Vector3<f64>, w: Vector3<f64>) -> WheelsetKinematics {
+    WheelsetKinematics {
+        position: pos,
+        orientation: UnitQuaternion::from_euler_angles(roll, 0.0, yaw),
+        velocity: v,
+        angular_velocity: w,
+        track_x: 0.0,
+    }
+}
+
+/// Contract: no contact law creates energy. For 400 seeded random wheelset states
+/// near and on the rail (lateral ±10 mm, yaw ±30 mrad, roll ±10 mrad, penetrations
+/// up to ~0.3 mm, random velocity and spin perturbations, contact damping on), for
+/// SHE, Polach and Coulomb: the power of every patch's tangential force and spin
+/// moment on the wheel, computed here from the wheel's rigid-body velocity at the
+/// contact point, is ≤ 0; the normal damping power is ≤ 0; and the reported
+/// dissipation equals minus those powers (≥ 0).
+#[test]
+fn no_contact_law_creates_energy() {
+    let mut rng = Rng::new(7);
+    for law in [CreepLawKind::ShenHedrickElkins, CreepLawKind::Polach, CreepLawKind::Coulomb] {
+        let model = model_with(0.35, law, 0.5);
+        let mut out = WheelsetContact::default();
+        let mut seen = 0;
+        for _ in 0..400 {
+            let y = rng.range(-10e-3, 10e-3);
+            let yaw = rng.range(-30e-3, 30e-3);
+            let roll = rng.range(-10e-3, 10e-3);
+            let z = 0.4597 + rng.range(-0.6e-3, 0.3e-3) + 0.02 * y.abs().max(6e-3) - 0.02 * 6e-3;
+            let speed = rng.range(-40.0, 40.0);
+            let v = Vector3::new(speed, rng.range(-0.5, 0.5), rng.range(-0.05, 0.05));
+            let axle = UnitQuaternion::from_euler_angles(roll, 0.0, yaw) * Vector3::y();
+            let w = axle * (speed / 0.46 * (1.0 + rng.range(-0.02, 0.02))) + Vector3::new(rng.range(-0.2, 0.2), 0.0, rng.range(-0.2, 0.2));
+            let k = kin(Vector3::new(0.0, y, z), roll, yaw, v, w);
+            model.evaluate(&k, &mut out);
+            let mut total = 0.0;
+            for wc in &out.wheels {
+                for p in wc.patches() {
+                    seen += 1;
+                    let vp = v + w.cross(&(p.point - k.position));
+                    let n = p.geom.normal;
+                    let ft = p.force - n * p.normal_force;
+                    let p_tan = ft.dot(&vp) + p.creep.mz * w.dot(&n);
+                    let p_damp = (p.normal_force - p.hertz.normal_force) * vp.dot(&n);
+                    let scale = 1.0 + p.normal_force * (1.0 + vp.norm());
+                    assert!(p_tan <= 1e-9 * scale, "{law:?}: tangential power {p_tan} W > 0");
+                    assert!(p_damp <= 1e-9 * scale, "{law:?}: damping power {p_damp} W > 0");
+                    assert!((p.dissipation + p_tan + p_damp).abs() <= 1e-7 * scale, "{law:?}: dissipation {} vs {}", p.dissipation, -(p_tan + p_damp));
+                    assert!(p.dissipation >= -1e-9 * scale);
+                    assert!(p.force.iter().all(|c| c.is_finite()));
+                }
+                total += wc.dissipation;
+            }
+            assert!(total >= -1e-9 && (total - out.dissipation).abs() < 1e-6 * (1.0 + total));
+        }
+        assert!(seen > 300, "{law:?}: only {seen} patches exercised");
+    }
+}
+
+/// Contract: at 30 mrad yaw in flange contact, the contact search (contact locus)
+/// finds the same deepest point as a brute-force minimisation of the vertical gap
+/// over the whole 3-D wheel surface (grid of 0.02 mm × 0.1 mrad, refined), which
+/// does not use the locus construction: gap within 1 µm, contact point within
+/// 0.05 mm laterally and 1 mm longitudinally (the point lies ~ r·tanδ·ψ ahead).
+#[test]
+fn yawed_contact_point_matches_brute_force() {
+    let model = WheelRailModel::standard();
+    let g = &model.geometry;
+    let yaw = -30e-3;
+    let pos = Vector3::new(0.0, -6.2e-3, 0.4602);
+    let q = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw);
+    let rot = q.to_rotation_matrix().into_inner();
+    let f = PoseFrame::new(pos, &rot);
+    let mut out = [GeomPatch::default(); MAX_PATCHES];
+    let n = search_wheel(g, Side::Right, &f, 0.01, &mut out);
+    assert!(n >= 1);
+    let deepest = out[..n].iter().max_by(|a, b| a.penetration.total_cmp(&b.penetration)).unwrap();
+    let g_found = deepest.wheel_point.z - deepest.rail_point.z;
+    // Brute force over (s, θ): wheel point = c + σ(d+s)a + r(s)(cosθ e1' + sinθ e2').
+    let a = rot.column(1).into_owned();
+    let e1: Vector3<f64> = rot.column(0).into_owned();
+    let e2 = a.cross(&e1);
+    let point = |s: f64, th: f64| {
+        let r = g.wheel.eval_hermite(s).unwrap()[0];
+        pos + a * (-(g.taping_half + s)) + (e1 * th.sin() + e2 * th.cos()) * r
+    };
+    let gap = |s: f64, th: f64| {
+        let p = point(s, th);
+        g.rail.eval_hermite(-p.y).map(|z| p.z - z[0]).unwrap_or(f64::INFINITY)
+    };
+    let (mut bs, mut bt, mut bg) = (0.0, 0.0, f64::INFINITY);
+    let s_c = deepest.s_wheel;
+    for i in 0..=400 {
+        let s = s_c - 4e-3 + 2e-5 * i as f64;
+        for j in 0..=1200 {
+            let th = -0.12 + 2e-4 * j as f64;
+            let v = gap(s, th);
+            if v < bg {
+                (bs, bt, bg) = (s, th, v);
+            }
+        }
+    }
+    // Local refinement of the brute-force minimum.
+    let (mut hs, mut ht) = (2e-5, 2e-4);
+    for _ in 0..40 {
+        for (ds, dt) in [(hs, 0.0), (-hs, 0.0), (0.0, ht), (0.0, -ht)] {
+            let v = gap(bs + ds, bt + dt);
+            if v < bg {
+                (bs, bt, bg) = (bs + ds, bt + dt, v);
+            }
+        }
+        hs *= 0.7;
+        ht *= 0.7;
+    }
+    let pb = point(bs, bt);
+    println!("search: gap {g_found:.3e} at {:?}; brute force: gap {bg:.3e} at {pb:?}", deepest.wheel_point);
+    assert!((g_found - bg).abs() < 1e-6, "gap {g_found} vs {bg}");
+    assert!((deepest.wheel_point.y - pb.y).abs() < 5e-5);
+    assert!((deepest.wheel_point.x - pb.x).abs() < 1e-3);
+    assert!(deepest.wheel_point.x.abs() > 5e-3, "a yawed flange contact lies off the axle plane");
+}
+
+/// Contract: far from the rail nothing is NaN and nothing touches: lifted 300 mm,
+/// shifted 200 mm sideways at rail height, rolled 0.3 rad, yawed 0.5 rad — no rail
+/// patch, finite (zero) forces.
+#[test]
+fn far_from_rail_is_quiet_and_finite() {
+    let model = WheelRailModel::standard();
+    let mut out = WheelsetContact::default();
+    for (pos, roll, yaw) in [
+        (Vector3::new(0.0, 0.0, 0.76), 0.0, 0.0),
+        (Vector3::new(0.0, 0.2, 0.40), 0.0, 0.0),
+        (Vector3::new(0.0, 0.0, 0.9), 0.3, 0.0),
+        (Vector3::new(0.0, 0.0, 0.9), 0.0, 0.5),
+    ] {
+        model.evaluate(&kin(pos, roll, yaw, Vector3::new(20.0, 0.0, 0.0), Vector3::new(0.0, 40.0, 0.0)), &mut out);
+        for w in &out.wheels {
+            assert!(w.force.iter().chain(w.moment.iter()).all(|c| c.is_finite()));
+        }
+        assert!(out.force.iter().all(|c| c.is_finite()) && out.dissipation.is_finite());
+    }
+    model.evaluate(&kin(Vector3::new(0.0, 0.0, 0.76), 0.0, 0.0, Vector3::zeros(), Vector3::zeros()), &mut out);
+    assert_eq!(out.wheels[0].n_patches + out.wheels[1].n_patches, 0);
+    assert_eq!(out.force, Vector3::zeros());
+}
+
+/// Contract: a wheel shifted off the head (wheelset 120 mm to the left, wheel
+/// tread on the field side of the left rail) and lowered to the ground has no rail
+/// patch, is held up by the ground penalty N = k·δ (k, ground level from the spec)
+/// and feels friction −μ_g N opposite to its sliding; raised back over the head,
+/// the same wheel lands on the rail again (rail patch, no ground force).
+#[test]
+fn derailed_wheel_on_ground_and_back_on_rail() {
+    let spec = WheelRailSpec::default();
+    let model = WheelRailModel::from_spec(&spec, std::path::Path::new("."), "t").unwrap();
+    let mut out = WheelsetContact::default();
+    let zg = -spec.track.ground_depth_mm * 1e-3;
+    let k_g = spec.track.ground_stiffness_n_per_m;
+    // Lowest point of the left wheel is the flange tip (r0 + 28 mm); put it 1 mm into the ground.
+    let z = zg + 0.488 - 1e-3;
+    let v = Vector3::new(5.0, 0.0, 0.0);
+    model.evaluate(&kin(Vector3::new(0.0, 0.12, z), 0.0, 0.0, v, Vector3::zeros()), &mut out);
+    let w = &out.wheels[0];
+    assert_eq!(w.n_patches, 0);
+    assert!(!w.on_rail);
+    assert!(w.ground.active);
+    assert!((w.ground.penetration - 1e-3).abs() < 2e-6, "pen {}", w.ground.penetration);
+    assert!((w.ground.normal_force / (k_g * 1e-3) - 1.0).abs() < 3e-3);
+    let mu_n = spec.track.ground_friction * w.ground.normal_force;
+    assert!((w.ground.friction.x + mu_n).abs() < 1e-3 * mu_n, "friction {:?}", w.ground.friction);
+    // Back on the head.
+    model.evaluate(&kin(Vector3::new(0.0, 0.0, 0.4597), 0.0, 0.0, v, Vector3::new(0.0, 5.0 / 0.46, 0.0)), &mut out);
+    let w = &out.wheels[0];
+    assert!(w.on_rail && w.n_patches >= 1 && !w.ground.active);
+}
+
+/// Contract: at 5 mm lateral shift the flanging wheel has two simultaneous patches
+/// (tread and flange root) whose vertical forces add up to the wheel load.
+#[test]
+fn two_point_contact() {
+    let model = WheelRailModel::standard();
+    let e = solve(&model, &QuasiStaticInput { lateral: 5e-3, yaw: 0.0, load: 80e3, speed: 0.0, spin: 0.0 }).unwrap();
+    let w = &e.contact.wheels[1];
+    assert_eq!(w.n_patches, 2);
+    let angles: Vec<f64> = w.patches().iter().map(|p| p.geom.contact_angle.to_degrees()).collect();
+    assert!(angles.iter().any(|&a| a < 10.0) && angles.iter().any(|&a| a > 12.0), "{angles:?}");
+    let fz: f64 = w.patches().iter().map(|p| p.force.z).sum();
+    assert!((fz / 80e3 - 1.0).abs() < 1e-4);
+}
+
+/// Contract: bad CLI input exits with code 2 and a one-line message naming the
+/// option or the file and line.
+#[test]
+fn cli_bad_input_exit_code() {
+    let exe = env!("CARGO_BIN_EXE_derail");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles");
+    let o = std::process::Command::new(exe)
+        .args(["contact", "--wheel"])
+        .arg(dir.join("s1002.txt"))
+        .arg("--rail")
+        .arg(dir.join("60e1.txt"))
+        .args(["--lateral-mm", "0", "--load-n", "-5"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--load-n"));
+    let bad = std::env::temp_dir().join(format!("derail-bad-{}.txt", std::process::id()));
+    std::fs::write(&bad, "1 2\n3 4\n5 oops\n").unwrap();
+    let o = std::process::Command::new(exe)
+        .args(["contact", "--wheel"])
+        .arg(&bad)
+        .arg("--rail")
+        .arg(dir.join("60e1.txt"))
+        .args(["--lateral-mm", "0", "--load-n", "80000"])
+        .output()
+        .unwrap();
+    let _ = std::fs::remove_file(&bad);
+    assert_eq!(o.status.code(), Some(2));
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert!(msg.contains("line 3") && msg.contains("oops"), "{msg}");
+}
