@@ -105,7 +105,7 @@ fn locus(f: &PoseFrame, sigma: f64, d: f64, s: f64, r: f64, r1: f64) -> LocusPoi
 
 /// Coarse stride over the wheel table (1 mm).
 const STRIDE: usize = 10;
-const MAX_NODES: usize = 256;
+const MAX_NODES: usize = 160;
 
 /// Vertical gap along the locus at `s` (+∞ off the wheel or the rail) and the point.
 #[inline]
@@ -118,6 +118,31 @@ fn gap_at(g: &TrackGeometry, f: &PoseFrame, sigma: f64, s: f64) -> (f64, Vector3
         Some(rz) => (lp.p.z - rz[0], lp.p, w, rz),
         None => (f64::INFINITY, lp.p, w, [0.0; 3]),
     }
+}
+
+/// Gap along the locus at `s` with its first two derivatives in s (the second
+/// neglects the variation of the locus direction u beyond first order — exact for
+/// zero yaw), plus the point and the table values; `None` off wheel or rail.
+#[inline]
+#[allow(clippy::type_complexity)]
+fn gap_d(g: &TrackGeometry, f: &PoseFrame, sigma: f64, s: f64) -> Option<(f64, f64, f64, Vector3<f64>, [f64; 3], [f64; 3])> {
+    let w = g.wheel.eval_hermite(s)?;
+    let (r, r1, r2) = (w[0], w[1], w[2]);
+    let alpha = (sigma * r1 * f.a.x / f.q).clamp(-0.999, 0.999);
+    let beta = (1.0 - alpha * alpha).sqrt();
+    let u = f.e1 * alpha + f.e2 * beta;
+    let du = f.e1 - f.e2 * (alpha / beta); // du/dα
+    let da = sigma * r2 * f.a.x / f.q; // dα/ds
+    let p = f.c + f.a * (sigma * (g.taping_half + s)) + u * r;
+    let p1 = f.a * sigma + u * r1 + du * (r * da);
+    let p2 = u * r2 + du * (2.0 * r1 * da);
+    let l = sigma * p.y;
+    let z = g.rail.eval_hermite(l)?;
+    let (l1, l2) = (sigma * p1.y, sigma * p2.y);
+    let gap = p.z - z[0];
+    let g1 = p1.z - z[1] * l1;
+    let g2 = p2.z - z[2] * l1 * l1 - z[1] * l2;
+    Some((gap, g1, g2, p, w, z))
 }
 
 /// Vertex of the parabola through (−h, gm), (0, g0), (h, gp), as an offset in [−h, h].
@@ -157,16 +182,32 @@ pub fn search_wheel(g: &TrackGeometry, side: Side, f: &PoseFrame, max_pen: f64, 
     let hs = g.wheel.h;
     let i0 = ((s_lo - w0) / hs).floor().max(0.0) as usize;
     let i1 = (((s_hi - w0) / hs).ceil() as usize).min(g.wheel.nodes.len() - 1);
+    // Coarse scan, written out in scalars with per-pose constants: this loop is most
+    // of the search's cost. Only y and z of the locus are needed here; the rail is
+    // read by a linear blend (candidates are refined on the C¹ interpolant later).
     let mut gaps = [f64::INFINITY; MAX_NODES];
+    let kx = sigma * f.a.x / f.q;
+    let (cy, cz) = (f.c.y + sigma * d * f.a.y, f.c.z + sigma * d * f.a.z);
+    let (ay, az) = (sigma * f.a.y, sigma * f.a.z);
+    let (e1y, e1z, e2y, e2z) = (f.e1.y, f.e1.z, f.e2.y, f.e2.z);
+    let rail = &g.rail;
+    let (ru0, rinv, rn) = (rail.u0, rail.inv_h, rail.nodes.len());
     let mut n = 0;
     let mut i = i0;
     while i <= i1 && n < MAX_NODES {
         let w = g.wheel.nodes[i];
         let s = w0 + hs * i as f64;
-        let lp = locus(f, sigma, d, s, w[0], w[1]);
-        gaps[n] = match g.rail.eval_hermite(sigma * lp.p.y) {
-            Some(z) => lp.p.z - z[0],
-            None => f64::INFINITY,
+        let alpha = (kx * w[1]).clamp(-0.999, 0.999);
+        let beta = (1.0 - alpha * alpha).sqrt();
+        let py = cy + ay * s + w[0] * (alpha * e1y + beta * e2y);
+        let pz = cz + az * s + w[0] * (alpha * e1z + beta * e2z);
+        let t = (sigma * py - ru0) * rinv;
+        gaps[n] = if t >= 0.0 && (t as usize) + 1 < rn {
+            let j = t as usize;
+            let wt = t - j as f64;
+            pz - (rail.nodes[j][0] + wt * (rail.nodes[j + 1][0] - rail.nodes[j][0]))
+        } else {
+            f64::INFINITY
         };
         n += 1;
         i += STRIDE;
@@ -186,26 +227,16 @@ pub fn search_wheel(g: &TrackGeometry, side: Side, f: &PoseFrame, max_pen: f64, 
         if !(g0.is_finite() && g0 <= gm && g0 < gp && g0 < 5e-4) || nc == MAX_CAND {
             continue;
         }
-        // Parabolic refinement with shrinking spacing (1 mm → 16 µm); near steep
-        // flanks the vertical gap is far from quadratic over 1 mm.
+        // Newton on g′(s) = 0 from the coarse parabola's vertex, kept inside the
+        // 1 mm cell around the node (bisection-like fallback where g″ ≤ 0).
+        let (lo, hi) = (s_of(k) - big_h, s_of(k) + big_h);
         let mut s = s_of(k) + parabola(gm, g0, gp, big_h);
-        let mut hf = 0.25 * big_h;
-        for _ in 0..16 {
-            let (a, _, _, _) = gap_at(g, f, sigma, s - hf);
-            let (b, _, _, _) = gap_at(g, f, sigma, s);
-            let (c, _, _, _) = gap_at(g, f, sigma, s + hf);
-            if !(a.is_finite() && c.is_finite() && b.is_finite()) {
+        for _ in 0..12 {
+            let Some((_, g1, g2, _, _, _)) = gap_d(g, f, sigma, s) else { break };
+            let ds = if g2 > 0.0 { (-g1 / g2).clamp(-0.25 * big_h, 0.25 * big_h) } else { -g1.signum() * 0.1 * big_h };
+            s = (s + ds).clamp(lo, hi);
+            if ds.abs() < 1e-8 {
                 break;
-            }
-            // Move to the lowest of the three if the parabola is not convex.
-            let ds = if a - 2.0 * b + c > 0.0 { parabola(a, b, c, hf) } else if a < c { -hf } else { hf };
-            s += ds;
-            // Shrink only once the vertex lies well inside the stencil.
-            if ds.abs() < 0.5 * hf {
-                hf *= 0.25;
-                if hf < 2e-6 {
-                    break;
-                }
             }
         }
         let (gs, p, w, rz) = gap_at(g, f, sigma, s);

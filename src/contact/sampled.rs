@@ -9,6 +9,8 @@ pub struct Sampled {
     pub u0: f64,
     /// Grid step, m.
     pub h: f64,
+    /// 1/h, 1/m (multiplication is cheaper than division in the hot loop).
+    pub inv_h: f64,
     /// Node values `[f, f′, f″]`.
     pub nodes: Vec<[f64; 3]>,
 }
@@ -22,7 +24,7 @@ impl Sampled {
     /// `[f, f′, f″]` at `u`, linearly blended between nodes; `None` outside the grid.
     #[inline]
     pub fn eval(&self, u: f64) -> Option<[f64; 3]> {
-        let t = (u - self.u0) / self.h;
+        let t = (u - self.u0) * self.inv_h;
         if !(t >= 0.0) {
             return None;
         }
@@ -38,7 +40,7 @@ impl Sampled {
     /// f(u) only (linear blend), `None` outside.
     #[inline]
     pub fn value(&self, u: f64) -> Option<f64> {
-        let t = (u - self.u0) / self.h;
+        let t = (u - self.u0) * self.inv_h;
         if !(t >= 0.0) {
             return None;
         }
@@ -55,7 +57,7 @@ impl Sampled {
     /// nodes) and f″ blended linearly; `None` outside the grid.
     #[inline]
     pub fn eval_hermite(&self, u: f64) -> Option<[f64; 3]> {
-        let t = (u - self.u0) / self.h;
+        let t = (u - self.u0) * self.inv_h;
         if !(t >= 0.0) {
             return None;
         }
@@ -68,7 +70,7 @@ impl Sampled {
         let (w2, w3) = (w * w, w * w * w);
         let h = self.h;
         let f = (2.0 * w3 - 3.0 * w2 + 1.0) * a[0] + (w3 - 2.0 * w2 + w) * h * a[1] + (-2.0 * w3 + 3.0 * w2) * b[0] + (w3 - w2) * h * b[1];
-        let d = ((6.0 * w2 - 6.0 * w) * a[0] + (-6.0 * w2 + 6.0 * w) * b[0]) / h + (3.0 * w2 - 4.0 * w + 1.0) * a[1] + (3.0 * w2 - 2.0 * w) * b[1];
+        let d = ((6.0 * w2 - 6.0 * w) * a[0] + (-6.0 * w2 + 6.0 * w) * b[0]) * self.inv_h + (3.0 * w2 - 4.0 * w + 1.0) * a[1] + (3.0 * w2 - 2.0 * w) * b[1];
         Some([f, d, a[2] + w * (b[2] - a[2])])
     }
 
@@ -79,7 +81,7 @@ impl Sampled {
         let (a, b) = (xs[0], xs[xs.len() - 1]);
         let n = ((b - a) / h).floor() as usize + 1;
         let nodes = (0..n).map(|i| sp.eval(a + h * i as f64)).collect();
-        Sampled { u0: a, h, nodes }
+        Sampled { u0: a, h, inv_h: 1.0 / h, nodes }
     }
 }
 
