@@ -30,7 +30,9 @@ fn states() -> Vec<WheelsetKinematics> {
 }
 
 fn frames(st: &[WheelsetKinematics]) -> Vec<PoseFrame> {
-    st.iter().map(|k| PoseFrame::new(k.position, &k.orientation.to_rotation_matrix().into_inner())).collect()
+    st.iter()
+        .map(|k| PoseFrame::new(k.position, &k.orientation.to_rotation_matrix().into_inner()))
+        .collect()
 }
 
 fn benches(c: &mut Criterion) {
@@ -44,7 +46,13 @@ fn benches(c: &mut Criterion) {
     g.bench_function("search_per_wheel", |b| {
         b.iter(|| {
             i = (i + 1) & 63;
-            black_box(search_wheel(&model.geometry, Side::Right, black_box(&fr[i]), 0.01, &mut geo))
+            black_box(search_wheel(
+                &model.geometry,
+                Side::Right,
+                black_box(&fr[i]),
+                0.01,
+                &mut geo,
+            ))
         })
     });
 
@@ -60,20 +68,51 @@ fn benches(c: &mut Criterion) {
         b.iter(|| {
             j = (j + 1) % np;
             let p = &patches[j];
-            black_box(model.hertz.from_approach(p.curv_a, p.curv_b, black_box(p.penetration)))
+            black_box(
+                model
+                    .hertz
+                    .from_approach(p.curv_a, p.curv_b, black_box(p.penetration)),
+            )
         })
     });
-    let sols: Vec<_> = patches.iter().map(|p| model.hertz.from_approach(p.curv_a, p.curv_b, p.penetration)).collect();
+    let sols: Vec<_> = patches
+        .iter()
+        .map(|p| model.hertz.from_approach(p.curv_a, p.curv_b, p.penetration))
+        .collect();
     let mut rng = Rng::new(3);
-    let creeps: Vec<[f64; 3]> = (0..np).map(|_| [rng.range(-3e-3, 3e-3), rng.range(-3e-3, 3e-3), rng.range(-0.5, 0.5)]).collect();
-    for (name, law) in [("creep_per_patch_she", CreepLawKind::ShenHedrickElkins), ("creep_per_patch_polach", CreepLawKind::Polach)] {
-        let prm = CreepParams { law, shear_modulus: 82e9, coulomb_reg: 1e-3 };
+    let creeps: Vec<[f64; 3]> = (0..np)
+        .map(|_| {
+            [
+                rng.range(-3e-3, 3e-3),
+                rng.range(-3e-3, 3e-3),
+                rng.range(-0.5, 0.5),
+            ]
+        })
+        .collect();
+    for (name, law) in [
+        ("creep_per_patch_she", CreepLawKind::ShenHedrickElkins),
+        ("creep_per_patch_polach", CreepLawKind::Polach),
+    ] {
+        let prm = CreepParams {
+            law,
+            shear_modulus: 82e9,
+            coulomb_reg: 1e-3,
+        };
         let mut k = 0;
         g.bench_function(name, |b| {
             b.iter(|| {
                 k = (k + 1) % np;
                 let (s, c) = (&sols[k], &creeps[k]);
-                black_box(creep_forces(&prm, 0.3, s.normal_force, s.a, s.b, black_box(c[0]), c[1], c[2]))
+                black_box(creep_forces(
+                    &prm,
+                    0.3,
+                    s.normal_force,
+                    s.a,
+                    s.b,
+                    black_box(c[0]),
+                    c[1],
+                    c[2],
+                ))
             })
         });
     }
@@ -83,7 +122,13 @@ fn benches(c: &mut Criterion) {
     g.bench_function("wheel_full_evaluation", |b| {
         b.iter(|| {
             i2 = (i2 + 1) & 63;
-            model.evaluate_wheel(Side::Right, black_box(&fr[i2]), &st[i2].velocity, &st[i2].angular_velocity, &mut wc);
+            model.evaluate_wheel(
+                Side::Right,
+                black_box(&fr[i2]),
+                &st[i2].velocity,
+                &st[i2].angular_velocity,
+                &mut wc,
+            );
             black_box(wc.force)
         })
     });

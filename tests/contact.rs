@@ -23,7 +23,9 @@ use derail::contact::geometry::{search_wheel, GeomPatch, PoseFrame, MAX_PATCHES}
 use derail::contact::hertz::{shape_exact, Hertz};
 use derail::contact::kalker::coefficients;
 use derail::contact::quasistatic::{main_patch, solve, QuasiStaticInput};
-use derail::contact::{CreepLawKind, Side, WheelRailModel, WheelRailSpec, WheelsetContact, WheelsetKinematics};
+use derail::contact::{
+    CreepLawKind, Side, WheelRailModel, WheelRailSpec, WheelsetContact, WheelsetKinematics,
+};
 use derail::util::rng::Rng;
 use nalgebra::{UnitQuaternion, Vector3};
 use std::f64::consts::PI;
@@ -46,7 +48,12 @@ fn hertz_sphere_on_plane() {
     let c = 1.0 / (2.0 * r);
     let s = h.from_force(c, c, n);
     let a = (3.0 * n * r / (4.0 * e_star())).cbrt();
-    assert!((s.a / a - 1.0).abs() < 1e-9 && (s.b / a - 1.0).abs() < 1e-9, "{} {} vs {a}", s.a, s.b);
+    assert!(
+        (s.a / a - 1.0).abs() < 1e-9 && (s.b / a - 1.0).abs() < 1e-9,
+        "{} {} vs {a}",
+        s.a,
+        s.b
+    );
     assert!((s.p0 / (3.0 * n / (2.0 * PI * a * a)) - 1.0).abs() < 1e-9);
     assert!((s.approach / (a * a / r) - 1.0).abs() < 1e-9);
     // force–approach: the inverse path returns the force.
@@ -79,15 +86,25 @@ fn hertz_crossed_cylinders() {
 fn hertz_m_n_table() {
     let h = Hertz::new(G, NU);
     let n_force = 50e3;
-    for (theta_deg, m_ref, n_ref) in [(30.0f64, 2.731, 0.493), (60.0, 1.486, 0.717), (90.0, 1.0, 1.0)] {
+    for (theta_deg, m_ref, n_ref) in [
+        (30.0f64, 2.731, 0.493),
+        (60.0, 1.486, 0.717),
+        (90.0, 1.0, 1.0),
+    ] {
         let ct = theta_deg.to_radians().cos();
         let a_c = 1.0; // A (1/m), B from θ
         let b_c = a_c * (1.0 + ct) / (1.0 - ct);
         let s = h.from_force(a_c, b_c, n_force);
         let c0 = (3.0 * n_force / (4.0 * e_star() * (a_c + b_c))).cbrt();
         let (m, n) = (s.a.max(s.b) / c0, s.a.min(s.b) / c0);
-        assert!((m / m_ref - 1.0).abs() < 5e-3, "θ {theta_deg}: m {m} vs {m_ref}");
-        assert!((n / n_ref - 1.0).abs() < 5e-3, "θ {theta_deg}: n {n} vs {n_ref}");
+        assert!(
+            (m / m_ref - 1.0).abs() < 5e-3,
+            "θ {theta_deg}: m {m} vs {m_ref}"
+        );
+        assert!(
+            (n / n_ref - 1.0).abs() < 5e-3,
+            "θ {theta_deg}: n {n} vs {n_ref}"
+        );
         let ex = shape_exact(b_c / a_c);
         assert!((s.b / s.a - ex.g).abs() < 1e-5);
     }
@@ -96,6 +113,7 @@ fn hertz_m_n_table() {
 /// Contract: Kalker coefficients reproduce every node of the reference table
 /// (both branches, ν = 0.25) to the printed digits.
 #[test]
+#[allow(clippy::approx_constant)] // 3.14 is Kalker's C22, not π
 fn kalker_nodes() {
     // ref: shared/reference/wheel-rail.md, Kalker table (g, a/b branch, b/a branch).
     let rows: [(f64, [f64; 3], [f64; 3]); 6] = [
@@ -110,8 +128,18 @@ fn kalker_nodes() {
         let c = coefficients(g * 5e-3, 5e-3); // a/b = g
         let d = coefficients(5e-3, g * 5e-3); // b/a = g
         for k in 0..3 {
-            assert!((c[k] - ab[k]).abs() < 1e-12, "a/b = {g}: C{k} {} vs {}", c[k], ab[k]);
-            assert!((d[k] - ba[k]).abs() < 1e-12, "b/a = {g}: C{k} {} vs {}", d[k], ba[k]);
+            assert!(
+                (c[k] - ab[k]).abs() < 1e-12,
+                "a/b = {g}: C{k} {} vs {}",
+                c[k],
+                ab[k]
+            );
+            assert!(
+                (d[k] - ba[k]).abs() < 1e-12,
+                "b/a = {g}: C{k} {} vs {}",
+                d[k],
+                ba[k]
+            );
         }
     }
 }
@@ -135,11 +163,19 @@ fn climb_limit(model: &WheelRailModel) -> (f64, f64) {
     while y <= 9.0e-3 {
         // Spin chosen so the flange patch has no longitudinal creepage: the
         // friction then acts wholly across the flange, as Nadal assumes.
-        let mut inp = QuasiStaticInput { lateral: y, yaw, load: 80e3, speed, spin };
+        let mut inp = QuasiStaticInput {
+            lateral: y,
+            yaw,
+            load: 80e3,
+            speed,
+            spin,
+        };
         let mut e = solve(model, &inp).unwrap();
         for _ in 0..3 {
             let w = &e.contact.wheels[1];
-            let Some(p) = main_patch(w.patches()) else { break };
+            let Some(p) = main_patch(w.patches()) else {
+                break;
+            };
             let axle = e.kinematics.orientation * Vector3::y();
             let r = p.point - e.kinematics.position;
             spin = -speed / axle.cross(&r).x;
@@ -149,7 +185,12 @@ fn climb_limit(model: &WheelRailModel) -> (f64, f64) {
         let w = &e.contact.wheels[1];
         let lv = w.q_lateral / w.p_vertical;
         if lv > best.0 {
-            best = (lv, main_patch(w.patches()).map(|p| p.geom.contact_angle).unwrap_or(0.0));
+            best = (
+                lv,
+                main_patch(w.patches())
+                    .map(|p| p.geom.contact_angle)
+                    .unwrap_or(0.0),
+            );
         }
         y += 0.05e-3;
     }
@@ -169,12 +210,24 @@ fn flange_climb_matches_nadal() {
         let model = model_with(mu, CreepLawKind::ShenHedrickElkins, 0.0);
         let (lv, angle) = climb_limit(&model);
         let nadal = (t - mu) / (1.0 + mu * t);
-        println!("mu {mu}: L/V {lv:.4} at {:.2} deg, Nadal {nadal:.4}", angle.to_degrees());
-        assert!((lv / nadal - 1.0).abs() < 0.05, "mu {mu}: climb L/V {lv} vs Nadal {nadal}");
+        println!(
+            "mu {mu}: L/V {lv:.4} at {:.2} deg, Nadal {nadal:.4}",
+            angle.to_degrees()
+        );
+        assert!(
+            (lv / nadal - 1.0).abs() < 0.05,
+            "mu {mu}: climb L/V {lv} vs Nadal {nadal}"
+        );
     }
 }
 
-fn kin(pos: Vector3<f64>, roll: f64, yaw: f64, v: Vector3<f64>, w: Vector3<f64>) -> WheelsetKinematics {
+fn kin(
+    pos: Vector3<f64>,
+    roll: f64,
+    yaw: f64,
+    v: Vector3<f64>,
+    w: Vector3<f64>,
+) -> WheelsetKinematics {
     WheelsetKinematics {
         position: pos,
         orientation: UnitQuaternion::from_euler_angles(roll, 0.0, yaw),
@@ -194,7 +247,11 @@ fn kin(pos: Vector3<f64>, roll: f64, yaw: f64, v: Vector3<f64>, w: Vector3<f64>)
 #[test]
 fn no_contact_law_creates_energy() {
     let mut rng = Rng::new(7);
-    for law in [CreepLawKind::ShenHedrickElkins, CreepLawKind::Polach, CreepLawKind::Coulomb] {
+    for law in [
+        CreepLawKind::ShenHedrickElkins,
+        CreepLawKind::Polach,
+        CreepLawKind::Coulomb,
+    ] {
         let model = model_with(0.35, law, 0.5);
         let mut out = WheelsetContact::default();
         let mut seen = 0;
@@ -206,7 +263,8 @@ fn no_contact_law_creates_energy() {
             let speed = rng.range(-40.0, 40.0);
             let v = Vector3::new(speed, rng.range(-0.5, 0.5), rng.range(-0.05, 0.05));
             let axle = UnitQuaternion::from_euler_angles(roll, 0.0, yaw) * Vector3::y();
-            let w = axle * (speed / 0.46 * (1.0 + rng.range(-0.02, 0.02))) + Vector3::new(rng.range(-0.2, 0.2), 0.0, rng.range(-0.2, 0.2));
+            let w = axle * (speed / 0.46 * (1.0 + rng.range(-0.02, 0.02)))
+                + Vector3::new(rng.range(-0.2, 0.2), 0.0, rng.range(-0.2, 0.2));
             let k = kin(Vector3::new(0.0, y, z), roll, yaw, v, w);
             model.evaluate(&k, &mut out);
             let mut total = 0.0;
@@ -219,9 +277,20 @@ fn no_contact_law_creates_energy() {
                     let p_tan = ft.dot(&vp) + p.creep.mz * w.dot(&n);
                     let p_damp = (p.normal_force - p.hertz.normal_force) * vp.dot(&n);
                     let scale = 1.0 + p.normal_force * (1.0 + vp.norm());
-                    assert!(p_tan <= 1e-9 * scale, "{law:?}: tangential power {p_tan} W > 0");
-                    assert!(p_damp <= 1e-9 * scale, "{law:?}: damping power {p_damp} W > 0");
-                    assert!((p.dissipation + p_tan + p_damp).abs() <= 1e-7 * scale, "{law:?}: dissipation {} vs {}", p.dissipation, -(p_tan + p_damp));
+                    assert!(
+                        p_tan <= 1e-9 * scale,
+                        "{law:?}: tangential power {p_tan} W > 0"
+                    );
+                    assert!(
+                        p_damp <= 1e-9 * scale,
+                        "{law:?}: damping power {p_damp} W > 0"
+                    );
+                    assert!(
+                        (p.dissipation + p_tan + p_damp).abs() <= 1e-7 * scale,
+                        "{law:?}: dissipation {} vs {}",
+                        p.dissipation,
+                        -(p_tan + p_damp)
+                    );
                     assert!(p.dissipation >= -1e-9 * scale);
                     assert!(p.force.iter().all(|c| c.is_finite()));
                 }
@@ -250,7 +319,10 @@ fn yawed_contact_point_matches_brute_force() {
     let mut out = [GeomPatch::default(); MAX_PATCHES];
     let n = search_wheel(g, Side::Right, &f, 0.01, &mut out);
     assert!(n >= 1);
-    let deepest = out[..n].iter().max_by(|a, b| a.penetration.total_cmp(&b.penetration)).unwrap();
+    let deepest = out[..n]
+        .iter()
+        .max_by(|a, b| a.penetration.total_cmp(&b.penetration))
+        .unwrap();
     let g_found = deepest.wheel_point.z - deepest.rail_point.z;
     // Brute force over (s, θ): wheel point = c + σ(d+s)a + r(s)(cosθ e1' + sinθ e2').
     let a = rot.column(1).into_owned();
@@ -262,7 +334,10 @@ fn yawed_contact_point_matches_brute_force() {
     };
     let gap = |s: f64, th: f64| {
         let p = point(s, th);
-        g.rail.eval_hermite(-p.y).map(|z| p.z - z[0]).unwrap_or(f64::INFINITY)
+        g.rail
+            .eval_hermite(-p.y)
+            .map(|z| p.z - z[0])
+            .unwrap_or(f64::INFINITY)
     };
     let (mut bs, mut bt, mut bg) = (0.0, 0.0, f64::INFINITY);
     let s_c = deepest.s_wheel;
@@ -289,11 +364,17 @@ fn yawed_contact_point_matches_brute_force() {
         ht *= 0.7;
     }
     let pb = point(bs, bt);
-    println!("search: gap {g_found:.3e} at {:?}; brute force: gap {bg:.3e} at {pb:?}", deepest.wheel_point);
+    println!(
+        "search: gap {g_found:.3e} at {:?}; brute force: gap {bg:.3e} at {pb:?}",
+        deepest.wheel_point
+    );
     assert!((g_found - bg).abs() < 1e-6, "gap {g_found} vs {bg}");
     assert!((deepest.wheel_point.y - pb.y).abs() < 5e-5);
     assert!((deepest.wheel_point.x - pb.x).abs() < 1e-3);
-    assert!(deepest.wheel_point.x.abs() > 5e-3, "a yawed flange contact lies off the axle plane");
+    assert!(
+        deepest.wheel_point.x.abs() > 5e-3,
+        "a yawed flange contact lies off the axle plane"
+    );
 }
 
 /// Contract: far from the rail nothing is NaN and nothing touches: lifted 300 mm,
@@ -309,13 +390,31 @@ fn far_from_rail_is_quiet_and_finite() {
         (Vector3::new(0.0, 0.0, 0.9), 0.3, 0.0),
         (Vector3::new(0.0, 0.0, 0.9), 0.0, 0.5),
     ] {
-        model.evaluate(&kin(pos, roll, yaw, Vector3::new(20.0, 0.0, 0.0), Vector3::new(0.0, 40.0, 0.0)), &mut out);
+        model.evaluate(
+            &kin(
+                pos,
+                roll,
+                yaw,
+                Vector3::new(20.0, 0.0, 0.0),
+                Vector3::new(0.0, 40.0, 0.0),
+            ),
+            &mut out,
+        );
         for w in &out.wheels {
             assert!(w.force.iter().chain(w.moment.iter()).all(|c| c.is_finite()));
         }
         assert!(out.force.iter().all(|c| c.is_finite()) && out.dissipation.is_finite());
     }
-    model.evaluate(&kin(Vector3::new(0.0, 0.0, 0.76), 0.0, 0.0, Vector3::zeros(), Vector3::zeros()), &mut out);
+    model.evaluate(
+        &kin(
+            Vector3::new(0.0, 0.0, 0.76),
+            0.0,
+            0.0,
+            Vector3::zeros(),
+            Vector3::zeros(),
+        ),
+        &mut out,
+    );
     assert_eq!(out.wheels[0].n_patches + out.wheels[1].n_patches, 0);
     assert_eq!(out.force, Vector3::zeros());
 }
@@ -335,17 +434,37 @@ fn derailed_wheel_on_ground_and_back_on_rail() {
     // Lowest point of the left wheel is the flange tip (r0 + 28 mm); put it 1 mm into the ground.
     let z = zg + 0.488 - 1e-3;
     let v = Vector3::new(5.0, 0.0, 0.0);
-    model.evaluate(&kin(Vector3::new(0.0, 0.12, z), 0.0, 0.0, v, Vector3::zeros()), &mut out);
+    model.evaluate(
+        &kin(Vector3::new(0.0, 0.12, z), 0.0, 0.0, v, Vector3::zeros()),
+        &mut out,
+    );
     let w = &out.wheels[0];
     assert_eq!(w.n_patches, 0);
     assert!(!w.on_rail);
     assert!(w.ground.active);
-    assert!((w.ground.penetration - 1e-3).abs() < 2e-6, "pen {}", w.ground.penetration);
+    assert!(
+        (w.ground.penetration - 1e-3).abs() < 2e-6,
+        "pen {}",
+        w.ground.penetration
+    );
     assert!((w.ground.normal_force / (k_g * 1e-3) - 1.0).abs() < 3e-3);
     let mu_n = spec.track.ground_friction * w.ground.normal_force;
-    assert!((w.ground.friction.x + mu_n).abs() < 1e-3 * mu_n, "friction {:?}", w.ground.friction);
+    assert!(
+        (w.ground.friction.x + mu_n).abs() < 1e-3 * mu_n,
+        "friction {:?}",
+        w.ground.friction
+    );
     // Back on the head.
-    model.evaluate(&kin(Vector3::new(0.0, 0.0, 0.4597), 0.0, 0.0, v, Vector3::new(0.0, 5.0 / 0.46, 0.0)), &mut out);
+    model.evaluate(
+        &kin(
+            Vector3::new(0.0, 0.0, 0.4597),
+            0.0,
+            0.0,
+            v,
+            Vector3::new(0.0, 5.0 / 0.46, 0.0),
+        ),
+        &mut out,
+    );
     let w = &out.wheels[0];
     assert!(w.on_rail && w.n_patches >= 1 && !w.ground.active);
 }
@@ -355,11 +474,28 @@ fn derailed_wheel_on_ground_and_back_on_rail() {
 #[test]
 fn two_point_contact() {
     let model = WheelRailModel::standard();
-    let e = solve(&model, &QuasiStaticInput { lateral: 5e-3, yaw: 0.0, load: 80e3, speed: 0.0, spin: 0.0 }).unwrap();
+    let e = solve(
+        &model,
+        &QuasiStaticInput {
+            lateral: 5e-3,
+            yaw: 0.0,
+            load: 80e3,
+            speed: 0.0,
+            spin: 0.0,
+        },
+    )
+    .unwrap();
     let w = &e.contact.wheels[1];
     assert_eq!(w.n_patches, 2);
-    let angles: Vec<f64> = w.patches().iter().map(|p| p.geom.contact_angle.to_degrees()).collect();
-    assert!(angles.iter().any(|&a| a < 10.0) && angles.iter().any(|&a| a > 12.0), "{angles:?}");
+    let angles: Vec<f64> = w
+        .patches()
+        .iter()
+        .map(|p| p.geom.contact_angle.to_degrees())
+        .collect();
+    assert!(
+        angles.iter().any(|&a| a < 10.0) && angles.iter().any(|&a| a > 12.0),
+        "{angles:?}"
+    );
     let fz: f64 = w.patches().iter().map(|p| p.force.z).sum();
     assert!((fz / 80e3 - 1.0).abs() < 1e-4);
 }

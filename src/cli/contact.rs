@@ -2,11 +2,11 @@
 //! height and roll solved so each wheel carries the vertical load; prints every patch
 //! (text or JSON), or a sweep over lateral shifts with the equivalent conicity.
 
+use crate::contact::loader::load_profile;
 use crate::contact::profile::ProfileKind;
 use crate::contact::quasistatic::{equivalent_conicity, main_patch, solve, QuasiStaticInput};
 use crate::contact::track::WheelRailSpec;
 use crate::contact::wheelset::{WheelContact, WheelRailModel};
-use crate::contact::loader::load_profile;
 use crate::error::Error;
 use serde_json::json;
 use std::path::PathBuf;
@@ -54,16 +54,22 @@ fn input_err(key: &str, reason: impl Into<String>) -> anyhow::Error {
 fn parse_sweep(s: &str) -> anyhow::Result<(f64, f64, f64)> {
     let parts: Vec<&str> = s.split(':').collect();
     if parts.len() != 3 {
-        return Err(input_err("--sweep-lateral", format!("expected FROM:TO:STEP, got `{s}`")));
+        return Err(input_err(
+            "--sweep-lateral",
+            format!("expected FROM:TO:STEP, got `{s}`"),
+        ));
     }
     let mut v = [0.0; 3];
     for (i, p) in parts.iter().enumerate() {
-        v[i] = p.trim().parse::<f64>().map_err(|_| input_err("--sweep-lateral", format!("`{p}` is not a number")))?;
+        v[i] = p
+            .trim()
+            .parse::<f64>()
+            .map_err(|_| input_err("--sweep-lateral", format!("`{p}` is not a number")))?;
         if !v[i].is_finite() {
             return Err(input_err("--sweep-lateral", format!("`{p}` is not finite")));
         }
     }
-    if !(v[2] > 0.0) {
+    if v[2].is_nan() || v[2] <= 0.0 {
         return Err(input_err("--sweep-lateral", "STEP must be positive"));
     }
     if v[1] < v[0] {
@@ -99,26 +105,42 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None => WheelRailSpec::default(),
     };
     if !(args.load_n.is_finite() && args.load_n > 0.0) {
-        return Err(input_err("--load-n", format!("must be a positive number, got {}", args.load_n)));
+        return Err(input_err(
+            "--load-n",
+            format!("must be a positive number, got {}", args.load_n),
+        ));
     }
     if !args.yaw_mrad.is_finite() || args.yaw_mrad.abs() > 200.0 {
-        return Err(input_err("--yaw-mrad", format!("must be finite and within ±200 mrad, got {}", args.yaw_mrad)));
+        return Err(input_err(
+            "--yaw-mrad",
+            format!("must be finite and within ±200 mrad, got {}", args.yaw_mrad),
+        ));
     }
     if let Some(r) = args.radius_mm {
         if !(r.is_finite() && r > 100.0 && r < 2000.0) {
-            return Err(input_err("--radius-mm", format!("must be between 100 and 2000 mm, got {r}")));
+            return Err(input_err(
+                "--radius-mm",
+                format!("must be between 100 and 2000 mm, got {r}"),
+            ));
         }
         spec.wheel.nominal_radius_mm = r;
     }
     if let Some(mu) = args.mu {
         if !(mu.is_finite() && (0.0..=2.0).contains(&mu)) {
-            return Err(input_err("--mu", format!("must be between 0 and 2, got {mu}")));
+            return Err(input_err(
+                "--mu",
+                format!("must be between 0 and 2, got {mu}"),
+            ));
         }
         spec.contact.friction = mu;
     }
     let wheel = load_profile(&args.wheel, ProfileKind::Wheel)?;
     let rail = load_profile(&args.rail, ProfileKind::Rail)?;
-    let file = args.track.as_ref().map(|p| p.display().to_string()).unwrap_or_else(|| "command line".into());
+    let file = args
+        .track
+        .as_ref()
+        .map(|p| p.display().to_string())
+        .unwrap_or_else(|| "command line".into());
     let model = WheelRailModel::from_profiles(&spec, &wheel, &rail, &file)?;
     let yaw = args.yaw_mrad * 1e-3;
     let load = args.load_n;
@@ -128,12 +150,24 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let n = ((to - from) / step + 1e-9).floor() as usize;
         let mut rows = Vec::new();
         if !args.json {
-            println!("# {} on {}, load {load} N per wheel, yaw {} mrad", wheel.name, rail.name, args.yaw_mrad);
+            println!(
+                "# {} on {}, load {load} N per wheel, yaw {} mrad",
+                wheel.name, rail.name, args.yaw_mrad
+            );
             println!("# lateral_mm  roll_mrad  dr_mm(R-L)  dgamma_deg(R-L)  yL_mm  yR_mm  sL_mm  sR_mm  patches(L,R)");
         }
         for i in 0..=n {
             let y = from + step * i as f64;
-            let e = solve(&model, &QuasiStaticInput { lateral: y * 1e-3, yaw, load, speed: 0.0, spin: 0.0 })?;
+            let e = solve(
+                &model,
+                &QuasiStaticInput {
+                    lateral: y * 1e-3,
+                    yaw,
+                    load,
+                    speed: 0.0,
+                    spin: 0.0,
+                },
+            )?;
             let (wl, wr) = (&e.contact.wheels[0], &e.contact.wheels[1]);
             let (pl, pr) = (main_patch(wl.patches()), main_patch(wr.patches()));
             let (Some(pl), Some(pr)) = (pl, pr) else {
@@ -162,18 +196,39 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         let lambda = equivalent_conicity(&model, 3e-3, load)?;
         if args.json {
-            println!("{}", serde_json::to_string_pretty(&json!({"sweep": rows, "equivalent_conicity_3mm": lambda}))?);
+            println!(
+                "{}",
+                serde_json::to_string_pretty(
+                    &json!({"sweep": rows, "equivalent_conicity_3mm": lambda})
+                )?
+            );
         } else {
-            println!("# equivalent conicity at 3 mm amplitude (harmonic linearisation): {lambda:.4}");
+            println!(
+                "# equivalent conicity at 3 mm amplitude (harmonic linearisation): {lambda:.4}"
+            );
         }
         return Ok(());
     }
 
-    let y = args.lateral_mm.ok_or_else(|| input_err("--lateral-mm", "required unless --sweep-lateral is given"))?;
+    let y = args
+        .lateral_mm
+        .ok_or_else(|| input_err("--lateral-mm", "required unless --sweep-lateral is given"))?;
     if !(y.is_finite() && y.abs() <= 100.0) {
-        return Err(input_err("--lateral-mm", format!("must be finite and within ±100 mm, got {y}")));
+        return Err(input_err(
+            "--lateral-mm",
+            format!("must be finite and within ±100 mm, got {y}"),
+        ));
     }
-    let e = solve(&model, &QuasiStaticInput { lateral: y * 1e-3, yaw, load, speed: 0.0, spin: 0.0 })?;
+    let e = solve(
+        &model,
+        &QuasiStaticInput {
+            lateral: y * 1e-3,
+            yaw,
+            load,
+            speed: 0.0,
+            spin: 0.0,
+        },
+    )?;
     let (wl, wr) = (&e.contact.wheels[0], &e.contact.wheels[1]);
     if args.json {
         let v = json!({
@@ -183,10 +238,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        println!("{} on {}: lateral {y} mm, yaw {} mrad, load {load} N per wheel", wheel.name, rail.name, args.yaw_mrad);
-        println!("centre height {:.4} mm, roll {:.4} mrad", e.z * 1e3, e.roll * 1e3);
+        println!(
+            "{} on {}: lateral {y} mm, yaw {} mrad, load {load} N per wheel",
+            wheel.name, rail.name, args.yaw_mrad
+        );
+        println!(
+            "centre height {:.4} mm, roll {:.4} mrad",
+            e.z * 1e3,
+            e.roll * 1e3
+        );
         for (name, w) in [("left", wl), ("right", wr)] {
-            println!("{name} wheel: {} patch(es), P = {:.1} N, Q = {:.1} N", w.n_patches, w.p_vertical, w.q_lateral);
+            println!(
+                "{name} wheel: {} patch(es), P = {:.1} N, Q = {:.1} N",
+                w.n_patches, w.p_vertical, w.q_lateral
+            );
             for p in w.patches() {
                 println!(
                     "  y {:9.3} mm  angle {:7.3} deg  N {:10.1} N  a {:6.3} mm  b {:6.3} mm  pmax {:7.1} MPa  r {:8.3} mm",

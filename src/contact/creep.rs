@@ -56,7 +56,17 @@ pub struct CreepForces {
 /// Creep forces for a patch with normal force `n` (N), semi-axes `a` (rolling
 /// direction), `b` (m), friction `mu`, creepages `xi`, `eta` and spin `phi` (1/m).
 #[inline]
-pub fn creep_forces(p: &CreepParams, mu: f64, n: f64, a: f64, b: f64, xi: f64, eta: f64, phi: f64) -> CreepForces {
+#[allow(clippy::too_many_arguments)]
+pub fn creep_forces(
+    p: &CreepParams,
+    mu: f64,
+    n: f64,
+    a: f64,
+    b: f64,
+    xi: f64,
+    eta: f64,
+    phi: f64,
+) -> CreepForces {
     if !(n > 0.0) || !(mu > 0.0) {
         return CreepForces::default();
     }
@@ -65,7 +75,11 @@ pub fn creep_forces(p: &CreepParams, mu: f64, n: f64, a: f64, b: f64, xi: f64, e
         CreepLawKind::Polach => polach(p.shear_modulus, mu, n, a, b, xi, eta, phi),
         CreepLawKind::Coulomb => {
             let d = (xi * xi + eta * eta + p.coulomb_reg * p.coulomb_reg).sqrt();
-            CreepForces { fx: -mu * n * xi / d, fy: -mu * n * eta / d, mz: 0.0 }
+            CreepForces {
+                fx: -mu * n * xi / d,
+                fy: -mu * n * eta / d,
+                mz: 0.0,
+            }
         }
     }
 }
@@ -83,13 +97,25 @@ fn she(g: f64, mu: f64, n: f64, a: f64, b: f64, xi: f64, eta: f64, phi: f64) -> 
     let mz = g * ab * c * c23 * eta;
     let fr = (fx * fx + fy * fy).sqrt();
     if fr == 0.0 {
-        return CreepForces { fx: 0.0, fy: 0.0, mz };
+        return CreepForces {
+            fx: 0.0,
+            fy: 0.0,
+            mz,
+        };
     }
     let lim = mu * n;
     let x = fr / lim;
-    let f = if x < 3.0 { lim * (x - x * x / 3.0 + x * x * x / 27.0) } else { lim };
+    let f = if x < 3.0 {
+        lim * (x - x * x / 3.0 + x * x * x / 27.0)
+    } else {
+        lim
+    };
     let e = f / fr;
-    CreepForces { fx: e * fx, fy: e * fy, mz: e * mz }
+    CreepForces {
+        fx: e * fx,
+        fy: e * fy,
+        mz: e * mz,
+    }
 }
 
 /// Polach's method with spin correction (Polach, VSD 33 suppl. 1999, 728–739; spin
@@ -102,7 +128,11 @@ fn she(g: f64, mu: f64, n: f64, a: f64, b: f64, xi: f64, eta: f64, phi: f64) -> 
 fn polach(g: f64, mu: f64, n: f64, a: f64, b: f64, xi: f64, eta: f64, phi: f64) -> CreepForces {
     let [c11, c22, c23] = kalker::coefficients(a, b);
     let s = (xi * xi + eta * eta).sqrt();
-    let eta_c = if (eta + phi * a).abs() > eta.abs() { eta + phi * a } else { eta };
+    let eta_c = if (eta + phi * a).abs() > eta.abs() {
+        eta + phi * a
+    } else {
+        eta
+    };
     let sc = (xi * xi + eta_c * eta_c).sqrt();
     if sc == 0.0 {
         return CreepForces::default();
@@ -119,11 +149,16 @@ fn polach(g: f64, mu: f64, n: f64, a: f64, b: f64, xi: f64, eta: f64, phi: f64) 
     let ks = 1.0 + 6.3 * (1.0 - (-a / b).exp());
     let eps_m = 8.0 * b * (a * b).sqrt() * g * c23 * eta_c.abs() / (3.0 * ks * lim);
     let d = (eps_m * eps_m - 1.0) / (eps_m * eps_m + 1.0);
-    let km = eps_m * (d * d * d / 3.0 - d * d / 2.0 + 1.0 / 6.0) - (1.0 - d * d).max(0.0).powf(1.5) / 3.0;
+    let km = eps_m * (d * d * d / 3.0 - d * d / 2.0 + 1.0 / 6.0)
+        - (1.0 - d * d).max(0.0).powf(1.5) / 3.0;
     // Lateral spin force on the wheel = cs·φ; the matching spin moment −cs·η keeps
     // the coupling workless (Kalker's antisymmetric linear term in the small-creep limit).
     let cs = 9.0 / 16.0 * a * lim * km * ks / sc;
-    CreepForces { fx, fy: fy + cs * phi, mz: -cs * eta }
+    CreepForces {
+        fx,
+        fy: fy + cs * phi,
+        mz: -cs * eta,
+    }
 }
 
 #[cfg(test)]
@@ -138,11 +173,19 @@ mod tests {
         let (g, n, a, b, mu) = (82e9, 80e3, 6e-3, 5e-3, 0.3);
         let c11 = kalker::coefficients(a, b)[0];
         for law in [CreepLawKind::ShenHedrickElkins, CreepLawKind::Polach] {
-            let p = CreepParams { law, shear_modulus: g, coulomb_reg: 1e-3 };
+            let p = CreepParams {
+                law,
+                shear_modulus: g,
+                coulomb_reg: 1e-3,
+            };
             let xi = 1e-7;
             let f = creep_forces(&p, mu, n, a, b, xi, 0.0, 0.0);
             let lin = -g * a * b * c11 * xi;
-            assert!((f.fx / lin - 1.0).abs() < 1e-3, "{law:?}: {} vs {lin}", f.fx);
+            assert!(
+                (f.fx / lin - 1.0).abs() < 1e-3,
+                "{law:?}: {} vs {lin}",
+                f.fx
+            );
             let f = creep_forces(&p, mu, n, a, b, 0.5, 0.0, 0.0);
             assert!((-f.fx / (mu * n) - 1.0).abs() < 0.01, "{law:?}: {}", f.fx);
         }

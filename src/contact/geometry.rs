@@ -100,7 +100,9 @@ fn locus(f: &PoseFrame, sigma: f64, d: f64, s: f64, r: f64, r1: f64) -> LocusPoi
     let alpha = (sigma * r1 * f.a.x / f.q).clamp(-0.999, 0.999);
     let beta = (1.0 - alpha * alpha).sqrt();
     let u = f.e1 * alpha + f.e2 * beta;
-    LocusPoint { p: f.c + f.a * (sigma * (d + s)) + u * r }
+    LocusPoint {
+        p: f.c + f.a * (sigma * (d + s)) + u * r,
+    }
 }
 
 /// Coarse stride over the wheel table (1 mm).
@@ -109,7 +111,12 @@ const MAX_NODES: usize = 160;
 
 /// Vertical gap along the locus at `s` (+∞ off the wheel or the rail) and the point.
 #[inline]
-fn gap_at(g: &TrackGeometry, f: &PoseFrame, sigma: f64, s: f64) -> (f64, Vector3<f64>, [f64; 3], [f64; 3]) {
+fn gap_at(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    s: f64,
+) -> (f64, Vector3<f64>, [f64; 3], [f64; 3]) {
     let Some(w) = g.wheel.eval_hermite(s) else {
         return (f64::INFINITY, f.c, [0.0; 3], [0.0; 3]);
     };
@@ -125,7 +132,12 @@ fn gap_at(g: &TrackGeometry, f: &PoseFrame, sigma: f64, s: f64) -> (f64, Vector3
 /// zero yaw), plus the point and the table values; `None` off wheel or rail.
 #[inline]
 #[allow(clippy::type_complexity)]
-fn gap_d(g: &TrackGeometry, f: &PoseFrame, sigma: f64, s: f64) -> Option<(f64, f64, f64, Vector3<f64>, [f64; 3], [f64; 3])> {
+fn gap_d(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    s: f64,
+) -> Option<(f64, f64, f64, Vector3<f64>, [f64; 3], [f64; 3])> {
     let w = g.wheel.eval_hermite(s)?;
     let (r, r1, r2) = (w[0], w[1], w[2]);
     let alpha = (sigma * r1 * f.a.x / f.q).clamp(-0.999, 0.999);
@@ -159,7 +171,13 @@ fn parabola(gm: f64, g0: f64, gp: f64, h: f64) -> f64 {
 /// Search the contact patches of the wheel on `side`; writes up to `MAX_PATCHES`
 /// into `out` and returns how many. `max_pen` (m) discards regions deeper than it.
 /// Allocation-free.
-pub fn search_wheel(g: &TrackGeometry, side: Side, f: &PoseFrame, max_pen: f64, out: &mut [GeomPatch; MAX_PATCHES]) -> usize {
+pub fn search_wheel(
+    g: &TrackGeometry,
+    side: Side,
+    f: &PoseFrame,
+    max_pen: f64,
+    out: &mut [GeomPatch; MAX_PATCHES],
+) -> usize {
     let sigma = side.sign();
     let d = g.taping_half;
     // Quick reject: every wheel point is at least this high.
@@ -223,7 +241,11 @@ pub fn search_wheel(g: &TrackGeometry, side: Side, f: &PoseFrame, max_pen: f64, 
     for k in 0..n {
         let g0 = gaps[k];
         let gm = if k > 0 { gaps[k - 1] } else { f64::INFINITY };
-        let gp = if k + 1 < n { gaps[k + 1] } else { f64::INFINITY };
+        let gp = if k + 1 < n {
+            gaps[k + 1]
+        } else {
+            f64::INFINITY
+        };
         if !(g0.is_finite() && g0 <= gm && g0 < gp && g0 < 5e-4) || nc == MAX_CAND {
             continue;
         }
@@ -232,8 +254,14 @@ pub fn search_wheel(g: &TrackGeometry, side: Side, f: &PoseFrame, max_pen: f64, 
         let (lo, hi) = (s_of(k) - big_h, s_of(k) + big_h);
         let mut s = s_of(k) + parabola(gm, g0, gp, big_h);
         for _ in 0..12 {
-            let Some((_, g1, g2, _, _, _)) = gap_d(g, f, sigma, s) else { break };
-            let ds = if g2 > 0.0 { (-g1 / g2).clamp(-0.25 * big_h, 0.25 * big_h) } else { -g1.signum() * 0.1 * big_h };
+            let Some((_, g1, g2, _, _, _)) = gap_d(g, f, sigma, s) else {
+                break;
+            };
+            let ds = if g2 > 0.0 {
+                (-g1 / g2).clamp(-0.25 * big_h, 0.25 * big_h)
+            } else {
+                -g1.signum() * 0.1 * big_h
+            };
             s = (s + ds).clamp(lo, hi);
             if ds.abs() < 1e-8 {
                 break;

@@ -82,7 +82,14 @@ pub fn lowest_point(g: &TrackGeometry, side: Side, f: &PoseFrame) -> (f64, Vecto
 
 /// Ground contact of the wheel on `side` for centre velocity `v` and angular
 /// velocity `w` (track frame).
-pub fn ground_contact(g: &TrackGeometry, prm: &GroundParams, side: Side, f: &PoseFrame, v: &Vector3<f64>, w: &Vector3<f64>) -> GroundContact {
+pub fn ground_contact(
+    g: &TrackGeometry,
+    prm: &GroundParams,
+    side: Side,
+    f: &PoseFrame,
+    v: &Vector3<f64>,
+    w: &Vector3<f64>,
+) -> GroundContact {
     // Quick reject: the lowest possible wheel point is above the ground.
     if f.c.z - g.r_max - (g.taping_half + 0.1) * f.a.z.abs() > g.z_ground {
         return GroundContact::default();

@@ -88,7 +88,11 @@ pub fn shape_exact(rho: f64) -> HertzShape {
     let g = 0.5 * (lo + hi);
     let m = 1.0 - g * g;
     let (k, e) = ellip_ke(m);
-    HertzShape { g, k, q: q_of(m, k, e) }
+    HertzShape {
+        g,
+        k,
+        q: q_of(m, k, e),
+    }
 }
 
 /// Largest curvature ratio tabulated; beyond it the shape is clamped (b/a ≈ 1.6e-3).
@@ -126,8 +130,14 @@ impl Hertz {
     pub fn new(g_pa: f64, nu: f64) -> Hertz {
         let tmax = MAX_RATIO.ln();
         let dt = tmax / (TABLE_N - 1) as f64;
-        let table = (0..TABLE_N).map(|i| shape_exact((dt * i as f64).exp())).collect();
-        Hertz { e_star: g_pa / (1.0 - nu), table, dt }
+        let table = (0..TABLE_N)
+            .map(|i| shape_exact((dt * i as f64).exp()))
+            .collect();
+        Hertz {
+            e_star: g_pa / (1.0 - nu),
+            table,
+            dt,
+        }
     }
 
     /// Shape for ratio ρ = B/A ≥ 1 from the table (linear blend in ln ρ).
@@ -137,7 +147,11 @@ impl Hertz {
         let i = (t as usize).min(TABLE_N - 2);
         let w = t - i as f64;
         let (s0, s1) = (self.table[i], self.table[i + 1]);
-        HertzShape { g: s0.g + w * (s1.g - s0.g), k: s0.k + w * (s1.k - s0.k), q: s0.q + w * (s1.q - s0.q) }
+        HertzShape {
+            g: s0.g + w * (s1.g - s0.g),
+            k: s0.k + w * (s1.k - s0.k),
+            q: s0.q + w * (s1.q - s0.q),
+        }
     }
 
     /// Coefficient α with a_major = α·N^(1/3), and the shape.
@@ -153,7 +167,11 @@ impl Hertz {
         if !(delta > 0.0) {
             return HertzSolution::default();
         }
-        let (small, big, x_major) = if a_curv <= b_curv { (a_curv, b_curv, true) } else { (b_curv, a_curv, false) };
+        let (small, big, x_major) = if a_curv <= b_curv {
+            (a_curv, b_curv, true)
+        } else {
+            (b_curv, a_curv, false)
+        };
         let sh = self.shape(big / small);
         let alpha = self.alpha(small, &sh);
         // δ = 3K·N^(2/3) / (2π E* α)  ⇒  N = (2π E* α δ / (3K))^(3/2)
@@ -162,7 +180,11 @@ impl Hertz {
         let n = cd * cd.sqrt();
         let major = alpha * n.cbrt();
         let minor = sh.g * major;
-        let (a, b) = if x_major { (major, minor) } else { (minor, major) };
+        let (a, b) = if x_major {
+            (major, minor)
+        } else {
+            (minor, major)
+        };
         HertzSolution {
             normal_force: n,
             approach: delta,
@@ -178,7 +200,11 @@ impl Hertz {
         if !(n > 0.0) {
             return HertzSolution::default();
         }
-        let (small, big) = if a_curv <= b_curv { (a_curv, b_curv) } else { (b_curv, a_curv) };
+        let (small, big) = if a_curv <= b_curv {
+            (a_curv, b_curv)
+        } else {
+            (b_curv, a_curv)
+        };
         let sh = self.shape(big / small);
         let alpha = self.alpha(small, &sh);
         let c = 2.0 * PI * self.e_star * alpha / (3.0 * sh.k);

@@ -11,6 +11,8 @@
 /// Node ratios g.
 const G: [f64; 6] = [0.1, 0.2, 0.4, 0.6, 0.8, 1.0];
 /// Branch a/b = g ≤ 1 (a the rolling-direction semi-axis): [C11, C22, C23].
+// 3.14 below is Kalker's C22, not π.
+#[allow(clippy::approx_constant)]
 /// ref: shared/reference/wheel-rail.md, Kalker table, left columns.
 const A_OVER_B: [[f64; 3]; 6] = [
     [3.31, 2.52, 0.473],
@@ -33,11 +35,23 @@ const B_OVER_A: [[f64; 3]; 6] = [
 /// [C11, C22, C23] for semi-axes `a` (rolling direction) and `b` (lateral), both > 0.
 #[inline]
 pub fn coefficients(a: f64, b: f64) -> [f64; 3] {
-    let (g, tab) = if a <= b { (a / b, &A_OVER_B) } else { (b / a, &B_OVER_A) };
+    let (g, tab) = if a <= b {
+        (a / b, &A_OVER_B)
+    } else {
+        (b / a, &B_OVER_A)
+    };
     let g = g.clamp(G[0], 1.0);
     // Node spacing is 0.1 then 0.2: find the segment directly.
-    let i = if g < 0.2 { 0 } else { (((g - 0.2) / 0.2) as usize + 1).min(4) };
+    let i = if g < 0.2 {
+        0
+    } else {
+        (((g - 0.2) / 0.2) as usize + 1).min(4)
+    };
     let w = (g - G[i]) / (G[i + 1] - G[i]);
     let (c0, c1) = (tab[i], tab[i + 1]);
-    [c0[0] + w * (c1[0] - c0[0]), c0[1] + w * (c1[1] - c0[1]), c0[2] + w * (c1[2] - c0[2])]
+    [
+        c0[0] + w * (c1[0] - c0[0]),
+        c0[1] + w * (c1[1] - c0[1]),
+        c0[2] + w * (c1[2] - c0[2]),
+    ]
 }

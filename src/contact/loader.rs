@@ -22,9 +22,18 @@ use std::path::Path;
 /// else as two-column text. `kind` says what the caller expects.
 pub fn load_profile(path: &Path, kind: ProfileKind) -> Result<Profile> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| Error::input(&file, "-", format!("cannot read file: {e}")))?;
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("profile").to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::input(&file, "-", format!("cannot read file: {e}")))?;
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    let name = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("profile")
+        .to_string();
     let p = if ext == "prw" || ext == "prr" {
         parse_simpack(&text, &file, name, kind)?
     } else {
@@ -39,22 +48,43 @@ fn line_err(file: &str, line: usize, reason: impl Into<String>) -> Error {
 }
 
 fn parse_pair(s: &str, file: &str, line: usize) -> Result<[f64; 2]> {
-    let cols: Vec<&str> = s.split(|c: char| c.is_whitespace() || c == ',' || c == ';').filter(|c| !c.is_empty()).collect();
+    let cols: Vec<&str> = s
+        .split(|c: char| c.is_whitespace() || c == ',' || c == ';')
+        .filter(|c| !c.is_empty())
+        .collect();
     if cols.len() != 2 {
-        return Err(line_err(file, line, format!("expected two numbers (lateral vertical), found {} fields", cols.len())));
+        return Err(line_err(
+            file,
+            line,
+            format!(
+                "expected two numbers (lateral vertical), found {} fields",
+                cols.len()
+            ),
+        ));
     }
     let mut v = [0.0; 2];
     for (k, c) in cols.iter().enumerate() {
-        v[k] = c.parse::<f64>().map_err(|_| line_err(file, line, format!("`{c}` is not a number")))?;
+        v[k] = c
+            .parse::<f64>()
+            .map_err(|_| line_err(file, line, format!("`{c}` is not a number")))?;
         if !v[k].is_finite() {
-            return Err(line_err(file, line, format!("`{c}` is not a finite number")));
+            return Err(line_err(
+                file,
+                line,
+                format!("`{c}` is not a finite number"),
+            ));
         }
     }
     Ok(v)
 }
 
 /// Parse two-column text (see module docs).
-pub fn parse_two_column(text: &str, file: &str, name: String, kind: ProfileKind) -> Result<Profile> {
+pub fn parse_two_column(
+    text: &str,
+    file: &str,
+    name: String,
+    kind: ProfileKind,
+) -> Result<Profile> {
     let mut points = Vec::new();
     for (i, raw) in text.lines().enumerate() {
         let s = raw.split('#').next().unwrap_or("").trim();
@@ -97,13 +127,17 @@ pub fn parse_simpack(text: &str, file: &str, name: String, kind: ProfileKind) ->
             let (k, v) = (k.trim(), v.trim());
             match k {
                 "units.len.f" => {
-                    len_f = v.parse::<f64>().map_err(|_| line_err(file, line, format!("units.len.f `{v}` is not a number")))?;
+                    len_f = v.parse::<f64>().map_err(|_| {
+                        line_err(file, line, format!("units.len.f `{v}` is not a number"))
+                    })?;
                     if !(len_f.is_finite() && len_f > 0.0) {
                         return Err(line_err(file, line, "units.len.f must be positive"));
                     }
                 }
                 "type" => {
-                    let t = v.parse::<i64>().map_err(|_| line_err(file, line, format!("type `{v}` is not an integer")))?;
+                    let t = v.parse::<i64>().map_err(|_| {
+                        line_err(file, line, format!("type `{v}` is not an integer"))
+                    })?;
                     file_type = Some((t, line));
                 }
                 _ => {}
@@ -121,7 +155,13 @@ pub fn parse_simpack(text: &str, file: &str, name: String, kind: ProfileKind) ->
         let want = if kind == ProfileKind::Wheel { 1 } else { 0 };
         if t != want {
             let what = if t == 1 { "a wheel" } else { "a rail" };
-            return Err(line_err(file, line, format!("file declares type = {t} ({what} profile) but a {kind:?} profile was expected")));
+            return Err(line_err(
+                file,
+                line,
+                format!(
+                    "file declares type = {t} ({what} profile) but a {kind:?} profile was expected"
+                ),
+            ));
         }
     }
     // To mm, z up.
@@ -143,7 +183,14 @@ pub fn parse_simpack(text: &str, file: &str, name: String, kind: ProfileKind) ->
 
 fn check_points(p: &Profile, file: &str) -> Result<()> {
     if p.points.len() < 4 {
-        return Err(Error::input(file, "-", format!("a profile needs at least 4 points, found {}", p.points.len())));
+        return Err(Error::input(
+            file,
+            "-",
+            format!(
+                "a profile needs at least 4 points, found {}",
+                p.points.len()
+            ),
+        ));
     }
     Ok(())
 }
@@ -159,16 +206,29 @@ mod tests {
         let text = "header.begin\n version = 1\n type = 1\nheader.end\nspline.begin\n units.len.f = 1.\n point.begin\n  0.030 0.0005\n  0.0 0.0\n -0.010 0.0003\n -0.030 -0.001\n  0.035 0.028\n point.end\nspline.end\n";
         let p = parse_simpack(text, "w.prw", "w".into(), ProfileKind::Wheel).unwrap();
         // flange point (0.035, 0.028 down) becomes lateral -35 mm, vertical -28 mm
-        assert!(p.points.iter().any(|q| (q[0] + 35.0).abs() < 1e-9 && (q[1] + 28.0).abs() < 1e-9));
+        assert!(p
+            .points
+            .iter()
+            .any(|q| (q[0] + 35.0).abs() < 1e-9 && (q[1] + 28.0).abs() < 1e-9));
     }
 
     /// Contract: a bad number names the file and the line.
     #[test]
     fn two_column_error_names_line() {
-        let e = parse_two_column("# c\n1 2\n3 x\n", "r.txt", "r".into(), ProfileKind::Rail).unwrap_err();
+        let e = parse_two_column("# c\n1 2\n3 x\n", "r.txt", "r".into(), ProfileKind::Rail)
+            .unwrap_err();
         let m = e.to_string();
-        assert!(m.contains("r.txt") && m.contains("line 3") && m.contains("`x`"), "{m}");
-        let e = parse_simpack("type = 1\npoint.begin\n1 2\n", "r.prr", "r".into(), ProfileKind::Rail).unwrap_err();
+        assert!(
+            m.contains("r.txt") && m.contains("line 3") && m.contains("`x`"),
+            "{m}"
+        );
+        let e = parse_simpack(
+            "type = 1\npoint.begin\n1 2\n",
+            "r.prr",
+            "r".into(),
+            ProfileKind::Rail,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("r.prr"), "{e}");
     }
 }

@@ -31,6 +31,9 @@
 //! [`creep::creep_forces`] (Kalker + saturation) → resultant about the centre;
 //! [`ground::ground_contact`] when the wheel reaches the ground plane.
 
+// `!(x > 0.0)` is used on purpose in this module tree: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod creep;
 pub mod geometry;
 pub mod ground;

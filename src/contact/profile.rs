@@ -110,7 +110,11 @@ pub fn s1002(step_mm: f64) -> Profile {
             [s, -s1002_f(s)]
         })
         .collect();
-    Profile { name: "S1002".into(), kind: ProfileKind::Wheel, points }
+    Profile {
+        name: "S1002".into(),
+        kind: ProfileKind::Wheel,
+        points,
+    }
 }
 
 // ---------------------------------------------------------------------------
@@ -141,19 +145,28 @@ fn rail_60e1_half(step_mm: f64) -> Vec<[f64; 2]> {
     // ref: shared/reference/wheel-rail.md — crown R300 centre (0, −300) to x = 10.228.
     let ang = |c: [f64; 2], p: [f64; 2]| (p[1] - c[1]).atan2(p[0] - c[0]);
     let c1 = [0.0, -300.0];
-    let p1 = [10.228, -300.0 + (300.0f64.powi(2) - 10.228f64.powi(2)).sqrt()];
+    let p1 = [
+        10.228,
+        -300.0 + (300.0f64.powi(2) - 10.228f64.powi(2)).sqrt(),
+    ];
     arc(c1, 300.0, PI / 2.0, ang(c1, p1), &mut pts);
     // R80 centre (7.5005, −80.128) to x = 26.0265.
     let c2 = [7.5005, -80.128];
-    let p2 = [26.0265, -80.128 + (80.0f64.powi(2) - (26.0265f64 - 7.5005).powi(2)).sqrt()];
+    let p2 = [
+        26.0265,
+        -80.128 + (80.0f64.powi(2) - (26.0265f64 - 7.5005).powi(2)).sqrt(),
+    ];
     arc(c2, 80.0, ang(c2, p1), ang(c2, p2), &mut pts);
     // R13 centre (23.016, −14.949) until its tangent is inclined 1:20 from vertical.
     let c3 = [23.016, -14.949];
     let a_end = (1.0f64 / 20.0).atan(); // normal inclined 1:20 above horizontal
     arc(c3, 13.0, ang(c3, p2), a_end, &mut pts);
     let p3 = [c3[0] + 13.0 * a_end.cos(), c3[1] + 13.0 * a_end.sin()]; // ≈ (36.000, −14.300)
-    // Gauge face 1:20 (widening downward) to the corner, then R3 fillet, then 1:2.75.
-    let corner = [p3[0] + (p3[1] + RAIL_FACE_CORNER_DEPTH_MM) / 20.0, -RAIL_FACE_CORNER_DEPTH_MM];
+                                                                       // Gauge face 1:20 (widening downward) to the corner, then R3 fillet, then 1:2.75.
+    let corner = [
+        p3[0] + (p3[1] + RAIL_FACE_CORNER_DEPTH_MM) / 20.0,
+        -RAIL_FACE_CORNER_DEPTH_MM,
+    ];
     let norm = |v: [f64; 2]| {
         let l = (v[0] * v[0] + v[1] * v[1]).sqrt();
         [v[0] / l, v[1] / l]
@@ -194,7 +207,11 @@ pub fn rail_60e1(step_mm: f64) -> Profile {
     let half = rail_60e1_half(step_mm);
     let mut points: Vec<[f64; 2]> = half.iter().rev().map(|p| [p[0], p[1]]).collect();
     points.extend(half.iter().skip(1).map(|p| [-p[0], p[1]]));
-    Profile { name: "60E1".into(), kind: ProfileKind::Rail, points }
+    Profile {
+        name: "60E1".into(),
+        kind: ProfileKind::Rail,
+        points,
+    }
 }
 
 /// Text of a shipped coordinate file: a `#` header (source, origin, axes) and two
@@ -264,7 +281,9 @@ mod tests {
         assert!((s1002_f(-55.0) - 28.0).abs() < 1e-9);
         assert!(s1002_f(0.0).abs() < 1e-12);
         // The flange tip is the highest point of F.
-        let max = (0..=1300).map(|i| s1002_f(-70.0 + 0.1 * i as f64)).fold(f64::MIN, f64::max);
+        let max = (0..=1300)
+            .map(|i| s1002_f(-70.0 + 0.1 * i as f64))
+            .fold(f64::MIN, f64::max);
         assert!((max - 28.0).abs() < 1e-6);
     }
 
@@ -275,7 +294,11 @@ mod tests {
         let p = rail_60e1(0.25);
         let at = |y: f64| {
             // widest lateral extent above depth y
-            p.points.iter().filter(|q| q[1] >= y).map(|q| q[0].abs()).fold(0.0, f64::max)
+            p.points
+                .iter()
+                .filter(|q| q[1] >= y)
+                .map(|q| q[0].abs())
+                .fold(0.0, f64::max)
         };
         let w = 2.0 * at(-14.3);
         assert!((w - 72.0).abs() < 0.01, "head width {w}");

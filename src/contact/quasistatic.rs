@@ -11,9 +11,9 @@
 //! λ = 1/(π Ŷ) ∫₀^{2π} Δr(Ŷ sin θ)/2 · sin θ dθ (exact λ for a cone of slope λ).
 //! This is one of the linearisations admitted by UIC 519; it is the default here.
 
+use super::geometry::{min_gap, PoseFrame};
 use super::track::Side;
 use super::wheelset::{Patch, WheelRailModel, WheelsetContact, WheelsetKinematics};
-use super::geometry::{min_gap, PoseFrame};
 use crate::error::{Error, Result};
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -62,11 +62,19 @@ impl QuasiStaticInput {
 
 /// Root of a decreasing function (f > 0 below the root, < 0 above): bracket by
 /// expanding steps from `x0`, then Illinois regula falsi to `xtol`.
-fn decreasing_root(mut f: impl FnMut(f64) -> f64, x0: f64, step0: f64, xtol: f64, what: &str) -> Result<f64> {
+fn decreasing_root(
+    mut f: impl FnMut(f64) -> f64,
+    x0: f64,
+    step0: f64,
+    xtol: f64,
+    what: &str,
+) -> Result<f64> {
     let (mut lo, mut hi) = (x0, x0);
     let f0 = f(x0);
     if !f0.is_finite() {
-        return Err(Error::Run(format!("quasi-static: non-finite residual ({what})")));
+        return Err(Error::Run(format!(
+            "quasi-static: non-finite residual ({what})"
+        )));
     }
     let (mut flo, mut fhi) = (f0, f0);
     let mut step = step0;
@@ -98,7 +106,11 @@ fn decreasing_root(mut f: impl FnMut(f64) -> f64, x0: f64, step0: f64, xtol: f64
         if hi - lo < xtol {
             break;
         }
-        let mut x = if flo > fhi { lo + flo * (hi - lo) / (flo - fhi) } else { 0.5 * (lo + hi) };
+        let mut x = if flo > fhi {
+            lo + flo * (hi - lo) / (flo - fhi)
+        } else {
+            0.5 * (lo + hi)
+        };
         if !(x > lo && x < hi) {
             x = 0.5 * (lo + hi);
         }
@@ -142,7 +154,10 @@ pub fn solve(model: &WheelRailModel, inp: &QuasiStaticInput) -> Result<Equilibri
         let f = PoseFrame::new(k.position, &k.orientation.to_rotation_matrix().into_inner());
         let (gl, gr) = (min_gap(g, Side::Left, &f), min_gap(g, Side::Right, &f));
         if !(gl.is_finite() && gr.is_finite()) {
-            return Err(Error::Run(format!("quasi-static: a wheel is off the rail at lateral {:.2} mm", inp.lateral * 1e3)));
+            return Err(Error::Run(format!(
+                "quasi-static: a wheel is off the rail at lateral {:.2} mm",
+                inp.lateral * 1e3
+            )));
         }
         z -= 0.5 * (gl + gr);
         roll += (gr - gl) / (2.0 * d);
@@ -165,7 +180,9 @@ pub fn solve(model: &WheelRailModel, inp: &QuasiStaticInput) -> Result<Equilibri
     let mut z_last = z;
     let roll_sol = decreasing_root(
         |r| {
-            let Ok(zz) = z_of_roll(r, z_last, &mut out) else { return f64::NAN };
+            let Ok(zz) = z_of_roll(r, z_last, &mut out) else {
+                return f64::NAN;
+            };
             z_last = zz;
             model.evaluate(&inp.kinematics(zz, r), &mut out);
             (p23(out.wheels[0].force.z) - p23(out.wheels[1].force.z)) / w23
@@ -185,29 +202,49 @@ pub fn solve(model: &WheelRailModel, inp: &QuasiStaticInput) -> Result<Equilibri
             inp.lateral * 1e3
         )));
     }
-    Ok(Equilibrium { z, roll, contact: out, kinematics: inp.kinematics(z, roll) })
+    Ok(Equilibrium {
+        z,
+        roll,
+        contact: out,
+        kinematics: inp.kinematics(z, roll),
+    })
 }
 
 /// The patch carrying the largest normal force of a wheel, if any.
 pub fn main_patch(p: &[Patch]) -> Option<&Patch> {
-    p.iter().max_by(|a, b| a.normal_force.total_cmp(&b.normal_force))
+    p.iter()
+        .max_by(|a, b| a.normal_force.total_cmp(&b.normal_force))
 }
 
 /// Rolling-radius difference r_right − r_left (main patches) at lateral shift `y`.
 pub fn rolling_radius_difference(model: &WheelRailModel, y: f64, load: f64) -> Result<f64> {
-    let e = solve(model, &QuasiStaticInput { lateral: y, yaw: 0.0, load, speed: 0.0, spin: 0.0 })?;
+    let e = solve(
+        model,
+        &QuasiStaticInput {
+            lateral: y,
+            yaw: 0.0,
+            load,
+            speed: 0.0,
+            spin: 0.0,
+        },
+    )?;
     let rl = main_patch(e.contact.wheels[0].patches()).map(|p| p.geom.rolling_radius);
     let rr = main_patch(e.contact.wheels[1].patches()).map(|p| p.geom.rolling_radius);
     match (rl, rr) {
         (Some(l), Some(r)) => Ok(r - l),
-        _ => Err(Error::Run(format!("no rail contact at lateral {:.2} mm", y * 1e3))),
+        _ => Err(Error::Run(format!(
+            "no rail contact at lateral {:.2} mm",
+            y * 1e3
+        ))),
     }
 }
 
 /// Equivalent conicity for oscillation amplitude `amp` (m) by harmonic linearisation.
 pub fn equivalent_conicity(model: &WheelRailModel, amp: f64, load: f64) -> Result<f64> {
     const N: usize = 41;
-    let ys: Vec<f64> = (0..N).map(|i| -amp + 2.0 * amp * i as f64 / (N - 1) as f64).collect();
+    let ys: Vec<f64> = (0..N)
+        .map(|i| -amp + 2.0 * amp * i as f64 / (N - 1) as f64)
+        .collect();
     let mut dr = Vec::with_capacity(N);
     for &y in &ys {
         dr.push(rolling_radius_difference(model, y, load)?);

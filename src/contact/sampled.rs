@@ -30,11 +30,19 @@ impl Sampled {
         }
         let i = t as usize;
         if i + 1 >= self.nodes.len() {
-            return if i + 1 == self.nodes.len() && t <= i as f64 + 1e-9 { Some(self.nodes[i]) } else { None };
+            return if i + 1 == self.nodes.len() && t <= i as f64 + 1e-9 {
+                Some(self.nodes[i])
+            } else {
+                None
+            };
         }
         let w = t - i as f64;
         let (a, b) = (self.nodes[i], self.nodes[i + 1]);
-        Some([a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2])])
+        Some([
+            a[0] + w * (b[0] - a[0]),
+            a[1] + w * (b[1] - a[1]),
+            a[2] + w * (b[2] - a[2]),
+        ])
     }
 
     /// f(u) only (linear blend), `None` outside.
@@ -69,8 +77,13 @@ impl Sampled {
         let (a, b) = (self.nodes[i], self.nodes[i + 1]);
         let (w2, w3) = (w * w, w * w * w);
         let h = self.h;
-        let f = (2.0 * w3 - 3.0 * w2 + 1.0) * a[0] + (w3 - 2.0 * w2 + w) * h * a[1] + (-2.0 * w3 + 3.0 * w2) * b[0] + (w3 - w2) * h * b[1];
-        let d = ((6.0 * w2 - 6.0 * w) * a[0] + (-6.0 * w2 + 6.0 * w) * b[0]) * self.inv_h + (3.0 * w2 - 4.0 * w + 1.0) * a[1] + (3.0 * w2 - 2.0 * w) * b[1];
+        let f = (2.0 * w3 - 3.0 * w2 + 1.0) * a[0]
+            + (w3 - 2.0 * w2 + w) * h * a[1]
+            + (-2.0 * w3 + 3.0 * w2) * b[0]
+            + (w3 - w2) * h * b[1];
+        let d = ((6.0 * w2 - 6.0 * w) * a[0] + (-6.0 * w2 + 6.0 * w) * b[0]) * self.inv_h
+            + (3.0 * w2 - 4.0 * w + 1.0) * a[1]
+            + (3.0 * w2 - 2.0 * w) * b[1];
         Some([f, d, a[2] + w * (b[2] - a[2])])
     }
 
@@ -81,7 +94,12 @@ impl Sampled {
         let (a, b) = (xs[0], xs[xs.len() - 1]);
         let n = ((b - a) / h).floor() as usize + 1;
         let nodes = (0..n).map(|i| sp.eval(a + h * i as f64)).collect();
-        Sampled { u0: a, h, inv_h: 1.0 / h, nodes }
+        Sampled {
+            u0: a,
+            h,
+            inv_h: 1.0 / h,
+            nodes,
+        }
     }
 }
 
@@ -116,7 +134,11 @@ impl Spline {
                 m[i] = d[i] - c[i] * m[i + 1];
             }
         }
-        Spline { xs: xs.to_vec(), ys: ys.to_vec(), m }
+        Spline {
+            xs: xs.to_vec(),
+            ys: ys.to_vec(),
+            m,
+        }
     }
 
     /// `[f, f′, f″]` at x (end segments extended).
@@ -127,8 +149,11 @@ impl Spline {
         let h = x1 - x0;
         let (a, b) = ((x1 - x) / h, (x - x0) / h);
         let (m0, m1) = (self.m[k], self.m[k + 1]);
-        let f = a * self.ys[k] + b * self.ys[k + 1] + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h / 6.0;
-        let d1 = (self.ys[k + 1] - self.ys[k]) / h - (3.0 * a * a - 1.0) * h * m0 / 6.0 + (3.0 * b * b - 1.0) * h * m1 / 6.0;
+        let f = a * self.ys[k]
+            + b * self.ys[k + 1]
+            + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h / 6.0;
+        let d1 = (self.ys[k + 1] - self.ys[k]) / h - (3.0 * a * a - 1.0) * h * m0 / 6.0
+            + (3.0 * b * b - 1.0) * h * m1 / 6.0;
         let d2 = a * m0 + b * m1;
         [f, d1, d2]
     }

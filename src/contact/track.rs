@@ -184,11 +184,30 @@ pub struct TrackGeometry {
 }
 
 /// Resolve a profile reference: `builtin:NAME` or a path relative to `base`.
-pub fn resolve_profile(reference: &str, base: &Path, kind: ProfileKind, file: &str, key: &str) -> Result<Profile> {
+pub fn resolve_profile(
+    reference: &str,
+    base: &Path,
+    kind: ProfileKind,
+    file: &str,
+    key: &str,
+) -> Result<Profile> {
     if let Some(name) = reference.strip_prefix("builtin:") {
-        let p = builtin(name).ok_or_else(|| Error::input(file, key, format!("unknown built-in profile `{name}` (have S1002, 60E1)")))?;
+        let p = builtin(name).ok_or_else(|| {
+            Error::input(
+                file,
+                key,
+                format!("unknown built-in profile `{name}` (have S1002, 60E1)"),
+            )
+        })?;
         if p.kind != kind {
-            return Err(Error::input(file, key, format!("`{reference}` is a {:?} profile, a {kind:?} profile is needed here", p.kind)));
+            return Err(Error::input(
+                file,
+                key,
+                format!(
+                    "`{reference}` is a {:?} profile, a {kind:?} profile is needed here",
+                    p.kind
+                ),
+            ));
         }
         return Ok(p);
     }
@@ -203,7 +222,12 @@ pub const RAIL_STEP: f64 = 5e-5;
 impl TrackGeometry {
     /// Compile the geometry from a spec and the two profiles. `file` names the spec
     /// in errors.
-    pub fn new(spec: &WheelRailSpec, wheel: &Profile, rail: &Profile, file: &str) -> Result<TrackGeometry> {
+    pub fn new(
+        spec: &WheelRailSpec,
+        wheel: &Profile,
+        rail: &Profile,
+        file: &str,
+    ) -> Result<TrackGeometry> {
         let ctx = Ctx::new(file);
         let t = &spec.track;
         let w = &spec.wheel;
@@ -212,7 +236,10 @@ impl TrackGeometry {
         let incl = ctx.non_negative("track.rail_inclination_one_in", t.rail_inclination_one_in)?;
         let r0 = ctx.positive("wheel.nominal_radius_mm", w.nominal_radius_mm)? * 1e-3;
         let fb = ctx.positive("wheel.flange_back_mm", w.flange_back_mm)? * 1e-3;
-        let tl = ctx.non_negative("wheel.taping_line_from_flange_back_mm", w.taping_line_from_flange_back_mm)? * 1e-3;
+        let tl = ctx.non_negative(
+            "wheel.taping_line_from_flange_back_mm",
+            w.taping_line_from_flange_back_mm,
+        )? * 1e-3;
         let gd = ctx.positive("track.ground_depth_mm", t.ground_depth_mm)? * 1e-3;
 
         // Wheel: the graph run around the taping line, trimmed where the flange back
@@ -220,26 +247,54 @@ impl TrackGeometry {
         let anchor = nearest(&wheel.points, 0.0);
         let run = graph_run(&wheel.points, anchor, 10.0);
         if run.len() < 4 || run[0][0] > -1.0 || run[run.len() - 1][0] < 1.0 {
-            return Err(ctx.err("wheel.wheel_profile", format!("profile `{}` has no usable tread around the taping line (lateral 0)", wheel.name)));
+            return Err(ctx.err(
+                "wheel.wheel_profile",
+                format!(
+                    "profile `{}` has no usable tread around the taping line (lateral 0)",
+                    wheel.name
+                ),
+            ));
         }
         let xs: Vec<f64> = run.iter().map(|p| p[0] * 1e-3).collect();
         let ys: Vec<f64> = run.iter().map(|p| r0 - p[1] * 1e-3).collect();
         let wheel_t = Sampled::from_spline(&xs, &ys, WHEEL_STEP);
         let r_max = wheel_t.nodes.iter().map(|n| n[0]).fold(f64::MIN, f64::max);
-        let i_tip = wheel_t.nodes.iter().enumerate().max_by(|a, b| a.1[0].total_cmp(&b.1[0])).map(|x| x.0).unwrap_or(0);
-        let i_tape = (((0.0 - wheel_t.u0) / WHEEL_STEP).round() as usize).min(wheel_t.nodes.len() - 1);
-        let max_flange_angle = wheel_t.nodes[i_tip.min(i_tape)..=i_tape.max(i_tip)].iter().map(|n| (-n[1]).atan()).fold(0.0, f64::max);
+        let i_tip = wheel_t
+            .nodes
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1[0].total_cmp(&b.1[0]))
+            .map(|x| x.0)
+            .unwrap_or(0);
+        let i_tape =
+            (((0.0 - wheel_t.u0) / WHEEL_STEP).round() as usize).min(wheel_t.nodes.len() - 1);
+        let max_flange_angle = wheel_t.nodes[i_tip.min(i_tape)..=i_tape.max(i_tip)]
+            .iter()
+            .map(|n| (-n[1]).atan())
+            .fold(0.0, f64::max);
 
         // Rail: rotate by the inclination (head tilts toward the centre, i.e. toward
         // −ℓ), keep the upper graph around the top, put the top at z = 0 and the gauge
         // point (depth below the top, on the gauge side) at ℓ = gauge/2.
         let beta = if incl > 0.0 { (1.0 / incl).atan() } else { 0.0 };
         let (sb, cb) = beta.sin_cos();
-        let rot: Vec<[f64; 2]> = rail.points.iter().map(|p| [p[0] * cb - p[1] * sb, p[0] * sb + p[1] * cb]).collect();
-        let top = rot.iter().enumerate().max_by(|a, b| a.1[1].total_cmp(&b.1[1])).map(|x| x.0).unwrap_or(0);
+        let rot: Vec<[f64; 2]> = rail
+            .points
+            .iter()
+            .map(|p| [p[0] * cb - p[1] * sb, p[0] * sb + p[1] * cb])
+            .collect();
+        let top = rot
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1[1].total_cmp(&b.1[1]))
+            .map(|x| x.0)
+            .unwrap_or(0);
         let run = graph_run(&rot, top, 60.0);
         if run.len() < 4 {
-            return Err(ctx.err("track.rail_profile", format!("profile `{}` has no usable rail head", rail.name)));
+            return Err(ctx.err(
+                "track.rail_profile",
+                format!("profile `{}` has no usable rail head", rail.name),
+            ));
         }
         let ztop = run.iter().map(|p| p[1]).fold(f64::MIN, f64::max);
         let itop = run.iter().position(|p| p[1] == ztop).unwrap_or(0);
@@ -253,7 +308,15 @@ impl TrackGeometry {
                 break;
             }
         }
-        let lg = lg.ok_or_else(|| ctx.err("track.gauge_depth_mm", format!("rail profile `{}` does not reach {} mm below its top on the gauge side", rail.name, t.gauge_depth_mm)))?;
+        let lg = lg.ok_or_else(|| {
+            ctx.err(
+                "track.gauge_depth_mm",
+                format!(
+                    "rail profile `{}` does not reach {} mm below its top on the gauge side",
+                    rail.name, t.gauge_depth_mm
+                ),
+            )
+        })?;
         let shift = gauge / 2.0 - lg * 1e-3;
         let xs: Vec<f64> = run.iter().map(|p| p[0] * 1e-3 + shift).collect();
         let ys: Vec<f64> = run.iter().map(|p| (p[1] - ztop) * 1e-3).collect();
@@ -276,7 +339,11 @@ fn nearest(points: &[[f64; 2]], lateral: f64) -> usize {
     points
         .iter()
         .enumerate()
-        .min_by(|a, b| (a.1[0] - lateral).abs().total_cmp(&(b.1[0] - lateral).abs()))
+        .min_by(|a, b| {
+            (a.1[0] - lateral)
+                .abs()
+                .total_cmp(&(b.1[0] - lateral).abs())
+        })
         .map(|x| x.0)
         .unwrap_or(0)
 }
@@ -291,13 +358,23 @@ mod tests {
     #[test]
     fn default_geometry() {
         let spec = WheelRailSpec::default();
-        let g = TrackGeometry::new(&spec, &builtin("S1002").unwrap(), &builtin("60E1").unwrap(), "test").unwrap();
+        let g = TrackGeometry::new(
+            &spec,
+            &builtin("S1002").unwrap(),
+            &builtin("60E1").unwrap(),
+            "test",
+        )
+        .unwrap();
         let top = g.rail.nodes.iter().map(|n| n[0]).fold(f64::MIN, f64::max);
         assert!(top.abs() < 1e-7, "top {top}");
         let z = g.rail.value(0.7175).unwrap();
         assert!((z + 0.014).abs() < 2e-5, "gauge point height {z}");
         let want = 2.747477419f64.atan();
-        assert!((g.max_flange_angle - want).abs() < 2e-3, "{} vs {want}", g.max_flange_angle);
+        assert!(
+            (g.max_flange_angle - want).abs() < 2e-3,
+            "{} vs {want}",
+            g.max_flange_angle
+        );
         assert!((g.taping_half - 0.75).abs() < 1e-12);
         assert!((g.r_max - 0.488).abs() < 1e-6);
     }

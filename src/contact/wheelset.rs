@@ -124,20 +124,40 @@ impl WheelRailModel {
     /// Compile from a spec; profile paths are relative to `base`; `file` names the
     /// spec in errors.
     pub fn from_spec(spec: &WheelRailSpec, base: &Path, file: &str) -> Result<Self> {
-        let wheel = resolve_profile(&spec.wheel.wheel_profile, base, ProfileKind::Wheel, file, "wheel.wheel_profile")?;
-        let rail = resolve_profile(&spec.track.rail_profile, base, ProfileKind::Rail, file, "track.rail_profile")?;
+        let wheel = resolve_profile(
+            &spec.wheel.wheel_profile,
+            base,
+            ProfileKind::Wheel,
+            file,
+            "wheel.wheel_profile",
+        )?;
+        let rail = resolve_profile(
+            &spec.track.rail_profile,
+            base,
+            ProfileKind::Rail,
+            file,
+            "track.rail_profile",
+        )?;
         Self::from_profiles(spec, &wheel, &rail, file)
     }
 
     /// Compile from a spec and already loaded profiles.
-    pub fn from_profiles(spec: &WheelRailSpec, wheel: &Profile, rail: &Profile, file: &str) -> Result<Self> {
+    pub fn from_profiles(
+        spec: &WheelRailSpec,
+        wheel: &Profile,
+        rail: &Profile,
+        file: &str,
+    ) -> Result<Self> {
         let ctx = Ctx::new(file);
         let c = &spec.contact;
         let t = &spec.track;
         let g = ctx.positive("contact.shear_modulus_gpa", c.shear_modulus_gpa)? * 1e9;
         let nu = ctx.non_negative("contact.poisson_ratio", c.poisson_ratio)?;
         if nu >= 0.5 {
-            return Err(ctx.err("contact.poisson_ratio", format!("must be below 0.5, got {nu}")));
+            return Err(ctx.err(
+                "contact.poisson_ratio",
+                format!("must be below 0.5, got {nu}"),
+            ));
         }
         let geometry = TrackGeometry::new(spec, wheel, rail, file)?;
         Ok(WheelRailModel {
@@ -146,24 +166,36 @@ impl WheelRailModel {
             creep: CreepParams {
                 law: c.creep_law,
                 shear_modulus: g,
-                coulomb_reg: ctx.positive("contact.coulomb_reg_creepage", c.coulomb_reg_creepage)?,
+                coulomb_reg: ctx
+                    .positive("contact.coulomb_reg_creepage", c.coulomb_reg_creepage)?,
             },
             friction: ctx.non_negative("contact.friction", c.friction)?,
-            damping: ctx.non_negative("contact.contact_damping_s_per_m", c.contact_damping_s_per_m)?,
-            min_speed: ctx.positive("contact.min_rolling_speed_m_per_s", c.min_rolling_speed_m_per_s)?,
-            max_penetration: ctx.positive("contact.max_penetration_mm", c.max_penetration_mm)? * 1e-3,
+            damping: ctx
+                .non_negative("contact.contact_damping_s_per_m", c.contact_damping_s_per_m)?,
+            min_speed: ctx.positive(
+                "contact.min_rolling_speed_m_per_s",
+                c.min_rolling_speed_m_per_s,
+            )?,
+            max_penetration: ctx.positive("contact.max_penetration_mm", c.max_penetration_mm)?
+                * 1e-3,
             ground: GroundParams {
-                stiffness: ctx.positive("track.ground_stiffness_n_per_m", t.ground_stiffness_n_per_m)?,
-                damping: ctx.non_negative("track.ground_damping_n_s_per_m", t.ground_damping_n_s_per_m)?,
+                stiffness: ctx
+                    .positive("track.ground_stiffness_n_per_m", t.ground_stiffness_n_per_m)?,
+                damping: ctx
+                    .non_negative("track.ground_damping_n_s_per_m", t.ground_damping_n_s_per_m)?,
                 friction: ctx.non_negative("track.ground_friction", t.ground_friction)?,
-                reg_speed: ctx.positive("track.ground_friction_reg_speed_m_per_s", t.ground_friction_reg_speed_m_per_s)?,
+                reg_speed: ctx.positive(
+                    "track.ground_friction_reg_speed_m_per_s",
+                    t.ground_friction_reg_speed_m_per_s,
+                )?,
             },
         })
     }
 
     /// Default model: S1002 on 60E1 with every default of [`WheelRailSpec`].
     pub fn standard() -> Self {
-        Self::from_spec(&WheelRailSpec::default(), Path::new("."), "<default>").expect("built-in profiles compile")
+        Self::from_spec(&WheelRailSpec::default(), Path::new("."), "<default>")
+            .expect("built-in profiles compile")
     }
 
     /// Evaluate both wheels of a wheelset. Allocation-free.
@@ -183,7 +215,14 @@ impl WheelRailModel {
     }
 
     /// Evaluate one wheel (search + Hertz + creep + ground) for a prepared pose frame.
-    pub fn evaluate_wheel(&self, side: Side, f: &PoseFrame, v: &Vector3<f64>, w: &Vector3<f64>, out: &mut WheelContact) {
+    pub fn evaluate_wheel(
+        &self,
+        side: Side,
+        f: &PoseFrame,
+        v: &Vector3<f64>,
+        w: &Vector3<f64>,
+        out: &mut WheelContact,
+    ) {
         let mut geo = [GeomPatch::default(); MAX_PATCHES];
         let n = search_wheel(&self.geometry, side, f, self.max_penetration, &mut geo);
         out.n_patches = n;
@@ -197,7 +236,8 @@ impl WheelRailModel {
         for (gp, patch) in geo.iter().take(n).zip(out.patches.iter_mut()) {
             *patch = self.patch_forces(gp, f, v, w);
             rail_force += patch.force;
-            out.moment += (patch.point - f.c).cross(&patch.force) + patch.t1.cross(&patch.t2) * patch.creep.mz;
+            out.moment += (patch.point - f.c).cross(&patch.force)
+                + patch.t1.cross(&patch.t2) * patch.creep.mz;
             out.dissipation += patch.dissipation;
             out.on_rail |= patch.normal_force > 0.0;
         }
@@ -215,14 +255,26 @@ impl WheelRailModel {
 
     /// Hertz normal force and creep forces of one geometric patch.
     #[inline]
-    pub fn patch_forces(&self, gp: &GeomPatch, f: &PoseFrame, v: &Vector3<f64>, w: &Vector3<f64>) -> Patch {
-        let hz = self.hertz.from_approach(gp.curv_a, gp.curv_b, gp.penetration);
+    pub fn patch_forces(
+        &self,
+        gp: &GeomPatch,
+        f: &PoseFrame,
+        v: &Vector3<f64>,
+        w: &Vector3<f64>,
+    ) -> Patch {
+        let hz = self
+            .hertz
+            .from_approach(gp.curv_a, gp.curv_b, gp.penetration);
         let point = (gp.wheel_point + gp.rail_point) * 0.5;
         let r = point - f.c;
         let vp = v + w.cross(&r);
         let nrm = gp.normal;
         let pen_rate = -vp.dot(&nrm);
-        let n_force = if self.damping > 0.0 { (hz.normal_force * (1.0 + self.damping * pen_rate)).max(0.0) } else { hz.normal_force };
+        let n_force = if self.damping > 0.0 {
+            (hz.normal_force * (1.0 + self.damping * pen_rate)).max(0.0)
+        } else {
+            hz.normal_force
+        };
         // The rail normal has no x component (straight rail), so t1 is ±x exactly.
         let dir = if v.x >= 0.0 { 1.0 } else { -1.0 };
         let t1 = Vector3::new(dir, 0.0, 0.0);
@@ -231,9 +283,19 @@ impl WheelRailModel {
         let xi = vp.dot(&t1) / speed;
         let eta = vp.dot(&t2) / speed;
         let phi = w.dot(&nrm) / speed;
-        let cf = creep_forces(&self.creep, self.friction, n_force, hz.a, hz.b, xi, eta, phi);
+        let cf = creep_forces(
+            &self.creep,
+            self.friction,
+            n_force,
+            hz.a,
+            hz.b,
+            xi,
+            eta,
+            phi,
+        );
         let force = nrm * n_force + t1 * cf.fx + t2 * cf.fy;
-        let dissipation = -speed * (cf.fx * xi + cf.fy * eta + cf.mz * phi) + (n_force - hz.normal_force) * pen_rate;
+        let dissipation = -speed * (cf.fx * xi + cf.fy * eta + cf.mz * phi)
+            + (n_force - hz.normal_force) * pen_rate;
         Patch {
             geom: *gp,
             point,
