@@ -249,6 +249,16 @@ pub fn search_wheel(
         if !(g0.is_finite() && g0 <= gm && g0 < gp && g0 < 5e-4) || nc == MAX_CAND {
             continue;
         }
+        // Where the gap is smooth over the cell (neighbours within 0.2 mm) the coarse
+        // parabola is accurate (error ≲ 10 µm even across a curvature jump of the
+        // profile); skip minima it puts clearly above the rail (> 50 µm).
+        // Steep cells (flanks) are always refined.
+        if g0 > 0.0 && (gm - g0) < 2e-4 && (gp - g0) < 2e-4 {
+            let den = gm - 2.0 * g0 + gp;
+            if den > 0.0 && g0 - (gm - gp) * (gm - gp) / (8.0 * den) > 5e-5 {
+                continue;
+            }
+        }
         // Newton on g′(s) = 0 from the coarse parabola's vertex, kept inside the
         // 1 mm cell around the node (bisection-like fallback where g″ ≤ 0).
         let (lo, hi) = (s_of(k) - big_h, s_of(k) + big_h);
@@ -263,7 +273,7 @@ pub fn search_wheel(
                 -g1.signum() * 0.1 * big_h
             };
             s = (s + ds).clamp(lo, hi);
-            if ds.abs() < 1e-8 {
+            if ds.abs() < 5e-7 {
                 break;
             }
         }
@@ -343,7 +353,8 @@ pub fn search_wheel(
         let cos_g = 1.0 / (1.0 + rail_slope * rail_slope).sqrt();
         let (r, r1, r2) = (w[0], w[1], w[2]);
         let kw_x = 1.0 / (r * (1.0 + r1 * r1).sqrt());
-        let kw_y = -r2 / (1.0 + r1 * r1).powf(1.5);
+        let q1 = 1.0 + r1 * r1;
+        let kw_y = -r2 / (q1 * q1.sqrt());
         let kr_y = -rz[2] * cos_g * cos_g * cos_g;
         let ca = 0.5 * kw_x;
         let cb = (0.5 * (kw_y + kr_y)).max(1e-3 * ca);
