@@ -23,6 +23,7 @@ pub mod cli;
 pub mod collision;
 pub mod criteria;
 pub mod dynamics;
+pub mod contact;
 pub mod elements;
 pub mod error;
 pub mod model;

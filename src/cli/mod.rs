@@ -5,6 +5,7 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod contact;
 pub mod equilibrium;
 pub mod modes;
 
@@ -24,6 +25,8 @@ pub enum Command {
     Equilibrium(equilibrium::Args),
     /// Linear modes about equilibrium: natural frequency, damping ratio, label.
     Modes(modes::Args),
+    /// Quasi-static wheelset on track: contact patches for a lateral shift and yaw.
+    Contact(contact::Args),
 }
 
 /// Run one subcommand.
@@ -31,5 +34,6 @@ pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
     match cmd {
         Command::Equilibrium(a) => equilibrium::run(a),
         Command::Modes(a) => modes::run(a),
+        Command::Contact(a) => contact::run(a),
     }
 }
