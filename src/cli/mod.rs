@@ -5,6 +5,7 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod contact;
 pub mod equilibrium;
 pub mod merge;
 pub mod modes;
@@ -33,6 +34,8 @@ pub enum Command {
     Merge(merge::Args),
     /// Inspect an MCAP run log: topics, counts, time range, summary check, CSV, recovery.
     Replay(replay::Args),
+    /// Quasi-static wheelset on track: contact patches for a lateral shift and yaw.
+    Contact(contact::Args),
 }
 
 /// Run one subcommand.
@@ -43,5 +46,6 @@ pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
         Command::Sweep(a) => sweep::run(a),
         Command::Merge(a) => merge::run(a),
         Command::Replay(a) => replay::run(a),
+        Command::Contact(a) => contact::run(a),
     }
 }
