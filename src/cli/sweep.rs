@@ -68,11 +68,13 @@ fn runner(args: &Args) -> crate::Result<(String, Box<dyn CellRunner>)> {
     if !path.exists() {
         return Err(Error::input(path.display().to_string(), "-", "no such file"));
     }
-    // The collision adapter (src/sweep/collision.rs) joins the module tree with
-    // the collision run; until then a physical sweep cannot run in this build.
+    // WIRING POINT: once the collision module compiles, add `pub mod collision;`
+    // to src/sweep/mod.rs and replace this error by
+    //     let r = crate::sweep::collision::collision_runner(path, !args.no_early_stop)?;
+    //     Ok((path.display().to_string(), Box::new(r)))
     Err(Error::Run(
         "this build has no collision runner yet (src/sweep/collision.rs is wired when the \
-         collision module lands); use the testing aid --synthetic NAME"
+         collision module is compiled in); use the testing aid --synthetic NAME"
             .into(),
     ))
 }

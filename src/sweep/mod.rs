@@ -8,8 +8,11 @@
 //! - [`store`]: manifest, journal, final files; [`plot`]/[`png`]: boundary.svg/png.
 //! - [`synthetic`]: closed-form outcome functions (testing aid).
 //!
-//! The physics enters through [`CellRunner`]; the collision adapter lives in
-//! `src/sweep/collision.rs` (wired by the collision run).
+//! The physics enters through [`CellRunner`]. The collision adapter,
+//! `src/sweep/collision.rs`, is written against `collision::run` and is NOT yet in
+//! the module tree (the collision module is not compiled into the crate yet); to
+//! wire it: add `pub mod collision;` here and use
+//! `collision::collision_runner(path, early_stop)` in `cli/sweep.rs::runner`.
 //!
 //! Determinism: a run depends only on (angle, speed); rows are kept in grid order;
 //! the refinement of an angle depends only on that angle's grid row; so the

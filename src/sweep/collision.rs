@@ -1,0 +1,117 @@
+//! NOT IN THE MODULE TREE YET: written against `collision::run` (RunSummary,
+//! RunOptions, McapObserver) on main, which is not compiled into the crate yet.
+//! Wire it with `pub mod collision;` in src/sweep/mod.rs and the WIRING POINT in
+//! src/cli/sweep.rs.
+//!
+//! The physical [`CellRunner`]: one collision run per cell on a scenario compiled
+//! once and shared by all threads (`Scenario: Sync`).
+//!
+//! Early stop (`RunOptions::early_stop`, rule in `collision::run::settled_rule`):
+//! a run ends once it has derailed (the verdict and mode never change after the
+//! first derailment), or once no nose part has touched the obstacle for 0.3 s, the
+//! obstacle is clear of the train's path and every wheel has been back in steady
+//! rail contact for 0.3 s. The test below checks that the verdict and mode match
+//! the full-length run on the shipped scenario.
+
+use super::outcome::CellOutcome;
+use super::CellRunner;
+use crate::collision::forces::CollisionForces;
+use crate::collision::mcap_log::McapObserver;
+use crate::collision::run::{run, NoObserver, RunOptions, RunSummary};
+use crate::collision::Scenario;
+use crate::error::Result;
+use std::path::Path;
+
+/// A collision scenario as a sweep runner.
+pub struct CollisionRunner {
+    /// The compiled scenario.
+    pub scenario: Scenario,
+    /// Stop runs early once their outcome is settled.
+    pub early_stop: bool,
+    /// Simulated duration, s (None: the scenario's).
+    pub duration_s: Option<f64>,
+}
+
+/// Compile `scenario_path` into a runner (input errors name the file and key).
+pub fn collision_runner(scenario_path: &Path, early_stop: bool) -> Result<CollisionRunner> {
+    Ok(CollisionRunner {
+        scenario: Scenario::load(scenario_path)?,
+        early_stop,
+        duration_s: None,
+    })
+}
+
+/// The grid.csv view of a run summary: maxima over all wheels and wheelsets.
+pub fn outcome(s: &RunSummary) -> CellOutcome {
+    let max_opt = |it: &mut dyn Iterator<Item = Option<f64>>| {
+        it.flatten().fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))))
+    };
+    CellOutcome {
+        derailed: s.derailed,
+        mode: s.mode,
+        max_dc: max_opt(&mut s.wheels.iter().map(|w| w.max_dc)),
+        max_wlrr: max_opt(&mut s.wheelsets.iter().map(|w| w.max_wlrr)),
+        max_lift_mm: s.wheels.iter().map(|w| w.max_lift_mm).fold(0.0, f64::max),
+        max_lateral_mm: s.wheels.iter().map(|w| w.max_lateral_mm).fold(0.0, f64::max),
+        absorbed_train_j: s.energy.absorbed_train_j,
+        absorbed_obstacle_j: s.energy.absorbed_obstacle_j,
+        friction_j: s.energy.friction_j,
+        damping_j: s.energy.damping_j,
+        wheel_rail_j: s.energy.wheel_rail_j,
+        balance_error_rel: s.energy.balance_error_rel,
+        derail_time_s: s.derail_time_s,
+        simulated_s: s.simulated_s,
+        stopped_early: s.stopped_early,
+        wall_s: s.wall_s,
+    }
+}
+
+impl CollisionRunner {
+    /// The full run summary of one cell (with an MCAP log at `mcap` if given).
+    pub fn summary(&self, angle_deg: f64, speed_kmh: f64, mcap: Option<&Path>) -> Result<RunSummary> {
+        let opts = RunOptions {
+            angle_deg,
+            speed_kmh,
+            duration_s: self.duration_s,
+            early_stop: self.early_stop,
+        };
+        match mcap {
+            Some(path) => {
+                let forces = CollisionForces::new(&self.scenario);
+                let mut obs = McapObserver::create(path, &self.scenario, &forces)?;
+                let s = run(&self.scenario, &opts, &mut obs)?;
+                obs.finish(&s)?;
+                Ok(s)
+            }
+            None => run(&self.scenario, &opts, &mut NoObserver),
+        }
+    }
+}
+
+impl CellRunner for CollisionRunner {
+    fn run_cell(&self, angle_deg: f64, speed_kmh: f64, mcap: Option<&Path>) -> Result<CellOutcome> {
+        self.summary(angle_deg, speed_kmh, mcap).map(|s| outcome(&s))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Contract: early stop never changes a verdict or mode: on the shipped
+    /// scenario, cells on both sides of the boundary (a low and a high speed at
+    /// 0° and 30°) give the same verdict and mode with and without early stop.
+    #[test]
+    fn early_stop_keeps_the_verdict() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/en15227-obstacle.toml");
+        let mut r = collision_runner(&path, true).unwrap();
+        for (angle, speed) in [(0.0, 60.0), (0.0, 240.0), (30.0, 60.0), (30.0, 240.0)] {
+            r.early_stop = true;
+            let early = r.summary(angle, speed, None).unwrap();
+            r.early_stop = false;
+            let full = r.summary(angle, speed, None).unwrap();
+            assert_eq!((early.derailed, early.mode), (full.derailed, full.mode), "{angle}° {speed} km/h");
+            assert!(early.simulated_s <= full.simulated_s);
+        }
+    }
+}
