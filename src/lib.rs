@@ -21,9 +21,9 @@
 pub mod analysis;
 pub mod cli;
 pub mod collision;
+pub mod contact;
 pub mod criteria;
 pub mod dynamics;
-pub mod contact;
 pub mod elements;
 pub mod error;
 pub mod model;

@@ -75,7 +75,11 @@ fn boundary_of_monotone_outcome() {
         assert!(!b.non_monotone);
         // 10 km/h bracket halved to ≤ 1 km/h: 4 runs.
         assert_eq!(b.refinement_speeds_kmh.len(), 4);
-        let want = if b.angle_deg < 20.0 { Mode::Jumping } else { Mode::Climbing };
+        let want = if b.angle_deg < 20.0 {
+            Mode::Jumping
+        } else {
+            Mode::Climbing
+        };
         assert_eq!(b.mode, want);
     }
     assert_eq!(r.refine.len(), 40);
@@ -86,10 +90,16 @@ fn boundary_of_monotone_outcome() {
 #[test]
 fn boundary_of_never_derailing_outcome() {
     let r = sweep(SyntheticKind::Never, 1, &tmp("never"));
-    assert!(r.boundaries.iter().all(|b| b.critical_speed_kmh.is_none() && b.mode == Mode::None));
+    assert!(r
+        .boundaries
+        .iter()
+        .all(|b| b.critical_speed_kmh.is_none() && b.mode == Mode::None));
     assert!(r.refine.is_empty());
     let csv = store::boundary_csv(&r.boundaries);
-    assert!(csv.starts_with("angle_deg,critical_speed_kmh,mode\n0,,none up to 250 km/h\n"), "{csv}");
+    assert!(
+        csv.starts_with("angle_deg,critical_speed_kmh,mode\n0,,none up to 250 km/h\n"),
+        "{csv}"
+    );
     assert_eq!(csv.lines().count(), 11);
 }
 
@@ -121,7 +131,11 @@ fn boundary_of_non_monotone_outcome() {
         assert!(v >= lo && v <= lo + 1.0, "θ {} v {v}", b.angle_deg);
         assert!(b.non_monotone);
         let grid: Vec<f64> = (0..21).map(|i| 50.0 + 10.0 * i as f64).collect();
-        let safe_above: Vec<f64> = grid.iter().copied().filter(|&s| s > lo && s >= up && s < hi).collect();
+        let safe_above: Vec<f64> = grid
+            .iter()
+            .copied()
+            .filter(|&s| s > lo && s >= up && s < hi)
+            .collect();
         let again: Vec<f64> = grid.iter().copied().filter(|&s| s >= hi).collect();
         assert_eq!(b.safe_above_critical_kmh, safe_above);
         assert_eq!(b.derail_again_kmh, again);
@@ -143,7 +157,12 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
         .unwrap()
         .flatten()
         .filter(|e| e.path().is_file())
-        .map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap()))
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
         .filter(|(n, _)| n != store::TIMING)
         .collect();
     v.sort();
@@ -155,7 +174,12 @@ fn assert_same_files(a: &Path, b: &Path) {
     let names = |f: &[(String, Vec<u8>)]| f.iter().map(|x| x.0.clone()).collect::<Vec<_>>();
     assert_eq!(names(&fa), names(&fb));
     for ((n, x), (_, y)) in fa.iter().zip(&fb) {
-        assert!(x == y, "{n} differs between {} and {}", a.display(), b.display());
+        assert!(
+            x == y,
+            "{n} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
     }
 }
 
@@ -173,7 +197,15 @@ fn thread_count_does_not_change_files() {
     let names: Vec<String> = files(&a).into_iter().map(|f| f.0).collect();
     assert_eq!(
         names,
-        ["boundary.csv", "boundary.json", "boundary.png", "boundary.svg", "grid.csv", "refine.csv", "sweep.json"]
+        [
+            "boundary.csv",
+            "boundary.json",
+            "boundary.png",
+            "boundary.svg",
+            "grid.csv",
+            "refine.csv",
+            "sweep.json"
+        ]
     );
     assert!(a.join(store::TIMING).exists());
 }
@@ -183,7 +215,15 @@ fn derail(args: &[&str]) -> std::process::Output {
 }
 
 fn sweep_cli(out: &Path, extra: &[&str]) -> std::process::Output {
-    let mut a = vec!["sweep", "--synthetic", "non-monotone", "--angles", "0:45:5", "--out", out.to_str().unwrap()];
+    let mut a = vec![
+        "sweep",
+        "--synthetic",
+        "non-monotone",
+        "--angles",
+        "0:45:5",
+        "--out",
+        out.to_str().unwrap(),
+    ];
     a.extend_from_slice(extra);
     derail(&a)
 }
@@ -211,13 +251,36 @@ fn shards_merged_equal_unsharded() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_same_files(&whole, &merged);
     // A missing shard.
-    let o = derail(&["merge", "--out", root.join("bad").to_str().unwrap(), &dirs[0], &dirs[2]]);
+    let o = derail(&[
+        "merge",
+        "--out",
+        root.join("bad").to_str().unwrap(),
+        &dirs[0],
+        &dirs[2],
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("missing shards 1/3"));
     // A shard of another sweep.
     let other = root.join("other");
-    assert!(derail(&["sweep", "--synthetic", "monotone", "--shard", "1/3", "--out", other.to_str().unwrap()]).status.success());
-    let o = derail(&["merge", "--out", root.join("bad2").to_str().unwrap(), &dirs[0], other.to_str().unwrap(), &dirs[2]]);
+    assert!(derail(&[
+        "sweep",
+        "--synthetic",
+        "monotone",
+        "--shard",
+        "1/3",
+        "--out",
+        other.to_str().unwrap()
+    ])
+    .status
+    .success());
+    let o = derail(&[
+        "merge",
+        "--out",
+        root.join("bad2").to_str().unwrap(),
+        &dirs[0],
+        other.to_str().unwrap(),
+        &dirs[2],
+    ]);
     assert_eq!(o.status.code(), Some(2));
 }
 
@@ -232,7 +295,16 @@ fn resume_after_kill_gives_same_files() {
     assert!(sweep_cli(&whole, &[]).status.success());
     let dir = root.join("killed");
     let mut child = Command::new(EXE)
-        .args(["sweep", "--synthetic", "non-monotone", "--synthetic-delay-ms", "20", "--threads", "2", "--out"])
+        .args([
+            "sweep",
+            "--synthetic",
+            "non-monotone",
+            "--synthetic-delay-ms",
+            "20",
+            "--threads",
+            "2",
+            "--out",
+        ])
         .arg(&dir)
         .stderr(std::process::Stdio::null())
         .spawn()
@@ -253,7 +325,12 @@ fn resume_after_kill_gives_same_files() {
     assert!((40..250).contains(&done), "{done} runs journaled");
     // A run killed mid-write leaves a torn line.
     use std::io::Write;
-    std::fs::OpenOptions::new().append(true).open(&journal).unwrap().write_all(b"grid,45,2").unwrap();
+    std::fs::OpenOptions::new()
+        .append(true)
+        .open(&journal)
+        .unwrap()
+        .write_all(b"grid,45,2")
+        .unwrap();
     let o = sweep_cli(&dir, &[]);
     assert_eq!(o.status.code(), Some(2), "refused without --resume");
     let o = sweep_cli(&dir, &["--resume"]);
@@ -270,7 +347,13 @@ fn resume_after_kill_gives_same_files() {
 #[test]
 fn bad_sweep_options_are_input_errors() {
     let out = tmp("badopts");
-    for (flag, value) in [("--angles", "0:45"), ("--speeds", "250:50:10"), ("--shard", "3/3"), ("--mcap", "some"), ("--refine-kmh", "0")] {
+    for (flag, value) in [
+        ("--angles", "0:45"),
+        ("--speeds", "250:50:10"),
+        ("--shard", "3/3"),
+        ("--mcap", "some"),
+        ("--refine-kmh", "0"),
+    ] {
         let o = sweep_cli(&out.join("x"), &[flag, value]);
         assert_eq!(o.status.code(), Some(2), "{flag} {value}");
         assert!(String::from_utf8_lossy(&o.stderr).contains(flag), "{flag}");
@@ -287,19 +370,46 @@ fn bad_sweep_options_are_input_errors() {
 /// lift 31.25 mm; max lateral 125 mm; WLRR 20/140 before step 100 and 1 after
 /// (max 1, 100 exceedances); DC exceedances 50.
 fn write_log(path: &Path, summary: serde_json::Value) {
-    let opts = McapOptions { flush_every_s: 0.02, ..Default::default() };
+    let opts = McapOptions {
+        flush_every_s: 0.02,
+        ..Default::default()
+    };
     let mut log = McapLog::create(path, opts).unwrap();
-    let fields = [("p_n", "number"), ("q_n", "number"), ("lift_m", "number"), ("lateral_m", "number"), ("rail_contact", "boolean"), ("flange_contact", "boolean")];
+    let fields = [
+        ("p_n", "number"),
+        ("q_n", "number"),
+        ("lift_m", "number"),
+        ("lateral_m", "number"),
+        ("rail_contact", "boolean"),
+        ("flange_contact", "boolean"),
+    ];
     let schema = flat_schema("derail.Wheel", &fields);
-    let l = log.add_json_channel("/wheels/car1.ws1.left", "derail.Wheel", &schema).unwrap();
-    let r = log.add_json_channel("/wheels/car1.ws1.right", "derail.Wheel", &schema).unwrap();
-    let ws = log.add_json_channel("/wheelsets/car1.ws1", "derail.Wheelset", &flat_schema("derail.Wheelset", &[("wlrr", "number|null")])).unwrap();
+    let l = log
+        .add_json_channel("/wheels/car1.ws1.left", "derail.Wheel", &schema)
+        .unwrap();
+    let r = log
+        .add_json_channel("/wheels/car1.ws1.right", "derail.Wheel", &schema)
+        .unwrap();
+    let ws = log
+        .add_json_channel(
+            "/wheelsets/car1.ws1",
+            "derail.Wheelset",
+            &flat_schema("derail.Wheelset", &[("wlrr", "number|null")]),
+        )
+        .unwrap();
     for k in 0..200u32 {
         let t = k as f64 * 1e-3;
         let (p, q, lift, lat, rc, fc) = match k {
             0..=49 => (60e3, 24e3, 0.0, 0.0, true, false),
             50..=99 => (60e3, 78e3, (k - 50) as f64 * 0.000625, 0.0, true, true),
-            _ => (0.0, 0.0, 0.03125, (0.003 * (k - 99) as f64).min(0.125), false, false),
+            _ => (
+                0.0,
+                0.0,
+                0.03125,
+                (0.003 * (k - 99) as f64).min(0.125),
+                false,
+                false,
+            ),
         };
         log.write(l, t, &json!({"p_n": p, "q_n": q, "lift_m": lift, "lateral_m": lat, "rail_contact": rc, "flange_contact": fc})).unwrap();
         log.write(r, t, &json!({"p_n": 80e3, "q_n": 0.0, "lift_m": 0.0, "lateral_m": 0.0, "rail_contact": true, "flange_contact": false})).unwrap();
@@ -331,14 +441,24 @@ fn replay_recomputes_the_stored_summary() {
     let path = dir.join("run.mcap");
     write_log(&path, hand_summary());
     let csv = dir.join("csv");
-    let o = derail(&["replay", path.to_str().unwrap(), "--json", "--csv", csv.to_str().unwrap()]);
+    let o = derail(&[
+        "replay",
+        path.to_str().unwrap(),
+        "--json",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["messages"], 600);
     assert_eq!(v["topics"].as_array().unwrap().len(), 3);
     assert_eq!(v["topics"][0]["messages"], 200);
     assert_eq!(v["time_range_s"][1].as_f64().unwrap(), 0.199);
-    assert_eq!(v["summary_check"]["agrees"], true, "{:#}", v["summary_check"]);
+    assert_eq!(
+        v["summary_check"]["agrees"], true,
+        "{:#}",
+        v["summary_check"]
+    );
     assert_eq!(v["recomputed_summary"]["samples"], 200);
     let files = v["csv"].as_array().unwrap();
     assert_eq!(files.len(), 3);
@@ -360,8 +480,15 @@ fn replay_reports_a_wrong_summary() {
     let o = derail(&["replay", path.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.contains("DISAGREES") && out.contains("wheels[car1.ws1.left].max_dc: stored 1.2, recomputed 1.3"), "{out}");
-    assert!(out.contains("mode: stored \"jumping\", recomputed \"climbing\""), "{out}");
+    assert!(
+        out.contains("DISAGREES")
+            && out.contains("wheels[car1.ws1.left].max_dc: stored 1.2, recomputed 1.3"),
+        "{out}"
+    );
+    assert!(
+        out.contains("mode: stored \"jumping\", recomputed \"climbing\""),
+        "{out}"
+    );
 }
 
 /// Contract: a truncated log (no footer, no summary) is a clean input error
@@ -379,18 +506,32 @@ fn replay_of_truncated_and_corrupted_files() {
     let o = derail(&["replay", cut.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("cut.mcap") && !err.contains("panicked"), "{err}");
+    assert!(
+        err.contains("cut.mcap") && !err.contains("panicked"),
+        "{err}"
+    );
     let fixed = dir.join("fixed.mcap");
-    let o = derail(&["replay", cut.to_str().unwrap(), "--recover", fixed.to_str().unwrap(), "--json"]);
+    let o = derail(&[
+        "replay",
+        cut.to_str().unwrap(),
+        "--recover",
+        fixed.to_str().unwrap(),
+        "--json",
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let n = v["messages"].as_u64().unwrap();
     assert!(n > 0 && n < 600, "{n}");
     // Whole steps replayed; a step cut between its wheel messages is left out.
     let steps = v["recomputed_summary"]["samples"].as_u64().unwrap();
-    assert!(steps > 0 && steps * 3 <= n && n < steps * 3 + 3, "{steps} steps, {n} messages");
+    assert!(
+        steps > 0 && steps * 3 <= n && n < steps * 3 + 3,
+        "{steps} steps, {n} messages"
+    );
     assert_eq!(v["summary_check"]["stored"], false);
-    assert!(derail(&["replay", fixed.to_str().unwrap()]).status.success());
+    assert!(derail(&["replay", fixed.to_str().unwrap()])
+        .status
+        .success());
     let mut bad = bytes.clone();
     let mid = bad.len() / 2;
     bad[mid] ^= 0x5a;

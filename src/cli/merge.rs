@@ -48,7 +48,11 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> crate::Result<Manifest> {
     for d in dirs {
         let where_ = d.join(store::MANIFEST).display().to_string();
         let m = store::load_results(d, &mut cache)?.ok_or_else(|| {
-            Error::input(d.display().to_string(), "-", "no grid.csv: the shard has not finished (resume it first)")
+            Error::input(
+                d.display().to_string(),
+                "-",
+                "no grid.csv: the shard has not finished (resume it first)",
+            )
         })?;
         let shard = match &m.shard {
             Some(s) => Shard::parse(s).map_err(|_| Error::input(&where_, "shard", s.clone()))?,
@@ -58,14 +62,22 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> crate::Result<Manifest> {
             return Err(Error::input(&where_, "shard", "shards of different splits"));
         }
         if seen.contains(&shard.index) {
-            return Err(Error::input(&where_, "shard", format!("shard {} given twice", shard.spelling())));
+            return Err(Error::input(
+                &where_,
+                "shard",
+                format!("shard {} given twice", shard.spelling()),
+            ));
         }
         seen.push(shard.index);
         let whole = Manifest { shard: None, ..m };
         match &base {
             None => base = Some(whole),
             Some(b) if *b != whole => {
-                return Err(Error::input(&where_, "-", "shard of a different sweep (parameters differ)"))
+                return Err(Error::input(
+                    &where_,
+                    "-",
+                    "shard of a different sweep (parameters differ)",
+                ))
             }
             Some(_) => {}
         }
@@ -73,8 +85,15 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> crate::Result<Manifest> {
     let manifest = base.ok_or_else(|| Error::input("merge", "-", "no directories"))?;
     let n = count.unwrap_or(1);
     if seen.len() != n {
-        let missing: Vec<String> = (0..n).filter(|i| !seen.contains(i)).map(|i| format!("{i}/{n}")).collect();
-        return Err(Error::input("merge", "shard", format!("missing shards {}", missing.join(", "))));
+        let missing: Vec<String> = (0..n)
+            .filter(|i| !seen.contains(i))
+            .map(|i| format!("{i}/{n}"))
+            .collect();
+        return Err(Error::input(
+            "merge",
+            "shard",
+            format!("missing shards {}", missing.join(", ")),
+        ));
     }
     let mut plan = Plan::from_manifest(&manifest)?;
     plan.mcap = McapPolicy::None; // logs are copied from the shards, never re-run

@@ -93,7 +93,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&Value::Object(report.clone()))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&Value::Object(report.clone()))?
+        );
     } else {
         print_text(&report);
     }
@@ -121,7 +124,11 @@ fn print_text(r: &serde_json::Map<String, Value>) {
         Some(a) if a.len() == 2 => format!("{} .. {} s", a[0], a[1]),
         _ => "-".into(),
     };
-    println!("  {} messages, time {}", r["messages"], range(&r["time_range_s"]));
+    println!(
+        "  {} messages, time {}",
+        r["messages"],
+        range(&r["time_range_s"])
+    );
     if let Some(ts) = r["topics"].as_array() {
         for t in ts {
             println!(
@@ -137,7 +144,9 @@ fn print_text(r: &serde_json::Map<String, Value>) {
         let rs = &r["recomputed_summary"];
         println!(
             "  recomputed from {} samples: derailed {}, mode {}",
-            rs["samples"], rs["derailed"], rs["mode"].as_str().unwrap_or("")
+            rs["samples"],
+            rs["derailed"],
+            rs["mode"].as_str().unwrap_or("")
         );
         if c["stored"] == false {
             println!("  no stored summary to check against (truncated run?)");

@@ -66,7 +66,11 @@ fn runner(args: &Args) -> crate::Result<(String, Box<dyn CellRunner>)> {
     }
     let path = args.scenario.as_ref().expect("clap requires --scenario");
     if !path.exists() {
-        return Err(Error::input(path.display().to_string(), "-", "no such file"));
+        return Err(Error::input(
+            path.display().to_string(),
+            "-",
+            "no such file",
+        ));
     }
     // WIRING POINT: once the collision module compiles, add `pub mod collision;`
     // to src/sweep/mod.rs and replace this error by
@@ -147,9 +151,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         (Cache::new(), 0)
     };
     store::write_manifest(dir, &manifest)?;
-    let threads = args.threads.unwrap_or_else(|| {
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    });
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let journal = Journal::open(dir)?;
     let pb = progress(plan.expected_runs());
     let wall = Instant::now();

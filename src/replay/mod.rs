@@ -136,15 +136,22 @@ pub fn recompute(file: &McapFile) -> Result<Option<Recomputed>> {
         .enumerate()
         .map(|(i, w)| (w.id.clone(), i))
         .collect();
-    let ws_index: HashMap<&str, usize> =
-        ws_ids.iter().enumerate().map(|(i, w)| (w.as_str(), i)).collect();
+    let ws_index: HashMap<&str, usize> = ws_ids
+        .iter()
+        .enumerate()
+        .map(|(i, w)| (w.as_str(), i))
+        .collect();
     for id in index.keys() {
         let found = file
             .topics()
             .iter()
             .any(|t| wheel_id(&t.topic) == Some(id.as_str()));
         if !found {
-            return Err(Error::input(&name, format!("/wheels/{id}"), "missing wheel topic"));
+            return Err(Error::input(
+                &name,
+                format!("/wheels/{id}"),
+                "missing wheel topic",
+            ));
         }
     }
     let mut series: Vec<Vec<(u64, WheelSample)>> = vec![Vec::new(); index.len()];
@@ -164,7 +171,10 @@ pub fn recompute(file: &McapFile) -> Result<Option<Recomputed>> {
             };
             series[i].push((m.log_time_ns, s));
         } else if let Some(id) = wheelset_id(&m.topic) {
-            if let (Some(&k), Some(w)) = (ws_index.get(id), m.value.get("wlrr").and_then(Value::as_f64)) {
+            if let (Some(&k), Some(w)) = (
+                ws_index.get(id),
+                m.value.get("wlrr").and_then(Value::as_f64),
+            ) {
                 logged_wlrr[k] = Some(logged_wlrr[k].map_or(w, |x: f64| x.max(w)));
             }
         }
@@ -200,7 +210,14 @@ pub fn recompute(file: &McapFile) -> Result<Option<Recomputed>> {
         wheels: monitor
             .wheels
             .iter()
-            .map(|w| (w.id.clone(), w.max_dc, w.max_lift * 1e3, w.max_lateral * 1e3))
+            .map(|w| {
+                (
+                    w.id.clone(),
+                    w.max_dc,
+                    w.max_lift * 1e3,
+                    w.max_lateral * 1e3,
+                )
+            })
             .collect(),
         wheelsets: ws_ids
             .iter()
@@ -228,19 +245,35 @@ pub fn compare(stored: &Value, r: &Recomputed) -> Vec<Mismatch> {
             _ => s == v,
         };
         if !same {
-            out.push(Mismatch { field, stored: s, recomputed: v });
+            out.push(Mismatch {
+                field,
+                stored: s,
+                recomputed: v,
+            });
         }
     };
     check("derailed".into(), stored.get("derailed"), r.derailed.into());
     check("mode".into(), stored.get("mode"), r.mode.as_str().into());
-    check("derail_time_s".into(), stored.get("derail_time_s"), opt(r.derail_time_s));
+    check(
+        "derail_time_s".into(),
+        stored.get("derail_time_s"),
+        opt(r.derail_time_s),
+    );
     check(
         "first_derailed".into(),
         stored.get("first_derailed"),
         r.first_derailed.clone().map_or(Value::Null, Value::from),
     );
-    check("dc_exceedances".into(), stored.get("dc_exceedances"), r.dc_exceedances.into());
-    check("wlrr_exceedances".into(), stored.get("wlrr_exceedances"), r.wlrr_exceedances.into());
+    check(
+        "dc_exceedances".into(),
+        stored.get("dc_exceedances"),
+        r.dc_exceedances.into(),
+    );
+    check(
+        "wlrr_exceedances".into(),
+        stored.get("wlrr_exceedances"),
+        r.wlrr_exceedances.into(),
+    );
     let find = |list: &str, id: &str| -> Option<Value> {
         stored
             .get(list)?
@@ -252,16 +285,32 @@ pub fn compare(stored: &Value, r: &Recomputed) -> Vec<Mismatch> {
     for (id, dc, lift, lat) in &r.wheels {
         let w = find("wheels", id);
         let g = |k: &str| w.as_ref().and_then(|w| w.get(k)).cloned();
-        check(format!("wheels[{id}].max_dc"), g("max_dc").as_ref(), opt(*dc));
-        check(format!("wheels[{id}].max_lift_mm"), g("max_lift_mm").as_ref(), (*lift).into());
-        check(format!("wheels[{id}].max_lateral_mm"), g("max_lateral_mm").as_ref(), (*lat).into());
+        check(
+            format!("wheels[{id}].max_dc"),
+            g("max_dc").as_ref(),
+            opt(*dc),
+        );
+        check(
+            format!("wheels[{id}].max_lift_mm"),
+            g("max_lift_mm").as_ref(),
+            (*lift).into(),
+        );
+        check(
+            format!("wheels[{id}].max_lateral_mm"),
+            g("max_lateral_mm").as_ref(),
+            (*lat).into(),
+        );
     }
     for (id, wlrr, logged) in &r.wheelsets {
         let w = find("wheelsets", id);
         let g = w.as_ref().and_then(|w| w.get("max_wlrr")).cloned();
         check(format!("wheelsets[{id}].max_wlrr"), g.as_ref(), opt(*wlrr));
         if logged.is_some() {
-            check(format!("wheelsets[{id}].max_wlrr (logged series)"), g.as_ref(), opt(*logged));
+            check(
+                format!("wheelsets[{id}].max_wlrr (logged series)"),
+                g.as_ref(),
+                opt(*logged),
+            );
         }
     }
     out

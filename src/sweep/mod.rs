@@ -39,8 +39,7 @@ use store::{key, Cache, Journal, Kind, Manifest, Run, SweepResult};
 pub trait CellRunner: Sync {
     /// Run the cell at θ0 = `angle_deg` (degrees) and v0 = `speed_kmh` (km/h);
     /// `mcap` = where to write the run's MCAP log, if requested.
-    fn run_cell(&self, angle_deg: f64, speed_kmh: f64, mcap: Option<&Path>)
-        -> Result<CellOutcome>;
+    fn run_cell(&self, angle_deg: f64, speed_kmh: f64, mcap: Option<&Path>) -> Result<CellOutcome>;
 }
 
 /// Which runs write an MCAP log (under `DIR/mcap/`).
@@ -62,7 +61,11 @@ impl McapPolicy {
             "none" => Ok(McapPolicy::None),
             "boundary" => Ok(McapPolicy::Boundary),
             "all" => Ok(McapPolicy::All),
-            _ => Err(Error::input("--mcap", "-", format!("expected none|boundary|all, got {s:?}"))),
+            _ => Err(Error::input(
+                "--mcap",
+                "-",
+                format!("expected none|boundary|all, got {s:?}"),
+            )),
         }
     }
 }
@@ -92,7 +95,11 @@ impl Plan {
         let a = Range::parse("--angles", &m.angles)?;
         let s = Range::parse("--speeds", &m.speeds)?;
         if !(m.refine_kmh > 0.0 && m.refine_kmh.is_finite()) {
-            return Err(Error::input("--refine-kmh", "-", format!("must be positive, got {}", m.refine_kmh)));
+            return Err(Error::input(
+                "--refine-kmh",
+                "-",
+                format!("must be positive, got {}", m.refine_kmh),
+            ));
         }
         if !m.start_kmh.is_finite() {
             return Err(Error::input("--start-kmh", "-", "must be finite"));
@@ -141,7 +148,8 @@ impl Plan {
 
 /// MCAP path of a run: `DIR/mcap/a{angle}_v{speed}.mcap`.
 pub fn mcap_path(dir: &Path, angle_deg: f64, speed_kmh: f64) -> PathBuf {
-    dir.join("mcap").join(format!("a{angle_deg}_v{speed_kmh}.mcap"))
+    dir.join("mcap")
+        .join(format!("a{angle_deg}_v{speed_kmh}.mcap"))
 }
 
 /// Where runs come from during one execution.
@@ -183,7 +191,10 @@ impl Context<'_> {
         if plan.mcap != McapPolicy::Boundary {
             return Ok(());
         }
-        for v in [b.critical_speed_kmh, b.safe_below_kmh].into_iter().flatten() {
+        for v in [b.critical_speed_kmh, b.safe_below_kmh]
+            .into_iter()
+            .flatten()
+        {
             let path = mcap_path(self.dir, b.angle_deg, v);
             if !path.exists() {
                 self.runner.run_cell(b.angle_deg, v, Some(&path))?;

@@ -40,7 +40,9 @@ struct Scene {
 fn step(v: &mut Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v.dedup();
-    v.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min)
+    v.windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::INFINITY, f64::min)
 }
 
 fn scene(r: &SweepResult) -> Scene {
@@ -102,12 +104,38 @@ pub fn svg(r: &SweepResult) -> String {
         .y_range(s.y.0, s.y.1);
     c.cells("safe", SAFE, s.cell_w, s.cell_h, &s.safe);
     c.cells("derailed: jumping", JUMPING, s.cell_w, s.cell_h, &s.jumping);
-    c.cells("derailed: climbing", CLIMBING, s.cell_w, s.cell_h, &s.climbing);
+    c.cells(
+        "derailed: climbing",
+        CLIMBING,
+        s.cell_w,
+        s.cell_h,
+        &s.climbing,
+    );
     c.line("critical speed", LINE, &s.line);
-    c.scatter("mode at critical: jumping", LINE, Marker::Triangle, &s.mode_jumping);
-    c.scatter("mode at critical: climbing", LINE, Marker::Square, &s.mode_climbing);
-    c.scatter("no derailment up to top speed", NONE, Marker::Cross, &s.never);
-    c.scatter("safe above critical (non-monotone)", ODD, Marker::Diamond, &s.odd);
+    c.scatter(
+        "mode at critical: jumping",
+        LINE,
+        Marker::Triangle,
+        &s.mode_jumping,
+    );
+    c.scatter(
+        "mode at critical: climbing",
+        LINE,
+        Marker::Square,
+        &s.mode_climbing,
+    );
+    c.scatter(
+        "no derailment up to top speed",
+        NONE,
+        Marker::Cross,
+        &s.never,
+    );
+    c.scatter(
+        "safe above critical (non-monotone)",
+        ODD,
+        Marker::Diamond,
+        &s.odd,
+    );
     c.to_svg()
 }
 
@@ -133,12 +161,23 @@ pub fn png(r: &SweepResult) -> Canvas {
     for (pts, c) in [(&s.safe, 2u8), (&s.jumping, 3), (&s.climbing, 4)] {
         for &(x, y) in pts.iter() {
             let (hw, hh) = (s.cell_w / 2.0, s.cell_h / 2.0);
-            cv.rect(px(x - hw) + 0.5, py(y + hh) + 0.5, px(x + hw) - 0.5, py(y - hh) - 0.5, c);
+            cv.rect(
+                px(x - hw) + 0.5,
+                py(y + hh) + 0.5,
+                px(x + hw) - 0.5,
+                py(y - hh) - 0.5,
+                c,
+            );
         }
     }
     // Frame and ticks.
     let (x0, x1, y0, y1) = (px(s.x.0), px(s.x.1), py(s.y.0), py(s.y.1));
-    for (a, bb) in [((x0, y0), (x1, y0)), ((x0, y1), (x1, y1)), ((x0, y0), (x0, y1)), ((x1, y0), (x1, y1))] {
+    for (a, bb) in [
+        ((x0, y0), (x1, y0)),
+        ((x0, y1), (x1, y1)),
+        ((x0, y0), (x0, y1)),
+        ((x1, y0), (x1, y1)),
+    ] {
         cv.line(a, bb, 1.0, 1);
     }
     for v in nice_ticks(s.x.0, s.x.1, 8) {
@@ -156,7 +195,12 @@ pub fn png(r: &SweepResult) -> Canvas {
         cv.text(x0 - 8.0 - wd, y - 5.0, &label, 2.0, 1);
     }
     for pair in s.line.windows(2) {
-        cv.line((px(pair[0].0), py(pair[0].1)), (px(pair[1].0), py(pair[1].1)), 2.5, 5);
+        cv.line(
+            (px(pair[0].0), py(pair[0].1)),
+            (px(pair[1].0), py(pair[1].1)),
+            2.5,
+            5,
+        );
     }
     for &(x, y) in &s.mode_jumping {
         cv.triangle(px(x), py(y), 6.0, 5);

@@ -169,7 +169,13 @@ impl Journal {
     }
 
     /// Append one finished run as a single write of a whole line.
-    pub fn append(&self, kind: Kind, angle_deg: f64, speed_kmh: f64, o: &CellOutcome) -> Result<()> {
+    pub fn append(
+        &self,
+        kind: Kind,
+        angle_deg: f64,
+        speed_kmh: f64,
+        o: &CellOutcome,
+    ) -> Result<()> {
         let line = format!(
             "{},{},{},{},{}\n",
             kind.as_str(),
@@ -218,7 +224,11 @@ pub fn load_journal(dir: &Path, cache: &mut Cache) -> Result<usize> {
             return Err(Error::input(&at, "-", "wrong number of fields"));
         }
         let kind = Kind::parse(f[0]).ok_or_else(|| Error::input(&at, "kind", f[0]))?;
-        let (a, v, w) = (parse_num(&at, "angle_deg", f[1])?, parse_num(&at, "speed_kmh", f[2])?, parse_num(&at, "wall_s", f[OUTCOME_FIELDS + 3])?);
+        let (a, v, w) = (
+            parse_num(&at, "angle_deg", f[1])?,
+            parse_num(&at, "speed_kmh", f[2])?,
+            parse_num(&at, "wall_s", f[OUTCOME_FIELDS + 3])?,
+        );
         let mut o = CellOutcome::from_fields(&f[3..3 + OUTCOME_FIELDS], &at)?;
         o.wall_s = w;
         cache.insert(key(kind, a, v), o);
@@ -248,7 +258,8 @@ fn rows_csv(rows: &[Run]) -> String {
 /// Read `grid.csv` or `refine.csv` written by [`write_results`].
 pub fn read_rows(path: &Path) -> Result<Vec<Run>> {
     let what = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| Error::input(&what, "-", e.to_string()))?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| Error::input(&what, "-", e.to_string()))?;
     let mut lines = text.lines();
     let header = format!("angle_deg,speed_kmh,{OUTCOME_COLUMNS}");
     if lines.next() != Some(header.as_str()) {
@@ -285,7 +296,11 @@ pub fn read_timing(path: &Path) -> Result<HashMap<Key, f64>> {
         }
         let kind = Kind::parse(f[0]).ok_or_else(|| Error::input(&at, "kind", f[0]))?;
         out.insert(
-            key(kind, parse_num(&at, "angle_deg", f[1])?, parse_num(&at, "speed_kmh", f[2])?),
+            key(
+                kind,
+                parse_num(&at, "angle_deg", f[1])?,
+                parse_num(&at, "speed_kmh", f[2])?,
+            ),
             parse_num(&at, "wall_s", f[3])?,
         );
     }
@@ -321,8 +336,17 @@ pub fn boundary_csv(b: &[AngleBoundary]) -> String {
     let mut s = String::from("angle_deg,critical_speed_kmh,mode\n");
     for a in b {
         match a.critical_speed_kmh {
-            Some(v) => s.push_str(&format!("{},{},{}\n", num(a.angle_deg), num(v), a.mode.as_str())),
-            None => s.push_str(&format!("{},,none up to {} km/h\n", num(a.angle_deg), num(a.top_kmh))),
+            Some(v) => s.push_str(&format!(
+                "{},{},{}\n",
+                num(a.angle_deg),
+                num(v),
+                a.mode.as_str()
+            )),
+            None => s.push_str(&format!(
+                "{},,none up to {} km/h\n",
+                num(a.angle_deg),
+                num(a.top_kmh)
+            )),
         }
     }
     s
@@ -345,7 +369,10 @@ pub fn boundary_json(r: &SweepResult) -> Result<String> {
 pub fn write_results(dir: &Path, r: &SweepResult) -> Result<()> {
     write_atomic(&dir.join(GRID), rows_csv(&r.grid).as_bytes())?;
     write_atomic(&dir.join(REFINE), rows_csv(&r.refine).as_bytes())?;
-    write_atomic(&dir.join(BOUNDARY_CSV), boundary_csv(&r.boundaries).as_bytes())?;
+    write_atomic(
+        &dir.join(BOUNDARY_CSV),
+        boundary_csv(&r.boundaries).as_bytes(),
+    )?;
     write_atomic(&dir.join(BOUNDARY_JSON), boundary_json(r)?.as_bytes())?;
     let mut t = String::from("kind,angle_deg,speed_kmh,wall_s\n");
     for (kind, rows) in [(Kind::Grid, &r.grid), (Kind::Refine, &r.refine)] {
