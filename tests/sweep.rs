@@ -541,3 +541,38 @@ fn replay_of_truncated_and_corrupted_files() {
     assert_eq!(o.status.code(), Some(2));
     assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"));
 }
+
+/// Contract: boundary.png is a PNG of 800 × 560 px whose chunk CRCs check, and
+/// boundary.svg carries the legend entries for outcomes, line and markers.
+#[test]
+fn plots_are_well_formed() {
+    let dir = tmp("plots");
+    let r = sweep(SyntheticKind::NonMonotone, 2, &dir);
+    store::write_results(&dir, &r).unwrap();
+    let png = std::fs::read(dir.join("boundary.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    assert_eq!(&png[12..16], b"IHDR");
+    assert_eq!(u32::from_be_bytes(png[16..20].try_into().unwrap()), 800);
+    assert_eq!(u32::from_be_bytes(png[20..24].try_into().unwrap()), 560);
+    let mut at = 8;
+    let mut kinds = Vec::new();
+    while at < png.len() {
+        let len = u32::from_be_bytes(png[at..at + 4].try_into().unwrap()) as usize;
+        let body = &png[at + 4..at + 8 + len];
+        let crc = u32::from_be_bytes(png[at + 8 + len..at + 12 + len].try_into().unwrap());
+        assert_eq!(derail::sweep::png::crc32(body), crc);
+        kinds.push(String::from_utf8_lossy(&body[..4]).into_owned());
+        at += 12 + len;
+    }
+    assert_eq!(kinds, ["IHDR", "PLTE", "IDAT", "IEND"]);
+    let svg = std::fs::read_to_string(dir.join("boundary.svg")).unwrap();
+    for name in [
+        "safe",
+        "derailed: jumping",
+        "derailed: climbing",
+        "critical speed",
+        "non-monotone",
+    ] {
+        assert!(svg.contains(name), "{name}");
+    }
+}

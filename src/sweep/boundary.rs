@@ -200,3 +200,25 @@ pub fn search(
     }
     Ok(b)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Contract: the classic procedure steps up from a safe start to the first
+    /// derailing speed, steps down from a derailing start while it still derails,
+    /// and finds nothing when no speed above a safe start derails.
+    #[test]
+    fn classic_procedure_by_hand() {
+        let (f, t) = (false, true);
+        assert_eq!(classic(&[f, f, f, t, t], 1), Some(3));
+        assert_eq!(classic(&[f, t, t, t, t], 3), Some(1));
+        assert_eq!(classic(&[t, f, t, t, t], 3), Some(2)); // stops at the safe cell
+        assert_eq!(classic(&[t, f, f, f, f], 2), None); // never looks below a safe start
+        assert_eq!(classic(&[], 0), None);
+        let speeds: Vec<f64> = (0..21).map(|i| 50.0 + 10.0 * i as f64).collect();
+        assert_eq!(speeds[start_index(&speeds, 110.0)], 110.0);
+        assert_eq!(speeds[start_index(&speeds, 115.0)], 110.0); // tie: lower
+        assert_eq!(speeds[start_index(&speeds, 20.0)], 50.0);
+    }
+}
