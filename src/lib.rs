@@ -21,9 +21,9 @@
 pub mod analysis;
 pub mod cli;
 pub mod collision;
+pub mod contact;
 pub mod criteria;
 pub mod dynamics;
-pub mod contact;
 pub mod elements;
 pub mod error;
 pub mod model;
@@ -32,5 +32,6 @@ pub mod spec;
 pub mod state;
 pub mod support;
 pub mod util;
+pub mod wheel_rail_forces;
 
 pub use error::{Error, Result};

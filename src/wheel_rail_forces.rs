@@ -5,9 +5,9 @@
 
 use crate::contact::{WheelRailModel, WheelsetContact, WheelsetKinematics};
 use crate::criteria::WheelSample;
+use crate::dynamics::kinematics::Attachment;
 use crate::dynamics::{ExternalForces, ExternalPower};
 use crate::elements::Coupling;
-use crate::dynamics::kinematics::Attachment;
 use crate::model::Model;
 use crate::state::{BodyKin, Loads};
 use nalgebra::{UnitQuaternion, Vector3};
@@ -32,14 +32,24 @@ impl WheelRailForces {
     pub fn new(model: &Model, contact: WheelRailModel) -> Self {
         let wheelsets: Vec<usize> = model.vehicles.iter().flat_map(|v| v.wheelsets).collect();
         let n = wheelsets.len();
-        WheelRailForces { contact, wheelsets, results: vec![WheelsetContact::default(); n] }
+        WheelRailForces {
+            contact,
+            wheelsets,
+            results: vec![WheelsetContact::default(); n],
+        }
     }
 
     /// Per-wheel samples for the derailment monitor: P, Q from the last
     /// evaluation; lift and lateral of the wheel's nominal contact point relative
     /// to `reference` (its position at the start of the run: left, right per
     /// wheelset). `half_spacing` and `radius` locate that point on the axle.
-    pub fn samples(&self, model: &Model, kin: &[BodyKin], reference: &[Vector3<f64>], out: &mut [WheelSample]) {
+    pub fn samples(
+        &self,
+        model: &Model,
+        kin: &[BodyKin],
+        reference: &[Vector3<f64>],
+        out: &mut [WheelSample],
+    ) {
         for (k, (&ws, res)) in self.wheelsets.iter().zip(&self.results).enumerate() {
             let (e, r0) = wheel_geometry(model, ws);
             for (s, sign) in [1.0, -1.0].into_iter().enumerate() {
@@ -52,7 +62,9 @@ impl WheelRailForces {
                     lift: d.z,
                     lateral: d.y,
                     rail_contact: w.on_rail,
-                    flange_contact: w.patches().iter().any(|p| p.normal_force > 0.0 && p.geom.contact_angle.abs() >= FLANGE_ANGLE),
+                    flange_contact: w.patches().iter().any(|p| {
+                        p.normal_force > 0.0 && p.geom.contact_angle.abs() >= FLANGE_ANGLE
+                    }),
                 };
             }
         }
@@ -83,7 +95,15 @@ fn wheel_geometry(model: &Model, ws: usize) -> (f64, f64) {
 }
 
 impl ExternalForces for WheelRailForces {
-    fn apply(&mut self, _model: &Model, _t: f64, kin: &[BodyKin], _z: &[f64], loads: &mut Loads, _dz: &mut [f64]) -> ExternalPower {
+    fn apply(
+        &mut self,
+        _model: &Model,
+        _t: f64,
+        kin: &[BodyKin],
+        _z: &[f64],
+        loads: &mut Loads,
+        _dz: &mut [f64],
+    ) -> ExternalPower {
         let mut out = ExternalPower::default();
         for (&ws, res) in self.wheelsets.iter().zip(self.results.iter_mut()) {
             let k = &kin[ws];
@@ -109,16 +129,27 @@ impl ExternalForces for WheelRailForces {
     }
 
     fn couplings(&self, model: &Model) -> Vec<Coupling> {
-        // Contact stiffness at the static wheel load: dN/dδ = 1.5·N/δ of Hertz,
-        // estimated for 100 kN per wheel (stiffer than any static load here).
-        let k = self.contact.hertz_stiffness_estimate(100e3);
+        // Hertz contact stiffness dN/dδ at 100 kN, for the stiffest geometry met in
+        // service: the rolling radius along x against the rail's 13 mm gauge-corner
+        // radius across (flange contact), so the step rule covers flanging.
+        let k = self
+            .contact
+            .hertz
+            .from_force(1.0 / self.contact.geometry.r0, 1.0 / 0.013, 100e3)
+            .stiffness;
         self.wheelsets
             .iter()
             .flat_map(|&ws| {
                 let (e, r0) = wheel_geometry(model, ws);
                 [1.0, -1.0].map(|s| Coupling {
-                    a: Attachment { body: None, point: Vector3::zeros() },
-                    b: Attachment { body: Some(ws), point: Vector3::new(0.0, s * e, -r0) },
+                    a: Attachment {
+                        body: None,
+                        point: Vector3::zeros(),
+                    },
+                    b: Attachment {
+                        body: Some(ws),
+                        point: Vector3::new(0.0, s * e, -r0),
+                    },
                     k,
                     c: 0.0,
                     k_rot: 0.0,

@@ -10,6 +10,11 @@ use crate::state::{Rate, State, Workspace};
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 
+/// Largest Newton step component, m or rad.
+const MAX_STEP: f64 = 2e-3;
+/// Newton iterations before giving up.
+const MAX_ITER: usize = 80;
+
 /// Result of the static solution.
 #[derive(Debug, Clone)]
 pub struct Equilibrium {
@@ -39,7 +44,7 @@ pub fn equilibrium<E: ExternalForces + ?Sized>(
     let mut ws = Workspace::new(model);
     let mut rate = Rate::zeros(model);
     let mut q = vec![0.0; n];
-    for it in 0..30 {
+    for it in 0..MAX_ITER {
         residual(model, ext, &state, &mut ws, &mut rate, &mut q);
         let res = q.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
         if res < tol {
@@ -56,17 +61,25 @@ pub fn equilibrium<E: ExternalForces + ?Sized>(
         }
         let rhs = Mat::<f64>::from_fn(n, 1, |i, _| q[i]);
         let dx = k.partial_piv_lu().solve(&rhs);
-        let step: Vec<f64> = (0..n).map(|i| dx[(i, 0)]).collect();
+        let mut step: Vec<f64> = (0..n).map(|i| dx[(i, 0)]).collect();
         if step.iter().any(|s| !s.is_finite()) {
             return Err(Error::Run(
                 "static equilibrium: singular stiffness matrix (is every body supported?)".into(),
             ));
+        }
+        // Contact stiffness vanishes at zero penetration (Hertz: N ∝ δ^1.5), so a
+        // full Newton step from first touch can overshoot by metres: cap every
+        // step at 2 mm (or 2 mrad) and let the iterations walk in.
+        let biggest = step.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        if biggest > MAX_STEP {
+            let scale = MAX_STEP / biggest;
+            step.iter_mut().for_each(|x| *x *= scale);
         }
         displace(&mut state, &step);
     }
     residual(model, ext, &state, &mut ws, &mut rate, &mut q);
     let res = q.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
     Err(Error::Run(format!(
-        "static equilibrium did not converge: residual {res:.3e} N after 30 Newton iterations"
+        "static equilibrium did not converge: residual {res:.3e} N after {MAX_ITER} Newton iterations"
     )))
 }

@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 pub mod contact;
 pub mod equilibrium;
 pub mod modes;
+pub mod run;
 
 /// derail: rail-vehicle collision and derailment solver.
 #[derive(Debug, Parser)]
@@ -25,6 +26,8 @@ pub enum Command {
     Equilibrium(equilibrium::Args),
     /// Linear modes about equilibrium: natural frequency, damping ratio, label.
     Modes(modes::Args),
+    /// One collision with the obstacle at an angle and speed: verdict, maxima, energy, MCAP.
+    Run(run::Args),
     /// Quasi-static wheelset on track: contact patches for a lateral shift and yaw.
     Contact(contact::Args),
 }
@@ -34,6 +37,7 @@ pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
     match cmd {
         Command::Equilibrium(a) => equilibrium::run(a),
         Command::Modes(a) => modes::run(a),
+        Command::Run(a) => run::run(a),
         Command::Contact(a) => contact::run(a),
     }
 }

@@ -78,7 +78,12 @@ impl CollisionForces {
 }
 
 fn pose(k: &BodyKin) -> Pose {
-    Pose { r: k.r, q: UnitQuaternion::from_matrix(&k.rot), v: k.v, w: k.w }
+    Pose {
+        r: k.r,
+        q: UnitQuaternion::from_matrix(&k.rot),
+        v: k.v,
+        w: k.w,
+    }
 }
 
 impl ExternalForces for CollisionForces {
@@ -86,7 +91,15 @@ impl ExternalForces for CollisionForces {
         self.pairs.len() * PAIR_STATES + N_ACC
     }
 
-    fn apply(&mut self, model: &Model, t: f64, kin: &[BodyKin], z: &[f64], loads: &mut Loads, dz: &mut [f64]) -> ExternalPower {
+    fn apply(
+        &mut self,
+        model: &Model,
+        t: f64,
+        kin: &[BodyKin],
+        z: &[f64],
+        loads: &mut Loads,
+        dz: &mut [f64],
+    ) -> ExternalPower {
         let acc = self.acc_offset();
         let mut out = self.wheel_rail.apply(model, t, kin, &[], loads, &mut []);
         dz[acc + ACC_WHEEL_RAIL] = out.dissipation;
@@ -101,13 +114,24 @@ impl ExternalForces for CollisionForces {
         let mut friction = 0.0;
         for (k, &(i, j)) in self.pairs.iter().enumerate() {
             let s = k * PAIR_STATES;
-            let r = evaluate_pair(&self.laws[i], &self.nose[i], &tp, &self.parts[j], &op, &z[s..s + PAIR_STATES], &mut dz[s..s + PAIR_STATES], &mut self.last_normals[k]);
+            let r = evaluate_pair(
+                &self.laws[i],
+                &self.nose[i],
+                &tp,
+                &self.parts[j],
+                &op,
+                &z[s..s + PAIR_STATES],
+                &mut dz[s..s + PAIR_STATES],
+                &mut self.last_normals[k],
+            );
             if r.touching {
                 loads.add_contact_force(kin, self.obstacle, r.point, r.force_on_obstacle);
                 loads.add_contact_force(kin, self.head, r.point, -r.force_on_obstacle);
                 friction += r.friction_power;
                 out.energy += r.elastic_energy;
-                out.dissipation += r.friction_power + dz[s + super::interface::S_TRAIN_ENERGY] + dz[s + super::interface::S_OBSTACLE_ENERGY];
+                out.dissipation += r.friction_power
+                    + dz[s + super::interface::S_TRAIN_ENERGY]
+                    + dz[s + super::interface::S_OBSTACLE_ENERGY];
             }
             self.results[k] = r;
         }
@@ -117,13 +141,39 @@ impl ExternalForces for CollisionForces {
 
     fn couplings(&self, model: &Model) -> Vec<Coupling> {
         let mut c = self.wheel_rail.couplings(model);
-        let a = crate::dynamics::kinematics::Attachment { body: Some(self.head), point: Vector3::zeros() };
-        let b = crate::dynamics::kinematics::Attachment { body: Some(self.obstacle), point: Vector3::zeros() };
+        let a = crate::dynamics::kinematics::Attachment {
+            body: Some(self.head),
+            point: Vector3::zeros(),
+        };
+        let b = crate::dynamics::kinematics::Attachment {
+            body: Some(self.obstacle),
+            point: Vector3::zeros(),
+        };
         for l in &self.laws {
-            c.push(Coupling { a, b, k: l.k_series(), c: 0.0, k_rot: 0.0, c_rot: 0.0 });
+            c.push(Coupling {
+                a,
+                b,
+                k: l.k_series(),
+                c: 0.0,
+                k_rot: 0.0,
+                c_rot: 0.0,
+            });
         }
-        let gb = crate::dynamics::kinematics::Attachment { body: Some(self.obstacle), point: Vector3::zeros() };
-        c.push(Coupling { a: crate::dynamics::kinematics::Attachment { body: None, point: Vector3::zeros() }, b: gb, k: 4.0 * self.ground.k, c: 4.0 * self.ground.c, k_rot: 0.0, c_rot: 0.0 });
+        let gb = crate::dynamics::kinematics::Attachment {
+            body: Some(self.obstacle),
+            point: Vector3::zeros(),
+        };
+        c.push(Coupling {
+            a: crate::dynamics::kinematics::Attachment {
+                body: None,
+                point: Vector3::zeros(),
+            },
+            b: gb,
+            k: 4.0 * self.ground.k,
+            c: 4.0 * self.ground.c,
+            k_rot: 0.0,
+            c_rot: 0.0,
+        });
         c
     }
 }

@@ -78,7 +78,13 @@ pub fn apply(
 }
 
 /// Ground forces on every box of a body, summed.
-pub fn apply_all(law: &GroundLaw, parts: &[BoxPart], body: usize, kin: &[BodyKin], loads: &mut Loads) -> GroundPower {
+pub fn apply_all(
+    law: &GroundLaw,
+    parts: &[BoxPart],
+    body: usize,
+    kin: &[BodyKin],
+    loads: &mut Loads,
+) -> GroundPower {
     let mut out = GroundPower::default();
     for p in parts {
         let g = apply(law, p, body, kin, loads);

@@ -8,7 +8,8 @@
 //! so the geometric overlap parry reports is only the elastic part δ_e. The
 //! normal force is the elastic series force `k_s·δ_e`, capped by the weaker side's
 //! crush curve at its current crush; while it is capped and the overlap grows,
-//! that side flows plastically (`ẋ_p = δ̇_e·(1 − F′/k_s)`), absorbing `F·ẋ_p`.
+//! that side flows plastically (`ẋ_p = δ̇_e / (1 + F′/(k_s·(1 − F′/k_w)))`, the
+//! share of the approach not taken up elastically), absorbing `F·ẋ_p`.
 //! For a flat face this reduces to the one-dimensional law of earlier work
 //! (shared/reference/hst-collision.md): F_n along the face normal and
 //! F_μ = μ·F_n along the face, opposing the sliding.
@@ -188,14 +189,14 @@ pub fn evaluate_pair(
     let x_t = z[S_TRAIN_SET].max(0.0);
     let x_o = z[S_OBSTACLE_SET].max(0.0);
     // Each side's curve is a function of its total crush (set + elastic part):
-    // F = curve(x_p + F/k_u), solved by a few contraction steps (curve slopes are
-    // far below k_u), starting from the elastic trial force.
+    // F = curve(x_p + F/k_u). Fixed-point steps from F = curve(x_p) converge fast
+    // because every curve slope is far below k_u; the elastic trial force caps it.
     let limit = |c: &CrushLaw, xp: f64| {
-        let mut f = f_el;
-        for _ in 0..3 {
-            f = f_el.min(c.curve.eval(xp + f / c.k_unload).max(0.0));
+        let mut f = c.curve.eval(xp).max(0.0);
+        for _ in 0..6 {
+            f = c.curve.eval(xp + f / c.k_unload).max(0.0);
         }
-        f
+        f.min(f_el)
     };
     let lim_t = limit(&law.train, x_t);
     let lim_o = limit(&law.obstacle, x_o);
@@ -207,8 +208,13 @@ pub fn evaluate_pair(
         } else {
             (&law.obstacle, x_o, S_OBSTACLE_SET, S_OBSTACLE_ENERGY)
         };
-        let slope = c.curve.slope(xp + fn_ / c.k_unload);
-        let rate = approach * (1.0 - slope / k_s).clamp(0.0, 1.0);
+        // On the curve F = curve(x_p + F/k_w): dF = s·dx_p/(1 − s/k_w), and the
+        // approach splits into plastic flow and the elastic change of both sides,
+        // δ̇ = ẋ_p + Ḟ/k_s, so ẋ_p = δ̇ / (1 + s/(k_s·(1 − s/k_w))). Softening
+        // (s < 0) speeds the flow up, bounded by the elastic spring-back.
+        let slope = c.curve.slope(xp + fn_ / c.k_unload).min(0.999 * c.k_unload);
+        let denom = (1.0 + slope / (k_s * (1.0 - slope / c.k_unload))).max(0.05);
+        let rate = approach / denom;
         dz[idx] = rate;
         dz[eidx] = fn_ * rate;
     }

@@ -13,14 +13,19 @@
 //! - the run summary as file metadata `summary`.
 
 use super::forces::CollisionForces;
-use super::interface::{PAIR_STATES, S_OBSTACLE_ENERGY, S_OBSTACLE_SET, S_TRAIN_ENERGY, S_TRAIN_SET};
+use super::interface::{
+    PAIR_STATES, S_OBSTACLE_ENERGY, S_OBSTACLE_SET, S_TRAIN_ENERGY, S_TRAIN_SET,
+};
 use super::run::{Observer, RunSummary};
 use super::scenario::Scenario;
 use crate::criteria::{Monitor, WheelSample};
 use crate::dynamics::energy::ledger;
 use crate::error::Result;
 use crate::model::BodyKind;
-use crate::output::foxglove::{Color, FrameTransform, FrameTransforms, Log, LogLevel, Pose, Quaternion, SceneEntity, SceneUpdate};
+use crate::output::foxglove::{
+    Color, FrameTransform, FrameTransforms, Log, LogLevel, Pose, Quaternion, SceneEntity,
+    SceneUpdate,
+};
 use crate::output::mcap::{flat_schema, ChannelId, McapLog, McapOptions};
 use crate::state::{State, Workspace};
 use serde_json::json;
@@ -52,14 +57,49 @@ impl McapObserver {
         let log_ch = log.add_foxglove_channel::<Log>("/log")?;
         let wheel_schema = flat_schema(
             "derail.Wheel",
-            &[("p_n", "number"), ("q_n", "number"), ("normal_n", "number"), ("dc", "number|null"), ("lift_m", "number"), ("lateral_m", "number"), ("rail_contact", "boolean"), ("flange_contact", "boolean")],
+            &[
+                ("p_n", "number"),
+                ("q_n", "number"),
+                ("normal_n", "number"),
+                ("dc", "number|null"),
+                ("lift_m", "number"),
+                ("lateral_m", "number"),
+                ("rail_contact", "boolean"),
+                ("flange_contact", "boolean"),
+            ],
         );
         let ws_schema = flat_schema("derail.Wheelset", &[("wlrr", "number|null")]);
-        let crush_schema = flat_schema("derail.Crush", &[("force_n", "number"), ("train_crush_m", "number"), ("obstacle_crush_m", "number"), ("train_energy_j", "number"), ("obstacle_energy_j", "number")]);
-        let coupler_schema = flat_schema("derail.Coupler", &[("force_n", "number"), ("stroke_m", "number"), ("tube_crush_m", "number"), ("swing_rad", "number"), ("energy_j", "number")]);
+        let crush_schema = flat_schema(
+            "derail.Crush",
+            &[
+                ("force_n", "number"),
+                ("train_crush_m", "number"),
+                ("obstacle_crush_m", "number"),
+                ("train_energy_j", "number"),
+                ("obstacle_energy_j", "number"),
+            ],
+        );
+        let coupler_schema = flat_schema(
+            "derail.Coupler",
+            &[
+                ("force_n", "number"),
+                ("stroke_m", "number"),
+                ("tube_crush_m", "number"),
+                ("swing_rad", "number"),
+                ("energy_j", "number"),
+            ],
+        );
         let energy_schema = flat_schema(
             "derail.Energy",
-            &[("kinetic_j", "number"), ("gravitational_j", "number"), ("elastic_j", "number"), ("dissipated_damping_j", "number"), ("dissipated_external_j", "number"), ("total_j", "number"), ("balance_error_rel", "number")],
+            &[
+                ("kinetic_j", "number"),
+                ("gravitational_j", "number"),
+                ("elastic_j", "number"),
+                ("dissipated_damping_j", "number"),
+                ("dissipated_external_j", "number"),
+                ("total_j", "number"),
+                ("balance_error_rel", "number"),
+            ],
         );
         let energy = log.add_json_channel("/energy", "derail.Energy", &energy_schema)?;
         let mut wheels = Vec::new();
@@ -67,21 +107,57 @@ impl McapObserver {
         for &w in &forces.wheel_rail.wheelsets {
             let name = &sc.model.bodies[w].name;
             for side in ["left", "right"] {
-                wheels.push(log.add_json_channel(&format!("/wheels/{name}.{side}"), "derail.Wheel", &wheel_schema)?);
+                wheels.push(log.add_json_channel(
+                    &format!("/wheels/{name}.{side}"),
+                    "derail.Wheel",
+                    &wheel_schema,
+                )?);
             }
-            wheelsets.push(log.add_json_channel(&format!("/wheelsets/{name}"), "derail.Wheelset", &ws_schema)?);
+            wheelsets.push(log.add_json_channel(
+                &format!("/wheelsets/{name}"),
+                "derail.Wheelset",
+                &ws_schema,
+            )?);
         }
         let mut crush = Vec::new();
         for &(i, j) in &forces.pairs {
-            crush.push(log.add_json_channel(&format!("/crush/{}.{}", sc.nose[i].name, sc.obstacle_part_names[j]), "derail.Crush", &crush_schema)?);
+            crush.push(log.add_json_channel(
+                &format!("/crush/{}.{}", sc.nose[i].name, sc.obstacle_part_names[j]),
+                "derail.Crush",
+                &crush_schema,
+            )?);
         }
-        let offset = sc.model.elements.spring_dampers.len() + sc.model.elements.axials.len() + sc.model.elements.bump_stops.len() + sc.model.elements.torsions.len();
+        let offset = sc.model.elements.spring_dampers.len()
+            + sc.model.elements.axials.len()
+            + sc.model.elements.bump_stops.len()
+            + sc.model.elements.torsions.len();
         let mut couplers = Vec::new();
         for k in 0..sc.model.elements.couplers.len() {
             let name = &sc.model.elements.names[offset + k];
-            couplers.push((offset + k, log.add_json_channel(&format!("/couplers/{name}"), "derail.Coupler", &coupler_schema)?));
+            couplers.push((
+                offset + k,
+                log.add_json_channel(
+                    &format!("/couplers/{name}"),
+                    "derail.Coupler",
+                    &coupler_schema,
+                )?,
+            ));
         }
-        Ok(McapObserver { log: Some(log), tf, scene, log_ch, energy, wheels, wheelsets, crush, couplers, events_written: 0, scene_written: false, total0: None, kinetic0: 0.0 })
+        Ok(McapObserver {
+            log: Some(log),
+            tf,
+            scene,
+            log_ch,
+            energy,
+            wheels,
+            wheelsets,
+            crush,
+            couplers,
+            events_written: 0,
+            scene_written: false,
+            total0: None,
+            kinetic0: 0.0,
+        })
     }
 
     fn write_scene(&mut self, sc: &Scenario) -> Result<()> {
@@ -91,27 +167,73 @@ impl McapObserver {
         for v in &sc.model.vehicles {
             let cb = &sc.model.bodies[v.carbody];
             let s = v.carbody_size;
-            entities.push(SceneEntity::box_entity(0.0, cb.name.clone(), cb.name.clone(), Pose::new([0.0, 0.0, 0.0], Quaternion::from_rpy(0.0, 0.0, 0.0)), [s.x, s.y, s.z], grey));
+            entities.push(SceneEntity::box_entity(
+                0.0,
+                cb.name.clone(),
+                cb.name.clone(),
+                Pose::new([0.0, 0.0, 0.0], Quaternion::from_rpy(0.0, 0.0, 0.0)),
+                [s.x, s.y, s.z],
+                grey,
+            ));
             for &b in &v.bogies {
                 let name = sc.model.bodies[b].name.clone();
-                entities.push(SceneEntity::box_entity(0.0, name.clone(), name, Pose::new([0.0, 0.0, 0.0], Quaternion::from_rpy(0.0, 0.0, 0.0)), [3.2, 2.4, 0.6], Color::rgb(0.3, 0.3, 0.35)));
+                entities.push(SceneEntity::box_entity(
+                    0.0,
+                    name.clone(),
+                    name,
+                    Pose::new([0.0, 0.0, 0.0], Quaternion::from_rpy(0.0, 0.0, 0.0)),
+                    [3.2, 2.4, 0.6],
+                    Color::rgb(0.3, 0.3, 0.35),
+                ));
             }
             for &w in &v.wheelsets {
                 let name = sc.model.bodies[w].name.clone();
                 let d = 2.0 * v.wheel_radius;
-                entities.push(SceneEntity::box_entity(0.0, name.clone(), name, Pose::new([0.0, 0.0, 0.0], Quaternion::from_rpy(0.0, 0.0, 0.0)), [d, 2.0 * v.contact_half_spacing, d], Color::rgb(0.2, 0.2, 0.2)));
+                entities.push(SceneEntity::box_entity(
+                    0.0,
+                    name.clone(),
+                    name,
+                    Pose::new([0.0, 0.0, 0.0], Quaternion::from_rpy(0.0, 0.0, 0.0)),
+                    [d, 2.0 * v.contact_half_spacing, d],
+                    Color::rgb(0.2, 0.2, 0.2),
+                ));
             }
         }
         let head = sc.model.bodies[sc.head].name.clone();
         for n in &sc.nose {
             let c = n.part.centre;
-            entities.push(SceneEntity::box_entity(0.0, head.clone(), format!("nose.{}", n.name), Pose::new([c.x, c.y, c.z], Quaternion::from_rpy(0.0, 0.0, 0.0)), [2.0 * n.part.half.x, 2.0 * n.part.half.y, 2.0 * n.part.half.z], Color::rgb(0.9, 0.6, 0.1)));
+            entities.push(SceneEntity::box_entity(
+                0.0,
+                head.clone(),
+                format!("nose.{}", n.name),
+                Pose::new([c.x, c.y, c.z], Quaternion::from_rpy(0.0, 0.0, 0.0)),
+                [
+                    2.0 * n.part.half.x,
+                    2.0 * n.part.half.y,
+                    2.0 * n.part.half.z,
+                ],
+                Color::rgb(0.9, 0.6, 0.1),
+            ));
         }
         for (p, name) in sc.obstacle_parts.iter().zip(&sc.obstacle_part_names) {
             let c = p.centre;
-            entities.push(SceneEntity::box_entity(0.0, "obstacle", format!("obstacle.{name}"), Pose::new([c.x, c.y, c.z], Quaternion::from_rpy(0.0, 0.0, 0.0)), [2.0 * p.half.x, 2.0 * p.half.y, 2.0 * p.half.z], Color::rgba(0.8, 0.2, 0.2, 0.8)));
+            entities.push(SceneEntity::box_entity(
+                0.0,
+                "obstacle",
+                format!("obstacle.{name}"),
+                Pose::new([c.x, c.y, c.z], Quaternion::from_rpy(0.0, 0.0, 0.0)),
+                [2.0 * p.half.x, 2.0 * p.half.y, 2.0 * p.half.z],
+                Color::rgba(0.8, 0.2, 0.2, 0.8),
+            ));
         }
-        log.write(self.scene, 0.0, &SceneUpdate { deletions: Vec::new(), entities })?;
+        log.write(
+            self.scene,
+            0.0,
+            &SceneUpdate {
+                deletions: Vec::new(),
+                entities,
+            },
+        )?;
         Ok(())
     }
 
@@ -125,7 +247,16 @@ impl McapObserver {
 }
 
 impl Observer for McapObserver {
-    fn sample(&mut self, sc: &Scenario, state: &State, ws: &Workspace, forces: &CollisionForces, wheels: &[WheelSample], monitor: &Monitor, output_due: bool) -> Result<()> {
+    fn sample(
+        &mut self,
+        sc: &Scenario,
+        state: &State,
+        ws: &Workspace,
+        forces: &CollisionForces,
+        wheels: &[WheelSample],
+        monitor: &Monitor,
+        output_due: bool,
+    ) -> Result<()> {
         if !self.scene_written {
             self.write_scene(sc)?;
             self.scene_written = true;
@@ -138,12 +269,22 @@ impl Observer for McapObserver {
             log.write(*ch, t, &json!({"p_n": s.p, "q_n": s.q, "normal_n": normal, "dc": Monitor::dc(s), "lift_m": s.lift, "lateral_m": s.lateral, "rail_contact": s.rail_contact, "flange_contact": s.flange_contact}))?;
         }
         for (k, ch) in self.wheelsets.iter().enumerate() {
-            log.write(*ch, t, &json!({"wlrr": Monitor::wlrr(&wheels[2 * k], &wheels[2 * k + 1])}))?;
+            log.write(
+                *ch,
+                t,
+                &json!({"wlrr": Monitor::wlrr(&wheels[2 * k], &wheels[2 * k + 1])}),
+            )?;
         }
         if output_due {
             let mut tf = FrameTransforms::default();
             for (b, s) in sc.model.bodies.iter().zip(&state.bodies) {
-                tf.transforms.push(FrameTransform::new(t, "track", b.name.as_str(), [s.r.x, s.r.y, s.r.z], Quaternion::from_unit(&s.q)));
+                tf.transforms.push(FrameTransform::new(
+                    t,
+                    "track",
+                    b.name.as_str(),
+                    [s.r.x, s.r.y, s.r.z],
+                    Quaternion::from_unit(&s.q),
+                ));
             }
             log.write(self.tf, t, &tf)?;
             let base = sc.model.n_internal;
@@ -170,7 +311,16 @@ impl Observer for McapObserver {
                 "flange climb" => LogLevel::Warning,
                 _ => LogLevel::Info,
             };
-            log.write(self.log_ch, t, &Log::new(t, level, "derail.criteria", format!("{}: {} (t = {:.4} s)", e.wheel, e.what, e.t)))?;
+            log.write(
+                self.log_ch,
+                t,
+                &Log::new(
+                    t,
+                    level,
+                    "derail.criteria",
+                    format!("{}: {} (t = {:.4} s)", e.wheel, e.what, e.t),
+                ),
+            )?;
         }
         self.events_written = monitor.events.len();
         let _ = BodyKind::Carbody;

@@ -1,3 +1,14 @@
-//! collision
+//! Train–obstacle collision (EN 15227 level-crossing case): the compiled
+//! scenario, the external forces (wheel–rail, obstacle ground, train–obstacle
+//! interface), the run loop with the derailment monitor and energy ledger, and the
+//! MCAP log.
+
+pub mod forces;
 pub mod ground;
 pub mod interface;
+pub mod mcap_log;
+pub mod run;
+pub mod scenario;
+
+pub use run::{run, RunOptions, RunSummary};
+pub use scenario::Scenario;

@@ -2,8 +2,11 @@
 //! speed, integrate, evaluate the derailment criteria every step, keep the energy
 //! ledger, and hand samples to an observer (MCAP writer, progress).
 
-use super::forces::{CollisionForces, ACC_GROUND_DAMPING, ACC_GROUND_FRICTION, ACC_INTERFACE_FRICTION, ACC_WHEEL_RAIL};
-use super::interface::{S_OBSTACLE_ENERGY, S_TRAIN_ENERGY, PAIR_STATES};
+use super::forces::{
+    CollisionForces, ACC_GROUND_DAMPING, ACC_GROUND_FRICTION, ACC_INTERFACE_FRICTION,
+    ACC_WHEEL_RAIL,
+};
+use super::interface::{PAIR_STATES, S_OBSTACLE_ENERGY, S_TRAIN_ENERGY};
 use super::scenario::Scenario;
 use crate::criteria::{Mode, Monitor, WheelSample};
 use crate::dynamics::energy::ledger;
@@ -119,28 +122,62 @@ pub struct RunSummary {
 pub trait Observer {
     /// Called at t = 0 and after every step with a freshly evaluated workspace
     /// for `state`; `output_due` marks the output interval (and the last sample).
-    fn sample(&mut self, sc: &Scenario, state: &State, ws: &Workspace, forces: &CollisionForces, wheels: &[WheelSample], monitor: &Monitor, output_due: bool) -> Result<()>;
+    fn sample(
+        &mut self,
+        sc: &Scenario,
+        state: &State,
+        ws: &Workspace,
+        forces: &CollisionForces,
+        wheels: &[WheelSample],
+        monitor: &Monitor,
+        output_due: bool,
+    ) -> Result<()>;
 }
 
 /// An observer that does nothing.
 pub struct NoObserver;
 
 impl Observer for NoObserver {
-    fn sample(&mut self, _: &Scenario, _: &State, _: &Workspace, _: &CollisionForces, _: &[WheelSample], _: &Monitor, _: bool) -> Result<()> {
+    fn sample(
+        &mut self,
+        _: &Scenario,
+        _: &State,
+        _: &Workspace,
+        _: &CollisionForces,
+        _: &[WheelSample],
+        _: &Monitor,
+        _: bool,
+    ) -> Result<()> {
         Ok(())
     }
 }
 
 /// The initial state: settled train at speed, obstacle turned by θ0 about z and
 /// placed `approach_gap` ahead of the nearest nose part, resting on its ground.
-pub fn initial_state(sc: &Scenario, forces: &CollisionForces, angle_deg: f64, speed_kmh: f64) -> Result<State> {
+pub fn initial_state(
+    sc: &Scenario,
+    forces: &CollisionForces,
+    angle_deg: f64,
+    speed_kmh: f64,
+) -> Result<State> {
     if !angle_deg.is_finite() || angle_deg.abs() > 90.0 {
-        return Err(Error::input("--angle-deg", "-", format!("angle must be within ±90°, got {angle_deg}")));
+        return Err(Error::input(
+            "--angle-deg",
+            "-",
+            format!("angle must be within ±90°, got {angle_deg}"),
+        ));
     }
     if !speed_kmh.is_finite() || speed_kmh < 0.0 || speed_kmh > 500.0 {
-        return Err(Error::input("--speed-kmh", "-", format!("speed must be between 0 and 500 km/h, got {speed_kmh}")));
+        return Err(Error::input(
+            "--speed-kmh",
+            "-",
+            format!("speed must be between 0 and 500 km/h, got {speed_kmh}"),
+        ));
     }
-    let mut s = sc.settled.clone().with_external(&sc.model, forces.n_internal());
+    let mut s = sc
+        .settled
+        .clone()
+        .with_external(&sc.model, forces.n_internal());
     s.set_forward_speed(&sc.model, speed_kmh / 3.6);
     let o = sc.obstacle;
     s.bodies[o].v = Vector3::zeros();
@@ -151,25 +188,43 @@ pub fn initial_state(sc: &Scenario, forces: &CollisionForces, angle_deg: f64, sp
     let sag = sc.model.bodies[o].mass * 9.81 / (4.0 * sc.ground.k);
     let cg = q * sc.obstacle_cg;
     let head = &s.bodies[sc.head];
-    let mut r = Vector3::new(0.0, sc.lateral_offset, sc.ground.level + sc.obstacle_cg.z - sag) + Vector3::new(cg.x, cg.y, 0.0);
+    let mut r = Vector3::new(
+        0.0,
+        sc.lateral_offset,
+        sc.ground.level + sc.obstacle_cg.z - sag,
+    ) + Vector3::new(cg.x, cg.y, 0.0);
     // Distance from the nose to the obstacle along x, then shift to the gap.
     let dist = |r: &Vector3<f64>| -> f64 {
         let mut best = f64::INFINITY;
         for n in &sc.nose {
-            let ni = Isometry3::from_parts(Translation3::from(head.r + head.q * n.part.centre), head.q);
+            let ni =
+                Isometry3::from_parts(Translation3::from(head.r + head.q * n.part.centre), head.q);
             let nb = parry3d_f64::shape::Cuboid::new(n.part.half);
             for p in &sc.obstacle_parts {
                 let pi = Isometry3::from_parts(Translation3::from(r + q * p.centre), q);
                 let pb = parry3d_f64::shape::Cuboid::new(p.half);
-                if let Ok(d) = parry3d_f64::query::distance(&ni, &nb, &pi, &pb) {
-                    best = best.min(d);
+                // parry 0.25's cuboid–cuboid `distance` is wrong for offset boxes
+                // (checked: 2.06 m for a 1 m face gap); closest points are right.
+                use parry3d_f64::query::ClosestPoints;
+                match parry3d_f64::query::closest_points(&ni, &nb, &pi, &pb, 1e3) {
+                    Ok(ClosestPoints::Intersecting) => best = best.min(0.0),
+                    Ok(ClosestPoints::WithinMargin(a, b)) => best = best.min((b - a).norm()),
+                    _ => {}
                 }
             }
         }
         best
     };
-    let front = sc.nose.iter().map(|n| head.r.x + n.part.centre.x + n.part.half.x).fold(f64::MIN, f64::max);
-    let extent = sc.obstacle_parts.iter().map(|p| p.centre.norm() + p.half.norm()).fold(0.0, f64::max);
+    let front = sc
+        .nose
+        .iter()
+        .map(|n| head.r.x + n.part.centre.x + n.part.half.x)
+        .fold(f64::MIN, f64::max);
+    let extent = sc
+        .obstacle_parts
+        .iter()
+        .map(|p| p.centre.norm() + p.half.norm())
+        .fold(0.0, f64::max);
     r.x = front + extent + 1.0;
     for _ in 0..60 {
         let d = dist(&r);
@@ -204,11 +259,22 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
     let mut state = initial_state(sc, &forces, opts.angle_deg, opts.speed_kmh)?;
     let n_ext = forces.n_internal();
     let rule = step_size::for_model(&sc.model, &forces.couplings(&sc.model), Method::Rk4);
-    let dt = if sc.run.dt_s > 0.0 { sc.run.dt_s } else { rule.dt };
-    let integ = Integrator { method: Method::Rk4, dt };
+    let dt = if sc.run.dt_s > 0.0 {
+        sc.run.dt_s
+    } else {
+        rule.dt
+    };
+    let integ = Integrator {
+        method: Method::Rk4,
+        dt,
+    };
     let duration = opts.duration_s.unwrap_or(sc.run.duration_s);
     if !(duration > 0.0 && duration.is_finite()) {
-        return Err(Error::input("--duration-s", "-", format!("duration must be positive, got {duration}")));
+        return Err(Error::input(
+            "--duration-s",
+            "-",
+            format!("duration must be positive, got {duration}"),
+        ));
     }
     let mut ws = Workspace::with_external(&sc.model, n_ext);
     let mut rate = Rate::with_external(&sc.model, n_ext);
@@ -216,10 +282,17 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
     let e0 = ledger(&sc.model, &state, &ws.eval);
     let total0 = e0.total();
     let reference = forces.wheel_rail.wheel_points(&sc.model, &ws.eval.kin);
-    let ws_ids: Vec<String> = forces.wheel_rail.wheelsets.iter().map(|&w| sc.model.bodies[w].name.clone()).collect();
+    let ws_ids: Vec<String> = forces
+        .wheel_rail
+        .wheelsets
+        .iter()
+        .map(|&w| sc.model.bodies[w].name.clone())
+        .collect();
     let mut monitor = Monitor::new(sc.criteria, ws_ids);
     let mut samples = vec![WheelSample::default(); reference.len()];
-    forces.wheel_rail.samples(&sc.model, &ws.eval.kin, &reference, &mut samples);
+    forces
+        .wheel_rail
+        .samples(&sc.model, &ws.eval.kin, &reference, &mut samples);
     monitor.update(0.0, &samples);
     observer.sample(sc, &state, &ws, &forces, &samples, &monitor, true)?;
     let steps_total = (duration / dt).round() as usize;
@@ -235,26 +308,51 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
         // Criteria on the state after the step (one extra evaluation keeps the
         // contact results consistent with the state).
         derivative(&sc.model, &mut forces, &state, &mut ws.eval, &mut rate);
-        forces.wheel_rail.samples(&sc.model, &ws.eval.kin, &reference, &mut samples);
+        forces
+            .wheel_rail
+            .samples(&sc.model, &ws.eval.kin, &reference, &mut samples);
         monitor.update(state.t, &samples);
         let l = ledger(&sc.model, &state, &ws.eval);
         worst_balance = worst_balance.max((l.total() - total0).abs());
         // Quiet time for the early-stop rule.
         let touching = forces.results.iter().any(|r| r.touching);
-        let steady = samples.iter().all(|s| s.rail_contact && s.lift.abs() < 0.003 && s.lateral.abs() < 0.010);
+        let steady = samples
+            .iter()
+            .all(|s| s.rail_contact && s.lift.abs() < 0.003 && s.lateral.abs() < 0.010);
         let ob = &state.bodies[sc.obstacle];
         let half_width = 2.0;
-        let extent = sc.obstacle_parts.iter().map(|p| p.centre.norm() + p.half.norm()).fold(0.0, f64::max);
-        let clear = (ob.r.y.abs() - extent > half_width) || ob.r.x + extent < state.bodies[sc.head].r.x - 30.0;
-        quiet = if !touching && steady && clear { quiet + dt } else { 0.0 };
+        let extent = sc
+            .obstacle_parts
+            .iter()
+            .map(|p| p.centre.norm() + p.half.norm())
+            .fold(0.0, f64::max);
+        let clear = (ob.r.y.abs() - extent > half_width)
+            || ob.r.x + extent < state.bodies[sc.head].r.x - 30.0;
+        quiet = if !touching && steady && clear {
+            quiet + dt
+        } else {
+            0.0
+        };
         let stop = opts.early_stop && settled_rule(monitor.derailed, quiet);
-        observer.sample(sc, &state, &ws, &forces, &samples, &monitor, k % out_every == 0 || k == steps_total || stop)?;
+        observer.sample(
+            sc,
+            &state,
+            &ws,
+            &forces,
+            &samples,
+            &monitor,
+            k % out_every == 0 || k == steps_total || stop,
+        )?;
         if stop {
             stopped_early = k < steps_total;
             break;
         }
     }
-    let mut energy = EnergySummary { initial_kinetic_j: e0.kinetic, balance_error_rel: worst_balance / e0.kinetic.max(1e-9), ..Default::default() };
+    let mut energy = EnergySummary {
+        initial_kinetic_j: e0.kinetic,
+        balance_error_rel: worst_balance / e0.kinetic.max(1e-9),
+        ..Default::default()
+    };
     for (k, _) in forces.pairs.iter().enumerate() {
         let s = sc.model.n_internal + k * PAIR_STATES;
         energy.absorbed_train_j += state.z[s + S_TRAIN_ENERGY];
@@ -267,11 +365,29 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
     let wheels = monitor
         .wheels
         .iter()
-        .map(|w| WheelSummary { id: w.id.clone(), max_dc: w.max_dc, max_lift_mm: w.max_lift * 1e3, max_lateral_mm: w.max_lateral * 1e3 })
+        .map(|w| WheelSummary {
+            id: w.id.clone(),
+            max_dc: w.max_dc,
+            max_lift_mm: w.max_lift * 1e3,
+            max_lateral_mm: w.max_lateral * 1e3,
+        })
         .collect();
-    let wheelsets = monitor.wheelset_ids.iter().zip(&monitor.max_wlrr).map(|(id, w)| WheelsetSummary { id: id.clone(), max_wlrr: *w }).collect();
+    let wheelsets = monitor
+        .wheelset_ids
+        .iter()
+        .zip(&monitor.max_wlrr)
+        .map(|(id, w)| WheelsetSummary {
+            id: id.clone(),
+            max_wlrr: *w,
+        })
+        .collect();
     let head_v = state.bodies[sc.head].v.x;
-    let _ = sc.model.bodies.iter().filter(|b| b.kind == BodyKind::Carbody).count();
+    let _ = sc
+        .model
+        .bodies
+        .iter()
+        .filter(|b| b.kind == BodyKind::Carbody)
+        .count();
     Ok(RunSummary {
         scenario: sc.name.clone(),
         angle_deg: opts.angle_deg,

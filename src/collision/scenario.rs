@@ -8,9 +8,9 @@ use super::interface::{BoxPart, PairLaw};
 use crate::analysis::equilibrium;
 use crate::contact::WheelRailModel;
 use crate::criteria::CriteriaSpec;
+use crate::dynamics::kinematics::Attachment;
 use crate::elements::{Coupler, CouplerLaw, CrushLaw};
 use crate::error::{Error, Result};
-use crate::dynamics::kinematics::Attachment;
 use crate::model::compile::{add_vehicle, ModelBuilder};
 use crate::model::{Body, BodyKind, Model};
 use crate::spec::scenario::{BoxSpec, RunSpec, ScenarioSpec};
@@ -33,6 +33,8 @@ pub struct NosePart {
     pub part: BoxPart,
     /// Its absorber.
     pub absorber: CrushLaw,
+    /// Share of the obstacle's crush characteristic it engages.
+    pub obstacle_share: f64,
 }
 
 /// A compiled collision scenario.
@@ -86,9 +88,18 @@ fn crush(ctx: &Ctx, key: &str, curve: &[[f64; 2]], k_key: &str, k: f64) -> Resul
     }
     let k = ctx.positive(k_key, k)?;
     if k <= c.max_abs_slope() {
-        return Err(ctx.err(k_key, format!("unloading stiffness {k} N/m must exceed the steepest slope of the curve ({} N/m)", c.max_abs_slope())));
+        return Err(ctx.err(
+            k_key,
+            format!(
+                "unloading stiffness {k} N/m must exceed the steepest slope of the curve ({} N/m)",
+                c.max_abs_slope()
+            ),
+        ));
     }
-    Ok(CrushLaw { curve: c, k_unload: k })
+    Ok(CrushLaw {
+        curve: c,
+        k_unload: k,
+    })
 }
 
 fn boxes(ctx: &Ctx, key: &str, b: &BoxSpec) -> Result<BoxPart> {
@@ -96,7 +107,10 @@ fn boxes(ctx: &Ctx, key: &str, b: &BoxSpec) -> Result<BoxPart> {
     for (i, s) in b.size_m.iter().enumerate() {
         ctx.positive(&format!("{key}.size_m[{i}]"), *s)?;
     }
-    Ok(BoxPart { centre: Vector3::from(b.centre_m), half: Vector3::from(b.size_m) * 0.5 })
+    Ok(BoxPart {
+        centre: Vector3::from(b.centre_m),
+        half: Vector3::from(b.size_m) * 0.5,
+    })
 }
 
 impl Scenario {
@@ -108,11 +122,19 @@ impl Scenario {
         let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         let train_path: PathBuf = dir.join(&spec.scenario.train);
         if !train_path.exists() {
-            return Err(ctx.err("scenario.train", format!("train file {} not found", train_path.display())));
+            return Err(ctx.err(
+                "scenario.train",
+                format!("train file {} not found", train_path.display()),
+            ));
         }
         // Train: consist or single vehicle, then couplers between neighbouring cars.
         let mut b = ModelBuilder::new();
-        let train_text = std::fs::read_to_string(&train_path).map_err(|e| ctx.err("scenario.train", format!("cannot read {}: {e}", train_path.display())))?;
+        let train_text = std::fs::read_to_string(&train_path).map_err(|e| {
+            ctx.err(
+                "scenario.train",
+                format!("cannot read {}: {e}", train_path.display()),
+            )
+        })?;
         let tfile = train_path.display().to_string();
         let value: toml::Value = parse_toml(&train_text, &tfile)?;
         let mut cars: Vec<(VehicleSpec, String)> = Vec::new();
@@ -140,9 +162,14 @@ impl Scenario {
         let law = CouplerLaw {
             tension_force: ctx.positive("couplers.tension_force_n", c.tension_force_n)?,
             tension_stroke: ctx.positive("couplers.tension_stroke_m", c.tension_stroke_m)?,
-            compression_force: ctx.positive("couplers.compression_force_n", c.compression_force_n)?,
-            compression_stroke: ctx.positive("couplers.compression_stroke_m", c.compression_stroke_m)?,
-            solid_stiffness: ctx.positive("couplers.solid_stiffness_n_per_m", c.solid_stiffness_n_per_m)?,
+            compression_force: ctx
+                .positive("couplers.compression_force_n", c.compression_force_n)?,
+            compression_stroke: ctx
+                .positive("couplers.compression_stroke_m", c.compression_stroke_m)?,
+            solid_stiffness: ctx.positive(
+                "couplers.solid_stiffness_n_per_m",
+                c.solid_stiffness_n_per_m,
+            )?,
             hysteresis: {
                 let h = ctx.non_negative("couplers.hysteresis", c.hysteresis)?;
                 if h >= 1.0 {
@@ -153,9 +180,16 @@ impl Scenario {
             switch_speed: 0.01,
             tube_force: ctx.non_negative("couplers.tube_force_n", c.tube_force_n)?,
             tube_stroke: ctx.non_negative("couplers.tube_stroke_m", c.tube_stroke_m)?,
-            swing_horizontal: ctx.positive("couplers.swing_horizontal_deg", c.swing_horizontal_deg)?.to_radians(),
-            swing_vertical: ctx.positive("couplers.swing_vertical_deg", c.swing_vertical_deg)?.to_radians(),
-            swing_stiffness: ctx.positive("couplers.swing_stop_stiffness_n_m_per_rad", c.swing_stop_stiffness_n_m_per_rad)?,
+            swing_horizontal: ctx
+                .positive("couplers.swing_horizontal_deg", c.swing_horizontal_deg)?
+                .to_radians(),
+            swing_vertical: ctx
+                .positive("couplers.swing_vertical_deg", c.swing_vertical_deg)?
+                .to_radians(),
+            swing_stiffness: ctx.positive(
+                "couplers.swing_stop_stiffness_n_m_per_rad",
+                c.swing_stop_stiffness_n_m_per_rad,
+            )?,
         };
         ctx.finite("couplers.height_m", c.height_m)?;
         for i in 1..cars.len() {
@@ -163,9 +197,24 @@ impl Scenario {
             let (ca, cb) = (va.carbody, vb.carbody);
             let pa = Vector3::new(ends[i - 1].1, 0.0, c.height_m);
             let pb = Vector3::new(ends[i].0, 0.0, c.height_m);
-            let a = Attachment { body: Some(ca), point: pa - b.bodies[ca].nominal_position };
-            let bb = Attachment { body: Some(cb), point: pb - b.bodies[cb].nominal_position };
-            b.add_coupler(format!("coupler{}", i), Coupler { a, b: bb, l0: (pa - pb).norm(), law: law.clone(), z_index: 0 });
+            let a = Attachment {
+                body: Some(ca),
+                point: pa - b.bodies[ca].nominal_position,
+            };
+            let bb = Attachment {
+                body: Some(cb),
+                point: pb - b.bodies[cb].nominal_position,
+            };
+            b.add_coupler(
+                format!("coupler{}", i),
+                Coupler {
+                    a,
+                    b: bb,
+                    l0: (pa - pb).norm(),
+                    law: law.clone(),
+                    z_index: 0,
+                },
+            );
         }
         let head = b.vehicles[0].carbody;
         let head_front = Vector3::new(ends[0].0, 0.0, 0.0);
@@ -182,32 +231,64 @@ impl Scenario {
             parts_ref.push(boxes(&ctx, &format!("obstacle.parts[{i}]"), p)?);
         }
         // CG and inertia of uniform-density boxes.
-        let vols: Vec<f64> = parts_ref.iter().map(|p| 8.0 * p.half.x * p.half.y * p.half.z).collect();
+        let vols: Vec<f64> = parts_ref
+            .iter()
+            .map(|p| 8.0 * p.half.x * p.half.y * p.half.z)
+            .collect();
         let vtot: f64 = vols.iter().sum();
-        let cg = parts_ref.iter().zip(&vols).map(|(p, v)| p.centre * *v).sum::<Vector3<f64>>() / vtot;
+        let cg = parts_ref
+            .iter()
+            .zip(&vols)
+            .map(|(p, v)| p.centre * *v)
+            .sum::<Vector3<f64>>()
+            / vtot;
         let mut inertia = Matrix3::zeros();
         for (p, v) in parts_ref.iter().zip(&vols) {
             let m = mass * v / vtot;
             let s = p.half * 2.0;
-            let own = Matrix3::from_diagonal(&Vector3::new(s.y * s.y + s.z * s.z, s.x * s.x + s.z * s.z, s.x * s.x + s.y * s.y)) * (m / 12.0);
+            let own = Matrix3::from_diagonal(&Vector3::new(
+                s.y * s.y + s.z * s.z,
+                s.x * s.x + s.z * s.z,
+                s.x * s.x + s.y * s.y,
+            )) * (m / 12.0);
             let d = p.centre - cg;
             inertia += own + (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * m;
         }
-        let parts: Vec<BoxPart> = parts_ref.iter().map(|p| BoxPart { centre: p.centre - cg, half: p.half }).collect();
+        let parts: Vec<BoxPart> = parts_ref
+            .iter()
+            .map(|p| BoxPart {
+                centre: p.centre - cg,
+                half: p.half,
+            })
+            .collect();
         let obstacle = b.add_body(Body {
             name: "obstacle".into(),
             kind: BodyKind::Other,
             mass,
             inertia,
-            inertia_inv: inertia.try_inverse().ok_or_else(|| ctx.err("obstacle.parts", "degenerate obstacle inertia"))?,
+            inertia_inv: inertia
+                .try_inverse()
+                .ok_or_else(|| ctx.err("obstacle.parts", "degenerate obstacle inertia"))?,
             spins: false,
             nominal_position: Vector3::new(head_front.x + 50.0, 0.0, cg.z),
         });
-        let obstacle_crush = crush(&ctx, "obstacle.crush_curve_m_n", &o.crush_curve_m_n, "obstacle.unload_stiffness_n_per_m", o.unload_stiffness_n_per_m)?;
+        let obstacle_crush = crush(
+            &ctx,
+            "obstacle.crush_curve_m_n",
+            &o.crush_curve_m_n,
+            "obstacle.unload_stiffness_n_per_m",
+            o.unload_stiffness_n_per_m,
+        )?;
         let ground = GroundLaw {
             level: ctx.finite("obstacle.ground.level_m", o.ground.level_m)?,
-            k: ctx.positive("obstacle.ground.stiffness_n_per_m", o.ground.stiffness_n_per_m)?,
-            c: ctx.non_negative("obstacle.ground.damping_n_s_per_m", o.ground.damping_n_s_per_m)?,
+            k: ctx.positive(
+                "obstacle.ground.stiffness_n_per_m",
+                o.ground.stiffness_n_per_m,
+            )?,
+            c: ctx.non_negative(
+                "obstacle.ground.damping_n_s_per_m",
+                o.ground.damping_n_s_per_m,
+            )?,
             mu: ctx.non_negative("obstacle.ground.friction", o.ground.friction)?,
             v_reg: 0.01,
         };
@@ -219,27 +300,69 @@ impl Scenario {
         let mut nose = Vec::new();
         for (i, n) in spec.nose_parts.iter().enumerate() {
             let key = format!("nose_parts[{i}]");
-            let bx = boxes(&ctx, &key, &BoxSpec { name: n.name.clone(), centre_m: n.centre_m, size_m: n.size_m })?;
+            let bx = boxes(
+                &ctx,
+                &key,
+                &BoxSpec {
+                    name: n.name.clone(),
+                    centre_m: n.centre_m,
+                    size_m: n.size_m,
+                },
+            )?;
             let centre = head_front + bx.centre - head_cg;
             nose.push(NosePart {
                 name: n.name.clone(),
-                part: BoxPart { centre, half: bx.half },
-                absorber: crush(&ctx, &format!("{key}.crush_curve_m_n"), &n.crush_curve_m_n, &format!("{key}.unload_stiffness_n_per_m"), n.unload_stiffness_n_per_m)?,
+                part: BoxPart {
+                    centre,
+                    half: bx.half,
+                },
+                absorber: crush(
+                    &ctx,
+                    &format!("{key}.crush_curve_m_n"),
+                    &n.crush_curve_m_n,
+                    &format!("{key}.unload_stiffness_n_per_m"),
+                    n.unload_stiffness_n_per_m,
+                )?,
+                obstacle_share: {
+                    let s = ctx.positive(&format!("{key}.obstacle_share"), n.obstacle_share)?;
+                    if s > 1.0 {
+                        return Err(ctx.err(&format!("{key}.obstacle_share"), "must not exceed 1"));
+                    }
+                    s
+                },
             });
         }
         let run = spec.run.clone();
         ctx.positive("run.duration_s", run.duration_s)?;
         ctx.non_negative("run.dt_s", run.dt_s)?;
         ctx.positive("run.output_interval_s", run.output_interval_s)?;
-        for (k, v) in [("criteria.lift_threshold_mm", spec.criteria.lift_threshold_mm), ("criteria.lateral_threshold_mm", spec.criteria.lateral_threshold_mm), ("criteria.dc_limit", spec.criteria.dc_limit), ("criteria.wlrr_limit", spec.criteria.wlrr_limit)] {
+        for (k, v) in [
+            (
+                "criteria.lift_threshold_mm",
+                spec.criteria.lift_threshold_mm,
+            ),
+            (
+                "criteria.lateral_threshold_mm",
+                spec.criteria.lateral_threshold_mm,
+            ),
+            ("criteria.dc_limit", spec.criteria.dc_limit),
+            ("criteria.wlrr_limit", spec.criteria.wlrr_limit),
+        ] {
             ctx.positive(k, v)?;
         }
         let model = b.build();
         let contact = WheelRailModel::from_spec(&spec.wheel_rail, &dir, &file)?;
         for v in &model.vehicles {
-            let r = contact.geometry.nominal_radius();
+            let r = contact.geometry.r0;
             if (v.wheel_radius - r).abs() > 1e-3 {
-                return Err(ctx.err("wheel_rail.wheel.nominal_radius_mm", format!("{} mm does not match the vehicle's wheel radius {} mm", r * 1e3, v.wheel_radius * 1e3)));
+                return Err(ctx.err(
+                    "wheel_rail.wheel.nominal_radius_mm",
+                    format!(
+                        "{} mm does not match the vehicle's wheel radius {} mm",
+                        r * 1e3,
+                        v.wheel_radius * 1e3
+                    ),
+                ));
             }
         }
         // Settle the train on the rails (obstacle held: far away on its ground).
@@ -247,10 +370,17 @@ impl Scenario {
         let mut start = State::nominal(&model);
         let ob_height = cg.z; // resting on the ground; its support is not in this solve
         start.bodies[obstacle].r.z = ob_height;
-        let train_only = TrainOnly { inner: &mut wr, obstacle };
+        let train_only = TrainOnly {
+            inner: &mut wr,
+            obstacle,
+        };
         let mut train_only = train_only;
         let settled = equilibrium(&model, &mut train_only, &start)
-            .map_err(|e| Error::Run(format!("{file}: settling the train on the rails failed: {e}")))?
+            .map_err(|e| {
+                Error::Run(format!(
+                    "{file}: settling the train on the rails failed: {e}"
+                ))
+            })?
             .state;
         let approach_gap = ctx.positive("obstacle.approach_gap_m", o.approach_gap_m)?;
         Ok(Scenario {
@@ -277,7 +407,26 @@ impl Scenario {
 
     /// Interface law between nose part `i` and the obstacle.
     pub fn pair_law(&self, i: usize) -> PairLaw {
-        PairLaw { train: self.nose[i].absorber.clone(), obstacle: self.obstacle_crush.clone(), mu: self.friction, v_reg: 0.01 }
+        let share = self.nose[i].obstacle_share;
+        let c = &self.obstacle_crush.curve;
+        let ys: Vec<f64> = c.ys().iter().map(|y| y * share).collect();
+        let curve = PiecewiseLinear::new(
+            &Ctx::new(&self.file),
+            "obstacle.crush_curve_m_n",
+            c.xs().to_vec(),
+            ys,
+            Extrapolation::Clamp,
+        )
+        .expect("scaled copy of a valid table");
+        PairLaw {
+            train: self.nose[i].absorber.clone(),
+            obstacle: CrushLaw {
+                curve,
+                k_unload: self.obstacle_crush.k_unload * share,
+            },
+            mu: self.friction,
+            v_reg: 0.01,
+        }
     }
 }
 
@@ -289,7 +438,15 @@ struct TrainOnly<'a> {
 }
 
 impl crate::dynamics::ExternalForces for TrainOnly<'_> {
-    fn apply(&mut self, model: &Model, t: f64, kin: &[crate::state::BodyKin], z: &[f64], loads: &mut crate::state::Loads, dz: &mut [f64]) -> crate::dynamics::ExternalPower {
+    fn apply(
+        &mut self,
+        model: &Model,
+        t: f64,
+        kin: &[crate::state::BodyKin],
+        z: &[f64],
+        loads: &mut crate::state::Loads,
+        dz: &mut [f64],
+    ) -> crate::dynamics::ExternalPower {
         let p = self.inner.apply(model, t, kin, z, loads, dz);
         // Hold the obstacle exactly where it is (cancel gravity and applied loads).
         let o = self.obstacle;

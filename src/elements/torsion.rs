@@ -4,7 +4,7 @@
 use super::Coupling;
 use crate::dynamics::kinematics::{frame_of, Attachment};
 use crate::state::{BodyKin, ElementReport, Loads};
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
 /// Torque on `b` in the local frame: `τ = −K·θ − C·θ̇`, θ the rotation vector of
 /// `b`'s attachment frame relative to `a`'s (in `a`'s local axes), θ̇ the relative
@@ -31,8 +31,7 @@ impl Torsion {
         let (fb, wb) = frame_of(kin, self.b.body);
         let la = fa * self.axes;
         let lb = fb * self.axes;
-        let rel = Rotation3::from_matrix_unchecked(la.transpose() * lb);
-        let theta = rel.scaled_axis();
+        let theta = rotation_vector(&(la.transpose() * lb));
         let thetadot = la.transpose() * (wb - wa);
         let t_spring = -self.k.component_mul(&theta);
         let t_damp = -self.c.component_mul(&thetadot);
@@ -61,10 +60,36 @@ impl Torsion {
     }
 }
 
+/// Rotation vector (axis × angle) of a rotation matrix, robust near the identity
+/// (nalgebra's `scaled_axis` takes acos of a trace that rounding can push past 1,
+/// giving NaN): via the quaternion, θ = 2·atan2(|v|, w)·v/|v|.
+pub fn rotation_vector(m: &Matrix3<f64>) -> Vector3<f64> {
+    let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*m));
+    let (w, v) = (q.w, q.imag());
+    let (w, v) = if w < 0.0 { (-w, -v) } else { (w, v) };
+    let s = v.norm();
+    if s < 1e-12 {
+        return v * 2.0;
+    }
+    v * (2.0 * s.atan2(w) / s)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::UnitQuaternion;
+
+    /// Contract: the rotation vector of an exact rotation by 0.3 rad about a unit
+    /// axis is 0.3·axis; of a slightly non-orthogonal near-identity matrix it is
+    /// finite and tiny (the case that made nalgebra's `scaled_axis` return NaN).
+    #[test]
+    fn rotation_vector_is_robust() {
+        let axis = Vector3::new(1.0, 2.0, -0.5).normalize();
+        let r = Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), 0.3);
+        assert!((rotation_vector(r.matrix()) - axis * 0.3).norm() < 1e-12);
+        let m = Matrix3::identity() * (1.0 + 1e-15);
+        let v = rotation_vector(&m);
+        assert!(v.iter().all(|x| x.is_finite()) && v.norm() < 1e-9);
+    }
 
     /// Contract: an anti-roll bar k = 940 kN·m/rad (Manchester) with b rolled 10 mrad
     /// relative to a gives −9.4 kN·m about x on b, +9.4 on a, energy ½kθ² = 47 J;

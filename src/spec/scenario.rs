@@ -114,6 +114,10 @@ pub struct NosePartSpec {
     pub crush_curve_m_n: Vec<[f64; 2]>,
     /// Elastic unloading stiffness, N/m.
     pub unload_stiffness_n_per_m: f64,
+    /// Share of the obstacle's crush characteristic this part engages (0–1]: the
+    /// obstacle curve is the force of the whole interface, so the parts' shares
+    /// should add up to 1.
+    pub obstacle_share: f64,
 }
 
 /// Couplers between the cars (semi-permanent, gas–liquid buffer plus crush tube).
@@ -170,6 +174,10 @@ fn d_output() -> f64 {
 
 impl Default for RunSpec {
     fn default() -> Self {
-        RunSpec { duration_s: d_duration(), dt_s: 0.0, output_interval_s: d_output() }
+        RunSpec {
+            duration_s: d_duration(),
+            dt_s: 0.0,
+            output_interval_s: d_output(),
+        }
     }
 }

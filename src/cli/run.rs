@@ -1,0 +1,171 @@
+//! `derail run`: one collision of the scenario's train with its obstacle at a
+//! given angle and speed; readable summary or JSON, optional MCAP log.
+
+use crate::collision::forces::CollisionForces;
+use crate::collision::mcap_log::McapObserver;
+use crate::collision::run::{NoObserver, Observer, RunOptions, RunSummary};
+use crate::collision::{run as run_collision, Scenario};
+use crate::criteria::{Monitor, WheelSample};
+use crate::state::{State, Workspace};
+use std::path::PathBuf;
+
+/// Arguments.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Scenario file (scenarios/*.toml).
+    #[arg(long)]
+    pub scenario: PathBuf,
+    /// Collision angle θ0, degrees (0 = obstacle face square to the track;
+    /// positive turns the obstacle counter-clockwise seen from above).
+    #[arg(long, allow_hyphen_values = true)]
+    pub angle_deg: f64,
+    /// Initial speed, km/h.
+    #[arg(long)]
+    pub speed_kmh: f64,
+    /// Simulated duration, s (default: the scenario's `run.duration_s`).
+    #[arg(long)]
+    pub duration_s: Option<f64>,
+    /// Write the time series to this MCAP file (via FILE.partial).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print JSON instead of a readable summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Progress on stderr (at most every 0.5 s of wall time), then delegates.
+struct Progress<'a> {
+    inner: &'a mut dyn Observer,
+    duration: f64,
+    last: std::time::Instant,
+}
+
+impl Observer for Progress<'_> {
+    fn sample(
+        &mut self,
+        sc: &Scenario,
+        state: &State,
+        ws: &Workspace,
+        forces: &CollisionForces,
+        wheels: &[WheelSample],
+        monitor: &Monitor,
+        due: bool,
+    ) -> crate::Result<()> {
+        if self.last.elapsed().as_secs_f64() > 0.5 {
+            eprint!(
+                "\r  t = {:.3} / {:.3} s{}",
+                state.t,
+                self.duration,
+                if monitor.derailed { "  (derailed)" } else { "" }
+            );
+            self.last = std::time::Instant::now();
+        }
+        self.inner
+            .sample(sc, state, ws, forces, wheels, monitor, due)
+    }
+}
+
+fn print_summary(s: &RunSummary) {
+    println!(
+        "collision {}: θ0 = {}°, v0 = {} km/h",
+        s.scenario, s.angle_deg, s.speed_kmh
+    );
+    if s.derailed {
+        println!(
+            "  DERAILED: mode {}, first {} at t = {:.4} s",
+            s.mode.as_str(),
+            s.first_derailed.as_deref().unwrap_or("?"),
+            s.derail_time_s.unwrap_or(f64::NAN)
+        );
+    } else {
+        println!("  not derailed (mode none)");
+    }
+    println!("  wheel             max DC  max lift mm  max lateral mm");
+    for w in &s.wheels {
+        let dc = w
+            .max_dc
+            .map(|d| format!("{d:6.3}"))
+            .unwrap_or_else(|| "     -".into());
+        println!(
+            "  {:<16} {dc}  {:>10.2}  {:>13.2}",
+            w.id, w.max_lift_mm, w.max_lateral_mm
+        );
+    }
+    for w in &s.wheelsets {
+        println!(
+            "  {:<16} max WLRR {}",
+            w.id,
+            w.max_wlrr
+                .map(|d| format!("{d:.3}"))
+                .unwrap_or_else(|| "-".into())
+        );
+    }
+    let e = &s.energy;
+    println!("  energy: initial kinetic {:.3} MJ; absorbed train {:.3} MJ, obstacle {:.3} MJ; friction {:.3} MJ; damping {:.3} MJ; wheel-rail {:.3} MJ; balance error {:.3} %", e.initial_kinetic_j / 1e6, e.absorbed_train_j / 1e6, e.absorbed_obstacle_j / 1e6, e.friction_j / 1e6, e.damping_j / 1e6, e.wheel_rail_j / 1e6, e.balance_error_rel * 100.0);
+    println!(
+        "  final speeds: head car {:.2} m/s, obstacle {:.2} m/s",
+        s.final_speed_train_m_s, s.final_speed_obstacle_m_s
+    );
+    println!(
+        "  DC > limit: {} samples, WLRR > limit: {} samples",
+        s.dc_exceedances, s.wlrr_exceedances
+    );
+    println!(
+        "  {} steps of {:.1e} s, {:.3} s simulated in {:.2} s wall",
+        s.steps, s.dt_s, s.simulated_s, s.wall_s
+    );
+}
+
+/// Run the subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let sc = Scenario::load(&args.scenario)?;
+    let opts = RunOptions {
+        angle_deg: args.angle_deg,
+        speed_kmh: args.speed_kmh,
+        duration_s: args.duration_s,
+        early_stop: false,
+    };
+    let duration = args.duration_s.unwrap_or(sc.run.duration_s);
+    let summary = match &args.out {
+        Some(path) => {
+            if let Some(dir) = path.parent() {
+                if !dir.as_os_str().is_empty() && !dir.exists() {
+                    return Err(crate::Error::input(
+                        "--out",
+                        "-",
+                        format!("directory {} does not exist", dir.display()),
+                    )
+                    .into());
+                }
+            }
+            let forces = CollisionForces::new(&sc);
+            let mut obs = McapObserver::create(path, &sc, &forces)?;
+            let summary = {
+                let mut p = Progress {
+                    inner: &mut obs,
+                    duration,
+                    last: std::time::Instant::now(),
+                };
+                run_collision(&sc, &opts, &mut p)?
+            };
+            obs.finish(&summary)?;
+            summary
+        }
+        None => {
+            let mut none = NoObserver;
+            let mut p = Progress {
+                inner: &mut none,
+                duration,
+                last: std::time::Instant::now(),
+            };
+            run_collision(&sc, &opts, &mut p)?
+        }
+    };
+    eprint!("\r");
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print_summary(&summary);
+    }
+    Ok(())
+}
