@@ -20,6 +20,8 @@
 
 pub mod cli;
 pub mod error;
+pub mod output;
+pub mod severity;
 pub mod spec;
 pub mod util;
 
