@@ -1,0 +1,95 @@
+//! `derail severity --case FILE.toml [--json] [--out FILE.csv|FILE.mcap]`: one
+//! residual-train ride-down and the predicted number of cars derailed.
+
+use crate::error::Error;
+use crate::severity::{case, model::RideDown};
+use std::path::{Path, PathBuf};
+
+/// Arguments of `derail severity`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Case file (TOML), e.g. scenarios/severity/aliceville.toml.
+    #[arg(long)]
+    pub case: PathBuf,
+    /// Print the result as JSON (cars_derailed, stop_time_s, stop_distance_m, ride_down arrays).
+    #[arg(long)]
+    pub json: bool,
+    /// Write the ride-down profile to FILE.csv (or FILE.mcap).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Write `bytes` to `path` through `path.partial` and a rename, so a failed
+/// run never leaves a half-written output.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> crate::Result<()> {
+    if let Some(dir) = path.parent() {
+        if !dir.as_os_str().is_empty() {
+            std::fs::create_dir_all(dir).map_err(|e| Error::output(path, e))?;
+        }
+    }
+    let mut partial = path.as_os_str().to_owned();
+    partial.push(".partial");
+    let partial = PathBuf::from(partial);
+    std::fs::write(&partial, bytes).map_err(|e| Error::output(path, e))?;
+    std::fs::rename(&partial, path).map_err(|e| {
+        let _ = std::fs::remove_file(&partial);
+        Error::output(path, e)
+    })
+}
+
+/// What `--out` asks for, checked before the run so bad options fail fast.
+enum OutKind {
+    Csv,
+    Mcap,
+}
+
+fn out_kind(p: &Path) -> crate::Result<OutKind> {
+    match p.extension().and_then(|e| e.to_str()) {
+        Some("csv") => Ok(OutKind::Csv),
+        Some("mcap") => Ok(OutKind::Mcap),
+        _ => Err(Error::input("--out", "-", format!("`{}`: expected a .csv or .mcap file", p.display()))),
+    }
+}
+
+/// Run `derail severity`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let kind = args.out.as_deref().map(out_kind).transpose()?;
+    if let Some(OutKind::Mcap) = kind {
+        return Err(Error::input("--out", "-", "MCAP output of the severity ride-down is not supported yet (the shared MCAP writer is not merged); use a .csv file").into());
+    }
+    let c = case::load(&args.case)?;
+    let m = &c.model;
+    let cap = (m.max_time_s / m.dt_s / c.record_every as f64).ceil().min(1e6) as usize + 2;
+    let mut rd = RideDown::with_capacity(cap);
+    let out = m.run(Some((&mut rd, c.record_every)))?;
+    if let (Some(p), Some(OutKind::Csv)) = (&args.out, kind) {
+        write_atomic(p, rd.to_csv().as_bytes())?;
+    }
+    if args.json {
+        let j = serde_json::json!({
+            "name": c.name,
+            "cars_derailed": out.cars_derailed,
+            "cars_available": m.n_cars,
+            "cars_past_pod": out.cars_past_pod,
+            "stop_time_s": out.stop_time_s,
+            "stop_distance_m": out.stop_distance_m,
+            "end": out.end,
+            "brake_delay_s": c.brake_delay_s,
+            "blockage": c.blockage.map(|(d, r, f)| serde_json::json!({"delay_s": d, "ramp_s": r, "force_kip": f})),
+            "ride_down": rd,
+        });
+        println!("{}", serde_json::to_string(&j)?);
+    } else {
+        println!("{}", c.name);
+        println!("  cars derailed (past the POD): {} of {}", out.cars_derailed, m.n_cars);
+        println!("  stop time: {:.2} s, stop distance: {:.1} m", out.stop_time_s, out.stop_distance_m);
+        println!("  end: {:?}; brake delay {:.2} s", out.end, c.brake_delay_s);
+        if let Some((d, r, f)) = c.blockage {
+            println!("  blockage: {f:.1} kip after {d:.2} s, {r:.2} s ramp");
+        }
+        if let Some(p) = &args.out {
+            println!("  ride-down written to {}", p.display());
+        }
+    }
+    Ok(())
+}
