@@ -23,7 +23,13 @@ fn bare(v0: f64, mass: f64) -> Model {
         loco_mass_kg: 0.0,
         car_brake_n: 0.0,
         loco_brake_n: 0.0,
-        brake: BrakeCurve { shape: CurveShape::Parametric { onset_s: 0.0, rise_s: 1.0 }, delay_s: 0.0 },
+        brake: BrakeCurve {
+            shape: CurveShape::Parametric {
+                onset_s: 0.0,
+                rise_s: 1.0,
+            },
+            delay_s: 0.0,
+        },
         blockage: None,
         car_davis: None,
         loco_davis: None,
@@ -40,14 +46,26 @@ fn bare(v0: f64, mass: f64) -> Model {
 fn constant_force_stop_distance() {
     let (v0, m, f) = (20.0, 1.0e6, 4.0e5);
     let mut md = bare(v0, m);
-    md.blockage = Some(Blockage { delay_s: 0.0, ramp_s: 0.0, force_n: f });
+    md.blockage = Some(Blockage {
+        delay_s: 0.0,
+        ramp_s: 0.0,
+        force_n: f,
+    });
     md.n_cars = 1000.0; // plenty of cars: no car-count cap
     md.car_mass_kg = m / 1000.0;
     let out = md.run(None).unwrap();
     let a = f / m;
     assert_eq!(out.end, End::Stopped);
-    assert!((out.stop_distance_m - v0 * v0 / (2.0 * a)).abs() < 1e-9 * 500.0, "{}", out.stop_distance_m);
-    assert!((out.stop_time_s - v0 / a).abs() < 1e-9 * 50.0, "{}", out.stop_time_s);
+    assert!(
+        (out.stop_distance_m - v0 * v0 / (2.0 * a)).abs() < 1e-9 * 500.0,
+        "{}",
+        out.stop_distance_m
+    );
+    assert!(
+        (out.stop_time_s - v0 / a).abs() < 1e-9 * 50.0,
+        "{}",
+        out.stop_time_s
+    );
     assert_eq!(out.cars_derailed, (500.0f64 / 18.0).ceil() as u32);
 }
 
@@ -63,11 +81,19 @@ fn shrinking_mass_closed_form() {
     md.car_length_m = lc;
     md.car_mass_kg = mc;
     md.shrinking = true;
-    md.blockage = Some(Blockage { delay_s: 0.0, ramp_s: 0.0, force_n: f });
+    md.blockage = Some(Blockage {
+        delay_s: 0.0,
+        ramp_s: 0.0,
+        force_n: f,
+    });
     let out = md.run(None).unwrap();
     let (m0, mu) = (n * mc, mc / lc);
     let xs = m0 / mu * (1.0 - (-mu * v0 * v0 / (2.0 * f)).exp());
-    assert!((out.stop_distance_m - xs).abs() < 1e-6, "{} vs {xs}", out.stop_distance_m);
+    assert!(
+        (out.stop_distance_m - xs).abs() < 1e-6,
+        "{} vs {xs}",
+        out.stop_distance_m
+    );
     // Shrinking mass stops sooner than the constant-mass v²/(2a).
     assert!(xs < v0 * v0 / (2.0 * f / m0));
 }
@@ -79,7 +105,10 @@ fn shrinking_mass_closed_form() {
 fn brake_curve_shift_formula() {
     let s = propagation_shift_s(91.0, 59.3, 2852.0, 1150.0);
     assert!((s - 2.212_434_8).abs() < 1e-6, "{s}");
-    assert_eq!(propagation_shift_s(56.0, 2852.0 / 56.0, 2852.0, 1150.0), 0.0);
+    assert_eq!(
+        propagation_shift_s(56.0, 2852.0 / 56.0, 2852.0, 1150.0),
+        0.0
+    );
     let c = BrakeCurve::parametric_shifted(2.5, 12.0, 91.0, 59.3, 2852.0, 1150.0, 5.0);
     let mid = 5.0 + 2.5 + s + 6.0;
     assert!((c.fraction(mid) - 0.5).abs() < 1e-12);
@@ -87,7 +116,13 @@ fn brake_curve_shift_formula() {
     assert_eq!(c.fraction(5.0 + 2.5 + s + 12.0 + 1e-9), 1.0);
     // A short train's onset is clamped at the pipe opening.
     let short = BrakeCurve::parametric_shifted(2.5, 12.0, 20.0, 57.0, 2852.0, 1150.0, 3.0);
-    assert_eq!(short.shape, CurveShape::Parametric { onset_s: (2.5 + (1140.0 - 2852.0) / 1150.0f64).max(0.0), rise_s: 12.0 });
+    assert_eq!(
+        short.shape,
+        CurveShape::Parametric {
+            onset_s: (2.5 + (1140.0 - 2852.0) / 1150.0f64).max(0.0),
+            rise_s: 12.0
+        }
+    );
 }
 
 /// Contract: the recorded blockage force in a ride-down is 0 before δ_block,
@@ -97,12 +132,22 @@ fn blockage_ramp_in_ride_down() {
     let mut md = bare(20.0, 1.0e7);
     md.n_cars = 1000.0;
     md.car_mass_kg = 1.0e4;
-    md.blockage = Some(Blockage { delay_s: 3.0, ramp_s: 4.0, force_n: 2.0e6 });
+    md.blockage = Some(Blockage {
+        delay_s: 3.0,
+        ramp_s: 4.0,
+        force_n: 2.0e6,
+    });
     md.max_time_s = 10.0;
     let mut rd = RideDown::with_capacity(2000);
     md.run(Some((&mut rd, 1))).unwrap();
     for (t, f) in rd.time_s.iter().zip(&rd.blockage_force_n) {
-        let want = if *t < 3.0 { 0.0 } else if *t >= 7.0 { 2.0e6 } else { 2.0e6 * (t - 3.0) / 4.0 };
+        let want = if *t < 3.0 {
+            0.0
+        } else if *t >= 7.0 {
+            2.0e6
+        } else {
+            2.0e6 * (t - 3.0) / 4.0
+        };
         assert!((f - want).abs() < 1e-6, "t = {t}: {f} vs {want}");
     }
 }
@@ -115,8 +160,18 @@ fn blockage_ramp_in_ride_down() {
 fn davis_force_at_speed() {
     let m = 263_000.0 * units::LB_KG;
     let v = units::mph_to_ms(40.0);
-    let d = Davis::for_vehicle(m, 4.0, DavisC::Classical { frontal_area_ft2: 90.0 });
-    assert!((d.force(v) / units::LBF_N - 595.65).abs() < 1e-9, "{}", d.force(v) / units::LBF_N);
+    let d = Davis::for_vehicle(
+        m,
+        4.0,
+        DavisC::Classical {
+            frontal_area_ft2: 90.0,
+        },
+    );
+    assert!(
+        (d.force(v) / units::LBF_N - 595.65).abs() < 1e-9,
+        "{}",
+        d.force(v) / units::LBF_N
+    );
     let p = Davis::for_vehicle(m, 4.0, DavisC::PerTon(5.2));
     let want = 170.95 + 116.0 + 236.7 + 5.2 * 131.5 * 1600.0;
     assert!((p.force(v) / units::LBF_N - want).abs() < 1e-6);
@@ -175,13 +230,19 @@ enabled = false
     let mass = (50.0 * 260_000.0 + 800_000.0) * 0.453_592_37;
     let a = force / mass;
     let v = 30.0 * 0.447_04;
-    assert!((out.stop_distance_m - v * v / (2.0 * a)).abs() < 1e-6, "{}", out.stop_distance_m);
+    assert!(
+        (out.stop_distance_m - v * v / (2.0 * a)).abs() < 1e-6,
+        "{}",
+        out.stop_distance_m
+    );
     assert!(c.blockage.is_none());
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 fn scenario(name: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/severity").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios/severity")
+        .join(name)
 }
 
 /// Contract: every shipped case file compiles and its residual train stops
@@ -189,12 +250,26 @@ fn scenario(name: &str) -> std::path::PathBuf {
 /// POD; the table's residual mass is honoured (initial mass = M lb × 0.4536).
 #[test]
 fn shipped_scenarios_run() {
-    for (f, mlb) in [("aliceville.toml", 23.8), ("brainerd.toml", 16.9), ("graettinger.toml", 20.7), ("wagner.toml", 5.0), ("casselton.toml", 28.0), ("brainerd-braking-only.toml", 16.9)] {
+    for (f, mlb) in [
+        ("aliceville.toml", 23.8),
+        ("brainerd.toml", 16.9),
+        ("graettinger.toml", 20.7),
+        ("wagner.toml", 5.0),
+        ("casselton.toml", 28.0),
+        ("brainerd-braking-only.toml", 16.9),
+    ] {
         let c = case::load(&scenario(f)).unwrap();
-        assert!((c.model.initial_mass_kg() - mlb * 1.0e6 * units::LB_KG).abs() < 1e-3, "{f}");
+        assert!(
+            (c.model.initial_mass_kg() - mlb * 1.0e6 * units::LB_KG).abs() < 1e-3,
+            "{f}"
+        );
         let out = c.model.run(None).unwrap();
         assert_eq!(out.end, End::Stopped, "{f}");
-        assert!(out.cars_derailed >= 1 && (out.cars_derailed as f64) < c.model.n_cars, "{f}: {}", out.cars_derailed);
+        assert!(
+            out.cars_derailed >= 1 && (out.cars_derailed as f64) < c.model.n_cars,
+            "{f}: {}",
+            out.cars_derailed
+        );
     }
 }
 
@@ -207,15 +282,31 @@ fn derail() -> Command {
 #[test]
 fn cli_severity_json_and_csv() {
     let csv = std::env::temp_dir().join(format!("derail-sev-{}.csv", std::process::id()));
-    let o = derail().args(["severity", "--json", "--case"]).arg(scenario("aliceville.toml")).arg("--out").arg(&csv).output().unwrap();
+    let o = derail()
+        .args(["severity", "--json", "--case"])
+        .arg(scenario("aliceville.toml"))
+        .arg("--out")
+        .arg(&csv)
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let n = j["cars_derailed"].as_u64().unwrap();
-    assert!(n >= 1 && n < 91);
-    assert!(j["stop_time_s"].as_f64().unwrap() > 0.0 && j["stop_distance_m"].as_f64().unwrap() > 0.0);
+    assert!((1..91).contains(&n));
+    assert!(
+        j["stop_time_s"].as_f64().unwrap() > 0.0 && j["stop_distance_m"].as_f64().unwrap() > 0.0
+    );
     let rd = &j["ride_down"];
     let len = rd["time_s"].as_array().unwrap().len();
-    for k in ["speed_m_per_s", "distance_m", "brake_force_n", "blockage_force_n", "resistance_force_n", "grade_force_n", "cars_past_pod"] {
+    for k in [
+        "speed_m_per_s",
+        "distance_m",
+        "brake_force_n",
+        "blockage_force_n",
+        "resistance_force_n",
+        "grade_force_n",
+        "cars_past_pod",
+    ] {
         assert_eq!(rd[k].as_array().unwrap().len(), len, "{k}");
     }
     let text = std::fs::read_to_string(&csv).unwrap();
@@ -231,22 +322,48 @@ fn cli_bad_input_exit_2() {
     let dir = std::env::temp_dir().join(format!("derail-sev-bad-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("bad.toml");
-    std::fs::write(&bad, "speed_mph = 30.0\ncars = 10\ncar_weight_kip = 260.0\nspeed_kmh = 3.0\n").unwrap();
-    let o = derail().args(["severity", "--case"]).arg(&bad).output().unwrap();
+    std::fs::write(
+        &bad,
+        "speed_mph = 30.0\ncars = 10\ncar_weight_kip = 260.0\nspeed_kmh = 3.0\n",
+    )
+    .unwrap();
+    let o = derail()
+        .args(["severity", "--case"])
+        .arg(&bad)
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("bad.toml") && e.contains("speed_kmh"), "{e}");
-    std::fs::write(&bad, "speed_mph = 30.0\ncars = 10\ncar_weight_kip = -260.0\n").unwrap();
-    let o = derail().args(["severity", "--case"]).arg(&bad).output().unwrap();
+    std::fs::write(
+        &bad,
+        "speed_mph = 30.0\ncars = 10\ncar_weight_kip = -260.0\n",
+    )
+    .unwrap();
+    let o = derail()
+        .args(["severity", "--case"])
+        .arg(&bad)
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("car_weight_kip"));
     let out = dir.join("x.txt");
-    let o = derail().args(["severity", "--case"]).arg(scenario("wagner.toml")).arg("--out").arg(&out).output().unwrap();
+    let o = derail()
+        .args(["severity", "--case"])
+        .arg(scenario("wagner.toml"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(!out.exists());
     let data = dir.join("d.csv");
     std::fs::write(&data, "speed_mph,cars_in_train,cars_behind_pod,car_weight_kip,car_length_ft,trailing_locos,loco_weight_kip,grade_pct,cars_derailed\n30,100,50,260,59,1,415,0,abc\n").unwrap();
-    let o = derail().args(["severity-tg", "--data"]).arg(&data).output().unwrap();
+    let o = derail()
+        .args(["severity-tg", "--data"])
+        .arg(&data)
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("row 1.cars_derailed"));
     let _ = std::fs::remove_dir_all(&dir);
@@ -264,10 +381,20 @@ fn outlier_rule() {
     assert_eq!((kept.len(), removed), (2, 2));
 }
 
-const TRUE_LAWS: Laws = Laws { a0_s: 3.0, a1_s_per_mph: 0.12, a2_s_per_kip: 0.015, a3_s_per_kip: 0.0002, b0_kip: 250.0, b1: 0.8 };
+const TRUE_LAWS: Laws = Laws {
+    a0_s: 3.0,
+    a1_s_per_mph: 0.12,
+    a2_s_per_kip: 0.015,
+    a3_s_per_kip: 0.0002,
+    b0_kip: 250.0,
+    b1: 0.8,
+};
 
 fn fit_settings() -> Settings {
-    Settings { dt_s: 0.1, ..Settings::default() }
+    Settings {
+        dt_s: 0.1,
+        ..Settings::default()
+    }
 }
 
 /// Contract: the fit is deterministic for a fixed seed — bit-identical laws on
@@ -276,9 +403,16 @@ fn fit_settings() -> Settings {
 fn fit_is_deterministic() {
     let s = fit_settings();
     let rows = dataset::synthesize(30, TrainType::Manifest, &TRUE_LAWS, &s, 1.0, 7).unwrap();
-    let opts = FitOptions { seed: 11, iterations: 150, ..FitOptions::default() };
+    let opts = FitOptions {
+        seed: 11,
+        iterations: 150,
+        ..FitOptions::default()
+    };
     let a = fit::fit(&rows, &s, &opts).unwrap();
-    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
     let b = one.install(|| fit::fit(&rows, &s, &opts).unwrap());
     assert_eq!(a, b);
     let c = fit::fit(&rows, &s, &FitOptions { seed: 12, ..opts }).unwrap();
@@ -298,20 +432,40 @@ fn fit_recovers_synthetic_laws() {
     let s = fit_settings();
     let rows = dataset::synthesize(80, TrainType::Manifest, &TRUE_LAWS, &s, 0.3, 2024).unwrap();
     let (rows, _) = dataset::select(&rows, Some(TrainType::Manifest), false);
-    let opts = FitOptions { seed: 5, iterations: 1000, ..FitOptions::default() };
+    let opts = FitOptions {
+        seed: 5,
+        iterations: 1000,
+        ..FitOptions::default()
+    };
     let r = fit::fit(&rows, &s, &opts).unwrap();
     let mut buf = vec![0.0; rows.len()];
     let floor = fit::objective(&rows, &TRUE_LAWS, &s, &mut buf).unwrap();
     let (mut sd, mut sb) = (0.0f64, 0.0f64);
     for row in &rows {
         let w = row.residual_weight_kip();
-        sd += (r.laws.delay_s(row.speed_mph, row.car_weight_kip, w) - TRUE_LAWS.delay_s(row.speed_mph, row.car_weight_kip, w)).powi(2) / rows.len() as f64;
-        sb += (r.laws.blockage_kip(row.car_weight_kip) - TRUE_LAWS.blockage_kip(row.car_weight_kip)).powi(2) / rows.len() as f64;
+        sd += (r.laws.delay_s(row.speed_mph, row.car_weight_kip, w)
+            - TRUE_LAWS.delay_s(row.speed_mph, row.car_weight_kip, w))
+        .powi(2)
+            / rows.len() as f64;
+        sb += (r.laws.blockage_kip(row.car_weight_kip)
+            - TRUE_LAWS.blockage_kip(row.car_weight_kip))
+        .powi(2)
+            / rows.len() as f64;
     }
     let (sd, sb) = (sd.sqrt(), sb.sqrt());
-    eprintln!("objective {} (true laws {floor}, start {}); rms delay {sd} s, blockage {sb} kip; {:?}", r.objective, r.start_objective, r.laws);
-    assert!(r.objective <= floor + 0.02, "{} vs floor {floor}", r.objective);
-    assert!(r.start_objective > floor + 0.3, "the start point must be far from the truth");
+    eprintln!(
+        "objective {} (true laws {floor}, start {}); rms delay {sd} s, blockage {sb} kip; {:?}",
+        r.objective, r.start_objective, r.laws
+    );
+    assert!(
+        r.objective <= floor + 0.02,
+        "{} vs floor {floor}",
+        r.objective
+    );
+    assert!(
+        r.start_objective > floor + 0.3,
+        "the start point must be far from the truth"
+    );
     assert!(sd < 1.0, "delay law RMS error {sd} s");
     assert!(sb < 75.0, "blockage law RMS error {sb} kip");
 }
@@ -330,12 +484,19 @@ fn draw_tg(rng: &mut Rng, p: f64, l: u32) -> u32 {
 #[test]
 fn tg_intercept_only_closed_form() {
     let mut rng = Rng::new(3);
-    let ns: Vec<u32> = (0..500).map(|_| draw_tg(&mut rng, 0.08, 1_000_000)).collect();
+    let ns: Vec<u32> = (0..500)
+        .map(|_| draw_tg(&mut rng, 0.08, 1_000_000))
+        .collect();
     let ls = vec![1_000_000u32; ns.len()];
     let xs = vec![vec![1.0]; ns.len()];
     let f = tg::fit(&ns, &ls, &xs).unwrap();
     let mean = ns.iter().map(|&n| n as f64).sum::<f64>() / ns.len() as f64;
-    assert!((f.p(&[1.0]) - 1.0 / mean).abs() < 1e-6, "{} vs {}", f.p(&[1.0]), 1.0 / mean);
+    assert!(
+        (f.p(&[1.0]) - 1.0 / mean).abs() < 1e-6,
+        "{} vs {}",
+        f.p(&[1.0]),
+        1.0 / mean
+    );
 }
 
 /// Contract: TG maximum likelihood recovers known logit coefficients on 3000
@@ -369,7 +530,13 @@ fn tg_recovers_coefficients() {
     assert!((c[0] - g0).abs() < 4.0 * se0, "{c:?} s.e. {se0}");
     assert!((c[1] - g1).abs() < 4.0 * se1, "{c:?} s.e. {se1}");
     // The MLE is a maximum: nudging either coefficient lowers the likelihood.
-    let ll = |c: &[f64]| -> f64 { ns.iter().zip(&ls).zip(&xs).map(|((&n, &l), x)| tg::loglik_eta(n, l, c[0] + c[1] * x[1]).0).sum() };
+    let ll = |c: &[f64]| -> f64 {
+        ns.iter()
+            .zip(&ls)
+            .zip(&xs)
+            .map(|((&n, &l), x)| tg::loglik_eta(n, l, c[0] + c[1] * x[1]).0)
+            .sum()
+    };
     assert!((ll(c) - f.log_likelihood).abs() < 1e-6 * f.log_likelihood.abs());
     for d in [[1e-3, 0.0], [-1e-3, 0.0], [0.0, 1e-4], [0.0, -1e-4]] {
         assert!(ll(&[c[0] + d[0], c[1] + d[1]]) < f.log_likelihood);
@@ -382,22 +549,88 @@ fn tg_recovers_coefficients() {
 fn cli_fit_and_tg_report() {
     let dir = std::env::temp_dir().join(format!("derail-sev-fit-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let s = Settings { dt_s: 0.1, ..Settings::default() };
+    let s = Settings {
+        dt_s: 0.1,
+        ..Settings::default()
+    };
     let rows = dataset::synthesize(25, TrainType::LoadedUnit, &TRUE_LAWS, &s, 0.5, 8).unwrap();
     let data = dir.join("d.csv");
     std::fs::write(&data, dataset::to_csv(&rows)).unwrap();
-    let o = derail().args(["severity-fit", "--train-type", "loaded-unit", "--iterations", "40", "--time-step-s", "0.1", "--json", "--data"]).arg(&data).arg("--out").arg(dir.join("fit")).output().unwrap();
+    let o = derail()
+        .args([
+            "severity-fit",
+            "--train-type",
+            "loaded-unit",
+            "--iterations",
+            "40",
+            "--time-step-s",
+            "0.1",
+            "--json",
+            "--data",
+        ])
+        .arg(&data)
+        .arg("--out")
+        .arg(dir.join("fit"))
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(j["mae"]["classes"].as_array().unwrap().len(), 5);
     assert!(j["laws"]["a0_s"].is_number());
     let table = std::fs::read_to_string(dir.join("fit/predicted_vs_observed.csv")).unwrap();
-    assert_eq!(table.lines().count(), j["rows"].as_u64().unwrap() as usize + 1);
-    assert!(std::fs::read_to_string(dir.join("fit/scatter.svg")).unwrap().contains("<circle"));
-    let o = derail().args(["severity-tg", "--data"]).arg(&data).arg("--out").arg(dir.join("tg")).output().unwrap();
+    assert_eq!(
+        table.lines().count(),
+        j["rows"].as_u64().unwrap() as usize + 1
+    );
+    assert!(std::fs::read_to_string(dir.join("fit/scatter.svg"))
+        .unwrap()
+        .contains("<circle"));
+    let o = derail()
+        .args(["severity-tg", "--data"])
+        .arg(&data)
+        .arg("--out")
+        .arg(dir.join("tg"))
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("MAE overall") && text.contains("class    >40"), "{text}");
+    assert!(
+        text.contains("MAE overall") && text.contains("class    >40"),
+        "{text}"
+    );
     assert!(dir.join("tg/predicted_vs_observed.csv").exists());
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The laws and settings behind the shipped synthetic example data set.
+const EXAMPLE_LAWS: Laws = Laws {
+    a0_s: 4.0,
+    a1_s_per_mph: 0.1,
+    a2_s_per_kip: 0.01,
+    a3_s_per_kip: 0.0001,
+    b0_kip: 300.0,
+    b1: 0.6,
+};
+
+/// Contract: `scenarios/severity/synthetic-manifest.csv` is exactly what the
+/// model generates with `EXAMPLE_LAWS` (seed 42, 120 rows, 1 car noise, RK4 at
+/// 0.05 s), i.e. the shipped example is synthetic and reproducible, not data.
+/// Regenerate with `DERAIL_WRITE_EXAMPLE=1 cargo test --release --test severity example`.
+#[test]
+fn shipped_synthetic_example_is_reproducible() {
+    let s = Settings {
+        dt_s: 0.05,
+        ..Settings::default()
+    };
+    let rows = dataset::synthesize(120, TrainType::Manifest, &EXAMPLE_LAWS, &s, 1.0, 42).unwrap();
+    let text = format!(
+        "# SYNTHETIC data generated by the derail severity model (not observations):\n# laws a0=4 s, a1=0.1 s/mph, a2=0.01 s/kip, a3=0.0001 s/kip, b0=300 kip, b1=0.6; 1 car noise; seed 42.\n{}",
+        dataset::to_csv(&rows)
+    );
+    let path = scenario("synthetic-manifest.csv");
+    if std::env::var("DERAIL_WRITE_EXAMPLE").is_ok() {
+        std::fs::write(&path, &text).unwrap();
+    }
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), text);
+    assert_eq!(dataset::parse(&text, "x").unwrap(), rows);
 }

@@ -47,7 +47,11 @@ fn out_kind(p: &Path) -> crate::Result<OutKind> {
     match p.extension().and_then(|e| e.to_str()) {
         Some("csv") => Ok(OutKind::Csv),
         Some("mcap") => Ok(OutKind::Mcap),
-        _ => Err(Error::input("--out", "-", format!("`{}`: expected a .csv or .mcap file", p.display()))),
+        _ => Err(Error::input(
+            "--out",
+            "-",
+            format!("`{}`: expected a .csv or .mcap file", p.display()),
+        )),
     }
 }
 
@@ -59,7 +63,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let c = case::load(&args.case)?;
     let m = &c.model;
-    let cap = (m.max_time_s / m.dt_s / c.record_every as f64).ceil().min(1e6) as usize + 2;
+    let cap = (m.max_time_s / m.dt_s / c.record_every as f64)
+        .ceil()
+        .min(1e6) as usize
+        + 2;
     let mut rd = RideDown::with_capacity(cap);
     let out = m.run(Some((&mut rd, c.record_every)))?;
     if let (Some(p), Some(OutKind::Csv)) = (&args.out, kind) {
@@ -81,8 +88,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string(&j)?);
     } else {
         println!("{}", c.name);
-        println!("  cars derailed (past the POD): {} of {}", out.cars_derailed, m.n_cars);
-        println!("  stop time: {:.2} s, stop distance: {:.1} m", out.stop_time_s, out.stop_distance_m);
+        println!(
+            "  cars derailed (past the POD): {} of {}",
+            out.cars_derailed, m.n_cars
+        );
+        println!(
+            "  stop time: {:.2} s, stop distance: {:.1} m",
+            out.stop_time_s, out.stop_distance_m
+        );
         println!("  end: {:?}; brake delay {:.2} s", out.end, c.brake_delay_s);
         if let Some((d, r, f)) = c.blockage {
             println!("  blockage: {f:.1} kip after {d:.2} s, {r:.2} s ramp");

@@ -40,15 +40,27 @@ pub struct Args {
 /// Run `derail severity-fit`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     if !(args.time_step_s > 0.0 && args.time_step_s <= 1.0) {
-        return Err(crate::Error::input("--time-step-s", "-", format!("must be in (0, 1] s, got {}", args.time_step_s)).into());
+        return Err(crate::Error::input(
+            "--time-step-s",
+            "-",
+            format!("must be in (0, 1] s, got {}", args.time_step_s),
+        )
+        .into());
     }
     if args.iterations == 0 {
         return Err(crate::Error::input("--iterations", "-", "must be at least 1").into());
     }
     let all = dataset::load(&args.data)?;
     let (rows, outliers) = dataset::select(&all, Some(args.train_type), args.keep_outliers);
-    let settings = Settings { dt_s: args.time_step_s, ..Settings::default() };
-    let opts = fit::FitOptions { seed: args.seed, iterations: args.iterations, ..fit::FitOptions::default() };
+    let settings = Settings {
+        dt_s: args.time_step_s,
+        ..Settings::default()
+    };
+    let opts = fit::FitOptions {
+        seed: args.seed,
+        iterations: args.iterations,
+        ..fit::FitOptions::default()
+    };
     let res = fit::fit(&rows, &settings, &opts)?;
     let outs = fit::predict(&rows, &res.laws, &settings)?;
     let observed: Vec<u32> = rows.iter().map(|r| r.cars_derailed).collect();
@@ -67,21 +79,47 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             r.cars_derailed,
             o.cars_derailed,
             o.cars_past_pod,
-            res.laws.delay_s(r.speed_mph, r.car_weight_kip, r.residual_weight_kip()),
+            res.laws
+                .delay_s(r.speed_mph, r.car_weight_kip, r.residual_weight_kip()),
             res.laws.blockage_kip(r.car_weight_kip),
             metrics::class_label(metrics::class_of(r.cars_derailed))
         );
     }
-    let max = observed.iter().copied().max().unwrap_or(1).max(outs.iter().map(|o| o.cars_derailed).max().unwrap_or(1)) as f64;
-    let mut chart = Chart::new(&format!("severity-fit {}: predicted vs observed (MAE {:.2} cars)", args.train_type.as_str(), report.mae), "observed cars derailed", "predicted cars derailed");
+    let max = observed
+        .iter()
+        .copied()
+        .max()
+        .unwrap_or(1)
+        .max(outs.iter().map(|o| o.cars_derailed).max().unwrap_or(1)) as f64;
+    let mut chart = Chart::new(
+        &format!(
+            "severity-fit {}: predicted vs observed (MAE {:.2} cars)",
+            args.train_type.as_str(),
+            report.mae
+        ),
+        "observed cars derailed",
+        "predicted cars derailed",
+    );
     chart.add("y = x", vec![(0.0, 0.0), (max, max)], Style::Dashed, "gray");
-    chart.add("derailments", observed.iter().zip(&predicted).map(|(&o, &p)| (o as f64, p)).collect(), Style::Scatter, "steelblue");
+    chart.add(
+        "derailments",
+        observed
+            .iter()
+            .zip(&predicted)
+            .map(|(&o, &p)| (o as f64, p))
+            .collect(),
+        Style::Scatter,
+        "steelblue",
+    );
     let a = res.laws;
     let laws_toml = format!(
         "# Fitted by `derail severity-fit --train-type {} --seed {} --iterations {}` on {}\n[laws]\na0_s = {:e}\na1_s_per_mph = {:e}\na2_s_per_kip = {:e}\na3_s_per_kip = {:e}\nb0_kip = {:e}\nb1 = {:e}\n",
         args.train_type.as_str(), args.seed, args.iterations, args.data.display(), a.a0_s, a.a1_s_per_mph, a.a2_s_per_kip, a.a3_s_per_kip, a.b0_kip, a.b1
     );
-    write_atomic(&args.out.join("predicted_vs_observed.csv"), table.as_bytes())?;
+    write_atomic(
+        &args.out.join("predicted_vs_observed.csv"),
+        table.as_bytes(),
+    )?;
     write_atomic(&args.out.join("scatter.svg"), chart.to_svg().as_bytes())?;
     write_atomic(&args.out.join("laws.toml"), laws_toml.as_bytes())?;
 
@@ -100,13 +138,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         });
         println!("{}", serde_json::to_string(&j)?);
     } else {
-        println!("severity-fit: {} ({} derailments used, {} outliers removed)", args.train_type.as_str(), rows.len(), outliers);
+        println!(
+            "severity-fit: {} ({} derailments used, {} outliers removed)",
+            args.train_type.as_str(),
+            rows.len(),
+            outliers
+        );
         for (n, v) in laws::NAMES.iter().zip(res.laws.to_array()) {
             println!("  {n:<14} = {v:.6e}");
         }
         println!("  objective (MAE of continuous prediction): {:.3} cars (start {:.3}); {} of {} proposals accepted", res.objective, res.start_objective, res.accepted, args.iterations);
         print!("{}", report.to_text());
-        println!("  wrote {}/{{predicted_vs_observed.csv, scatter.svg, laws.toml}}", args.out.display());
+        println!(
+            "  wrote {}/{{predicted_vs_observed.csv, scatter.svg, laws.toml}}",
+            args.out.display()
+        );
     }
     Ok(())
 }

@@ -35,18 +35,38 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let zero = rows.iter().filter(|r| r.cars_derailed == 0).count();
     rows.retain(|r| r.cars_derailed >= 1);
     let fitm = tg::fit_rows(&rows)?;
-    let mut table = String::from("id,speed_mph,cars_behind_pod,observed,predicted_median,predicted_mean,p,class\n");
+    let mut table = String::from(
+        "id,speed_mph,cars_behind_pod,observed,predicted_median,predicted_mean,p,class\n",
+    );
     let mut predicted = Vec::with_capacity(rows.len());
     for r in &rows {
         let p = fitm.p(&tg::covariates(r));
         let med = tg::median(r.cars_behind_pod, p);
         predicted.push(med as f64);
-        let _ = writeln!(table, "{},{},{},{},{},{:.4},{:.6},{}", r.id, r.speed_mph, r.cars_behind_pod, r.cars_derailed, med, tg::mean(r.cars_behind_pod, p), p, metrics::class_label(metrics::class_of(r.cars_derailed)));
+        let _ = writeln!(
+            table,
+            "{},{},{},{},{},{:.4},{:.6},{}",
+            r.id,
+            r.speed_mph,
+            r.cars_behind_pod,
+            r.cars_derailed,
+            med,
+            tg::mean(r.cars_behind_pod, p),
+            p,
+            metrics::class_label(metrics::class_of(r.cars_derailed))
+        );
     }
     let observed: Vec<u32> = rows.iter().map(|r| r.cars_derailed).collect();
     let report = metrics::mae_report(&observed, &predicted);
-    write_atomic(&args.out.join("predicted_vs_observed.csv"), table.as_bytes())?;
-    let coefs: serde_json::Map<String, serde_json::Value> = tg::COVARIATES.iter().zip(&fitm.coefficients).map(|(n, c)| (n.to_string(), serde_json::json!(c))).collect();
+    write_atomic(
+        &args.out.join("predicted_vs_observed.csv"),
+        table.as_bytes(),
+    )?;
+    let coefs: serde_json::Map<String, serde_json::Value> = tg::COVARIATES
+        .iter()
+        .zip(&fitm.coefficients)
+        .map(|(n, c)| (n.to_string(), serde_json::json!(c)))
+        .collect();
     if args.json {
         let j = serde_json::json!({
             "rows": rows.len(),
@@ -59,13 +79,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         });
         println!("{}", serde_json::to_string(&j)?);
     } else {
-        println!("severity-tg: truncated geometric, logit link ({} derailments, {} outliers removed)", rows.len(), outliers);
+        println!(
+            "severity-tg: truncated geometric, logit link ({} derailments, {} outliers removed)",
+            rows.len(),
+            outliers
+        );
         for (n, c) in tg::COVARIATES.iter().zip(&fitm.coefficients) {
             println!("  {n:<14} = {c:.6e}");
         }
-        println!("  log-likelihood: {:.4} ({} Newton iterations)", fitm.log_likelihood, fitm.iterations);
+        println!(
+            "  log-likelihood: {:.4} ({} Newton iterations)",
+            fitm.log_likelihood, fitm.iterations
+        );
         print!("{}", report.to_text());
-        println!("  wrote {}/predicted_vs_observed.csv (median prediction)", args.out.display());
+        println!(
+            "  wrote {}/predicted_vs_observed.csv (median prediction)",
+            args.out.display()
+        );
     }
     Ok(())
 }

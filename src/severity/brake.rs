@@ -25,7 +25,12 @@ pub const DEFAULT_RISE_S: f64 = 12.0;
 
 /// Time shift of the baseline curve for a train of `n_cars` cars of `car_length_ft`:
 /// (N_c·L_c − L_0)/c_pipe, s (negative for a train shorter than the baseline).
-pub fn propagation_shift_s(n_cars: f64, car_length_ft: f64, baseline_length_ft: f64, pipe_speed_ft_per_s: f64) -> f64 {
+pub fn propagation_shift_s(
+    n_cars: f64,
+    car_length_ft: f64,
+    baseline_length_ft: f64,
+    pipe_speed_ft_per_s: f64,
+) -> f64 {
     (n_cars * car_length_ft - baseline_length_ft) / pipe_speed_ft_per_s
 }
 
@@ -66,10 +71,27 @@ impl BrakeCurve {
     /// Parametric baseline shifted for a train of `n_cars` × `car_length_ft`:
     /// onset T_s = max(T_0 + shift, 0) (the cylinders cannot fill before the pipe
     /// opens, so a short train's onset is clamped at 0 — documented choice).
-    pub fn parametric_shifted(onset_s: f64, rise_s: f64, n_cars: f64, car_length_ft: f64, baseline_length_ft: f64, pipe_speed_ft_per_s: f64, delay_s: f64) -> Self {
-        let ts = onset_s + propagation_shift_s(n_cars, car_length_ft, baseline_length_ft, pipe_speed_ft_per_s);
+    pub fn parametric_shifted(
+        onset_s: f64,
+        rise_s: f64,
+        n_cars: f64,
+        car_length_ft: f64,
+        baseline_length_ft: f64,
+        pipe_speed_ft_per_s: f64,
+        delay_s: f64,
+    ) -> Self {
+        let ts = onset_s
+            + propagation_shift_s(
+                n_cars,
+                car_length_ft,
+                baseline_length_ft,
+                pipe_speed_ft_per_s,
+            );
         BrakeCurve {
-            shape: CurveShape::Parametric { onset_s: ts.max(0.0), rise_s },
+            shape: CurveShape::Parametric {
+                onset_s: ts.max(0.0),
+                rise_s,
+            },
             delay_s,
         }
     }
@@ -91,18 +113,32 @@ impl BrakeCurve {
 /// Parse a recorded brake-cylinder curve from CSV text: header `time_s,fraction`
 /// (fraction of full pressure) or `time_s,pressure_psi` (divided by
 /// `full_pressure_psi`, or by the largest value when `None`). `#` starts a comment.
-pub fn parse_curve_csv(text: &str, file: &str, full_pressure_psi: Option<f64>) -> Result<PiecewiseLinear> {
+pub fn parse_curve_csv(
+    text: &str,
+    file: &str,
+    full_pressure_psi: Option<f64>,
+) -> Result<PiecewiseLinear> {
     let ctx = Ctx::new(file);
     let mut lines = text.lines().enumerate().filter(|(_, l)| {
         let l = l.trim();
         !l.is_empty() && !l.starts_with('#')
     });
-    let (_, header) = lines.next().ok_or_else(|| ctx.err("-", "empty brake-curve file"))?;
+    let (_, header) = lines
+        .next()
+        .ok_or_else(|| ctx.err("-", "empty brake-curve file"))?;
     let cols: Vec<&str> = header.split(',').map(str::trim).collect();
     let is_psi = match cols.as_slice() {
         ["time_s", "fraction"] => false,
         ["time_s", "pressure_psi"] => true,
-        _ => return Err(ctx.err("header", format!("expected `time_s,fraction` or `time_s,pressure_psi`, got `{}`", header.trim()))),
+        _ => {
+            return Err(ctx.err(
+                "header",
+                format!(
+                    "expected `time_s,fraction` or `time_s,pressure_psi`, got `{}`",
+                    header.trim()
+                ),
+            ))
+        }
     };
     let (mut ts, mut ps) = (Vec::new(), Vec::new());
     for (i, line) in lines {
@@ -111,8 +147,18 @@ pub fn parse_curve_csv(text: &str, file: &str, full_pressure_psi: Option<f64>) -
         if f.len() != 2 {
             return Err(ctx.err(&key, format!("expected 2 fields, got {}", f.len())));
         }
-        let t: f64 = f[0].parse().map_err(|_| ctx.err(&format!("{key}.time_s"), format!("not a number: `{}`", f[0])))?;
-        let p: f64 = f[1].parse().map_err(|_| ctx.err(&format!("{key}.{}", cols[1]), format!("not a number: `{}`", f[1])))?;
+        let t: f64 = f[0].parse().map_err(|_| {
+            ctx.err(
+                &format!("{key}.time_s"),
+                format!("not a number: `{}`", f[0]),
+            )
+        })?;
+        let p: f64 = f[1].parse().map_err(|_| {
+            ctx.err(
+                &format!("{key}.{}", cols[1]),
+                format!("not a number: `{}`", f[1]),
+            )
+        })?;
         ctx.finite(&format!("{key}.time_s"), t)?;
         ctx.non_negative(&format!("{key}.{}", cols[1]), p)?;
         ts.push(t);

@@ -94,7 +94,12 @@ pub struct LocoSpec {
 
 impl Default for LocoSpec {
     fn default() -> Self {
-        LocoSpec { count: 0, weight_kip: 415.0, axles: 6.0, brake_ratio: 0.09 }
+        LocoSpec {
+            count: 0,
+            weight_kip: 415.0,
+            axles: 6.0,
+            brake_ratio: 0.09,
+        }
     }
 }
 
@@ -125,7 +130,17 @@ pub struct BrakeSpec {
 impl Default for BrakeSpec {
     fn default() -> Self {
         let s = Settings::default();
-        BrakeSpec { car_force_lbf: s.car_brake_lbf, delay_s: None, onset_s: s.onset_s, rise_s: s.rise_s, baseline_length_ft: s.baseline_length_ft, pipe_speed_ft_per_s: s.pipe_speed_ft_per_s, curve_csv: None, full_pressure_psi: None, shift_curve: false }
+        BrakeSpec {
+            car_force_lbf: s.car_brake_lbf,
+            delay_s: None,
+            onset_s: s.onset_s,
+            rise_s: s.rise_s,
+            baseline_length_ft: s.baseline_length_ft,
+            pipe_speed_ft_per_s: s.pipe_speed_ft_per_s,
+            curve_csv: None,
+            full_pressure_psi: None,
+            shift_curve: false,
+        }
     }
 }
 
@@ -143,7 +158,11 @@ pub struct BlockageSpec {
 
 impl Default for BlockageSpec {
     fn default() -> Self {
-        BlockageSpec { force_kip: None, delay_s: None, ramp_s: 4.0 }
+        BlockageSpec {
+            force_kip: None,
+            delay_s: None,
+            ramp_s: 4.0,
+        }
     }
 }
 
@@ -163,7 +182,12 @@ pub struct ResistanceSpec {
 
 impl Default for ResistanceSpec {
     fn default() -> Self {
-        ResistanceSpec { enabled: true, car_axles: 4.0, frontal_area_ft2: super::forces::DEFAULT_FRONTAL_AREA_FT2, c_lbf_per_ton_mph2: None }
+        ResistanceSpec {
+            enabled: true,
+            car_axles: 4.0,
+            frontal_area_ft2: super::forces::DEFAULT_FRONTAL_AREA_FT2,
+            c_lbf_per_ton_mph2: None,
+        }
     }
 }
 
@@ -181,7 +205,11 @@ pub struct SolverSpec {
 
 impl Default for SolverSpec {
     fn default() -> Self {
-        SolverSpec { time_step_s: 0.01, max_time_s: 600.0, record_every: 10 }
+        SolverSpec {
+            time_step_s: 0.01,
+            max_time_s: 600.0,
+            record_every: 10,
+        }
     }
 }
 
@@ -203,7 +231,11 @@ pub struct Case {
 /// Read and compile a case file.
 pub fn load(path: &Path) -> Result<Case> {
     let spec: CaseSpec = crate::spec::load_toml(path)?;
-    compile(&spec, &path.display().to_string(), path.parent().unwrap_or(Path::new(".")))
+    compile(
+        &spec,
+        &path.display().to_string(),
+        path.parent().unwrap_or(Path::new(".")),
+    )
 }
 
 /// Validate `spec` (errors name `file` and the key) and build the model; `dir`
@@ -219,7 +251,10 @@ pub fn compile(spec: &CaseSpec, file: &str, dir: &Path) -> Result<Case> {
     let car_weight = c.positive("car_weight_kip", spec.car_weight_kip)?;
     let grade = c.finite("grade_pct", spec.grade_pct)?;
     if grade.abs() > 10.0 {
-        return Err(c.err("grade_pct", format!("{grade} % is not a railway grade (|grade| ≤ 10 %)")));
+        return Err(c.err(
+            "grade_pct",
+            format!("{grade} % is not a railway grade (|grade| ≤ 10 %)"),
+        ));
     }
     let lo = &spec.locomotives;
     let loco_w = c.non_negative("locomotives.weight_kip", lo.weight_kip)?;
@@ -232,7 +267,13 @@ pub fn compile(spec: &CaseSpec, file: &str, dir: &Path) -> Result<Case> {
             let m = c.positive("residual_mass_mlb", m)?;
             let cars_kg = m * MLB_KG - locos * loco_w * KIP_KG;
             if cars_kg <= 0.0 {
-                return Err(c.err("residual_mass_mlb", format!("{m} M lb does not exceed the locomotives' {} M lb", locos * loco_w / 1000.0)));
+                return Err(c.err(
+                    "residual_mass_mlb",
+                    format!(
+                        "{m} M lb does not exceed the locomotives' {} M lb",
+                        locos * loco_w / 1000.0
+                    ),
+                ));
             }
             cars_kg / cars / KIP_KG
         }
@@ -253,13 +294,27 @@ pub fn compile(spec: &CaseSpec, file: &str, dir: &Path) -> Result<Case> {
     let curve = match &b.curve_csv {
         Some(p) => {
             let full = dir.join(p);
-            let text = std::fs::read_to_string(&full).map_err(|e| c.err("brake.curve_csv", format!("cannot read {}: {e}", full.display())))?;
-            Some(parse_curve_csv(&text, &full.display().to_string(), b.full_pressure_psi)?)
+            let text = std::fs::read_to_string(&full).map_err(|e| {
+                c.err(
+                    "brake.curve_csv",
+                    format!("cannot read {}: {e}", full.display()),
+                )
+            })?;
+            Some(parse_curve_csv(
+                &text,
+                &full.display().to_string(),
+                b.full_pressure_psi,
+            )?)
         }
         None => None,
     };
     let blockage = match (spec.mode, &spec.blockage) {
-        (Mode::BrakingOnly, Some(_)) => return Err(c.err("blockage", "the braking-only mode has no blockage; remove the [blockage] table")),
+        (Mode::BrakingOnly, Some(_)) => {
+            return Err(c.err(
+                "blockage",
+                "the braking-only mode has no blockage; remove the [blockage] table",
+            ))
+        }
         (Mode::BrakingOnly, None) => None,
         (Mode::Residual, bl) => {
             let bl = bl.clone().unwrap_or_default();
@@ -282,18 +337,28 @@ pub fn compile(spec: &CaseSpec, file: &str, dir: &Path) -> Result<Case> {
     let davis_c = if !r.enabled {
         None
     } else if let Some(ct) = r.c_lbf_per_ton_mph2 {
-        Some(DavisC::PerTon(c.non_negative("resistance.c_lbf_per_ton_mph2", ct)?))
+        Some(DavisC::PerTon(
+            c.non_negative("resistance.c_lbf_per_ton_mph2", ct)?,
+        ))
     } else {
-        Some(DavisC::Classical { frontal_area_ft2: r.frontal_area_ft2 })
+        Some(DavisC::Classical {
+            frontal_area_ft2: r.frontal_area_ft2,
+        })
     };
     let sv = &spec.solver;
     let dt = c.positive("solver.time_step_s", sv.time_step_s)?;
     if dt > 1.0 {
-        return Err(c.err("solver.time_step_s", format!("{dt} s is too coarse for the ride-down (≤ 1 s)")));
+        return Err(c.err(
+            "solver.time_step_s",
+            format!("{dt} s is too coarse for the ride-down (≤ 1 s)"),
+        ));
     }
     let max_t = c.positive("solver.max_time_s", sv.max_time_s)?;
     if max_t / dt > 1e8 {
-        return Err(c.err("solver.max_time_s", "more than 1e8 steps; raise solver.time_step_s or lower this"));
+        return Err(c.err(
+            "solver.max_time_s",
+            "more than 1e8 steps; raise solver.time_step_s or lower this",
+        ));
     }
     if sv.record_every == 0 {
         return Err(c.err("solver.record_every", "must be at least 1"));
@@ -323,6 +388,22 @@ pub fn compile(spec: &CaseSpec, file: &str, dir: &Path) -> Result<Case> {
         brake_delay_s: delay,
         blockage: blockage.map(|x| (x.0, x.2)),
     };
-    let model = Model::build(&inputs, &settings, curve, b.shift_curve, spec.mode == Mode::Residual);
-    Ok(Case { name: if spec.name.is_empty() { file.to_string() } else { spec.name.clone() }, model, record_every: sv.record_every, brake_delay_s: delay, blockage })
+    let model = Model::build(
+        &inputs,
+        &settings,
+        curve,
+        b.shift_curve,
+        spec.mode == Mode::Residual,
+    );
+    Ok(Case {
+        name: if spec.name.is_empty() {
+            file.to_string()
+        } else {
+            spec.name.clone()
+        },
+        model,
+        record_every: sv.record_every,
+        brake_delay_s: delay,
+        blockage,
+    })
 }

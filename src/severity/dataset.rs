@@ -81,12 +81,23 @@ pub struct Row {
     pub cars_derailed: u32,
 }
 
-const REQUIRED: [&str; 9] = ["speed_mph", "cars_in_train", "cars_behind_pod", "car_weight_kip", "car_length_ft", "trailing_locos", "loco_weight_kip", "grade_pct", "cars_derailed"];
+const REQUIRED: [&str; 9] = [
+    "speed_mph",
+    "cars_in_train",
+    "cars_behind_pod",
+    "car_weight_kip",
+    "car_length_ft",
+    "trailing_locos",
+    "loco_weight_kip",
+    "grade_pct",
+    "cars_derailed",
+];
 
 impl Row {
     /// Residual-train weight w_res = cars behind the POD × car weight + locomotives, kip.
     pub fn residual_weight_kip(&self) -> f64 {
-        self.cars_behind_pod as f64 * self.car_weight_kip + self.trailing_locos as f64 * self.loco_weight_kip
+        self.cars_behind_pod as f64 * self.car_weight_kip
+            + self.trailing_locos as f64 * self.loco_weight_kip
     }
 
     /// The reference's outlier rule: observed cars derailed below 0.1× or above
@@ -98,7 +109,11 @@ impl Row {
 
     /// Model inputs for this derailment with delay and blockage from `laws`.
     pub fn inputs(&self, laws: &Laws) -> Inputs {
-        let delay = laws.delay_s(self.speed_mph, self.car_weight_kip, self.residual_weight_kip());
+        let delay = laws.delay_s(
+            self.speed_mph,
+            self.car_weight_kip,
+            self.residual_weight_kip(),
+        );
         Inputs {
             speed_mph: self.speed_mph,
             cars: self.cars_behind_pod as f64,
@@ -121,12 +136,23 @@ impl Row {
 /// Parse a data set from CSV text; `file` names it in errors (keys `row N.column`).
 pub fn parse(text: &str, file: &str) -> Result<Vec<Row>> {
     let err = |key: &str, reason: String| Error::input(file, key, reason);
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (_, header) = lines.next().ok_or_else(|| err("-", "empty data set".into()))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let (_, header) = lines
+        .next()
+        .ok_or_else(|| err("-", "empty data set".into()))?;
     let cols: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
     for c in &cols {
         if !REQUIRED.contains(&c.as_str()) && c != "id" && c != "train_type" {
-            return Err(err("header", format!("unknown column `{c}` (expected {} and optionally id, train_type)", REQUIRED.join(", "))));
+            return Err(err(
+                "header",
+                format!(
+                    "unknown column `{c}` (expected {} and optionally id, train_type)",
+                    REQUIRED.join(", ")
+                ),
+            ));
         }
     }
     let idx = |name: &str| cols.iter().position(|c| c == name);
@@ -140,33 +166,67 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<Row>> {
         let f: Vec<&str> = line.split(',').map(str::trim).collect();
         let row_key = format!("row {}", n + 1);
         if f.len() != cols.len() {
-            return Err(err(&row_key, format!("line {}: {} fields, header has {}", line_no + 1, f.len(), cols.len())));
+            return Err(err(
+                &row_key,
+                format!(
+                    "line {}: {} fields, header has {}",
+                    line_no + 1,
+                    f.len(),
+                    cols.len()
+                ),
+            ));
         }
         let num = |k: usize| -> Result<f64> {
             let name = REQUIRED[k];
-            let v: f64 = f[at[k]].parse().map_err(|_| err(&format!("{row_key}.{name}"), format!("not a number: `{}`", f[at[k]])))?;
+            let v: f64 = f[at[k]].parse().map_err(|_| {
+                err(
+                    &format!("{row_key}.{name}"),
+                    format!("not a number: `{}`", f[at[k]]),
+                )
+            })?;
             if !v.is_finite() {
-                return Err(err(&format!("{row_key}.{name}"), format!("must be finite, got {v}")));
+                return Err(err(
+                    &format!("{row_key}.{name}"),
+                    format!("must be finite, got {v}"),
+                ));
             }
             Ok(v)
         };
         let count = |k: usize| -> Result<u32> {
             let name = REQUIRED[k];
-            f[at[k]].parse::<u32>().map_err(|_| err(&format!("{row_key}.{name}"), format!("must be a whole number ≥ 0, got `{}`", f[at[k]])))
+            f[at[k]].parse::<u32>().map_err(|_| {
+                err(
+                    &format!("{row_key}.{name}"),
+                    format!("must be a whole number ≥ 0, got `{}`", f[at[k]]),
+                )
+            })
         };
         let positive = |k: usize| -> Result<f64> {
             let v = num(k)?;
             if v <= 0.0 {
-                return Err(err(&format!("{row_key}.{}", REQUIRED[k]), format!("must be positive, got {v}")));
+                return Err(err(
+                    &format!("{row_key}.{}", REQUIRED[k]),
+                    format!("must be positive, got {v}"),
+                ));
             }
             Ok(v)
         };
         let train_type = match type_at {
-            Some(i) => Some(TrainType::parse(f[i]).ok_or_else(|| err(&format!("{row_key}.train_type"), format!("expected loaded-unit, empty-unit or manifest, got `{}`", f[i])))?),
+            Some(i) => Some(TrainType::parse(f[i]).ok_or_else(|| {
+                err(
+                    &format!("{row_key}.train_type"),
+                    format!(
+                        "expected loaded-unit, empty-unit or manifest, got `{}`",
+                        f[i]
+                    ),
+                )
+            })?),
             None => None,
         };
         let row = Row {
-            id: id_at.map(|i| f[i].to_string()).unwrap_or_else(|| (n + 1).to_string()),
+            id: id_at
+                .map(|i| f[i].to_string())
+                .unwrap_or_else(|| (n + 1).to_string()),
             train_type,
             speed_mph: positive(0)?,
             cars_in_train: count(1)?,
@@ -177,7 +237,10 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<Row>> {
             loco_weight_kip: {
                 let v = num(6)?;
                 if v < 0.0 {
-                    return Err(err(&format!("{row_key}.loco_weight_kip"), format!("must not be negative, got {v}")));
+                    return Err(err(
+                        &format!("{row_key}.loco_weight_kip"),
+                        format!("must not be negative, got {v}"),
+                    ));
                 }
                 v
             },
@@ -185,10 +248,19 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<Row>> {
             cars_derailed: count(8)?,
         };
         if row.cars_behind_pod == 0 {
-            return Err(err(&format!("{row_key}.cars_behind_pod"), "must be at least 1".into()));
+            return Err(err(
+                &format!("{row_key}.cars_behind_pod"),
+                "must be at least 1".into(),
+            ));
         }
         if row.cars_behind_pod > row.cars_in_train {
-            return Err(err(&format!("{row_key}.cars_behind_pod"), format!("{} is more than cars_in_train {}", row.cars_behind_pod, row.cars_in_train)));
+            return Err(err(
+                &format!("{row_key}.cars_behind_pod"),
+                format!(
+                    "{} is more than cars_in_train {}",
+                    row.cars_behind_pod, row.cars_in_train
+                ),
+            ));
         }
         if row.cars_derailed > row.cars_behind_pod {
             return Err(err(&format!("{row_key}.cars_derailed"), format!("{} is more than the {} cars behind the POD (the model counts cars behind the POD)", row.cars_derailed, row.cars_behind_pod)));
@@ -204,18 +276,30 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<Row>> {
 /// Read a data set file.
 pub fn load(path: &std::path::Path) -> Result<Vec<Row>> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| Error::input(&file, "-", format!("cannot read file: {e}")))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::input(&file, "-", format!("cannot read file: {e}")))?;
     parse(&text, &file)
 }
 
 /// Rows of `train_type` (rows without a type count as that type) with the
 /// outliers removed unless `keep_outliers`. Returns (kept rows, outliers removed).
-pub fn select(rows: &[Row], train_type: Option<TrainType>, keep_outliers: bool) -> (Vec<Row>, usize) {
-    let typed: Vec<&Row> = rows.iter().filter(|r| match (train_type, r.train_type) {
-        (Some(t), Some(rt)) => t == rt,
-        _ => true,
-    }).collect();
-    let kept: Vec<Row> = typed.iter().filter(|r| keep_outliers || !r.is_outlier()).map(|r| (*r).clone()).collect();
+pub fn select(
+    rows: &[Row],
+    train_type: Option<TrainType>,
+    keep_outliers: bool,
+) -> (Vec<Row>, usize) {
+    let typed: Vec<&Row> = rows
+        .iter()
+        .filter(|r| match (train_type, r.train_type) {
+            (Some(t), Some(rt)) => t == rt,
+            _ => true,
+        })
+        .collect();
+    let kept: Vec<Row> = typed
+        .iter()
+        .filter(|r| keep_outliers || !r.is_outlier())
+        .map(|r| (*r).clone())
+        .collect();
     let removed = typed.len() - kept.len();
     (kept, removed)
 }
@@ -249,14 +333,23 @@ pub fn to_csv(rows: &[Row]) -> String {
 /// 415 kip, grade ±0.5 %), observed severity = model prediction (continuous) plus
 /// Gaussian noise of `noise_cars` s.d., rounded and clamped to 1…cars behind POD.
 /// Rounded to a few decimals so the CSV text reproduces the rows exactly.
-pub fn synthesize(n: usize, train_type: TrainType, laws: &Laws, settings: &Settings, noise_cars: f64, seed: u64) -> Result<Vec<Row>> {
+pub fn synthesize(
+    n: usize,
+    train_type: TrainType,
+    laws: &Laws,
+    settings: &Settings,
+    noise_cars: f64,
+    seed: u64,
+) -> Result<Vec<Row>> {
     let mut rng = Rng::new(seed);
     let round = |v: f64, d: i32| (v * 10f64.powi(d)).round() / 10f64.powi(d);
     let (wlo, whi) = train_type.car_weight_range_kip();
     let mut rows = Vec::with_capacity(n);
     for i in 0..n {
         let cars_in_train = rng.range(40.0, 141.0).floor() as u32;
-        let behind = (rng.range(0.1, 0.95) * cars_in_train as f64).round().max(1.0) as u32;
+        let behind = (rng.range(0.1, 0.95) * cars_in_train as f64)
+            .round()
+            .max(1.0) as u32;
         let mut row = Row {
             id: format!("syn-{}", i + 1),
             train_type: Some(train_type),

@@ -46,11 +46,27 @@ pub struct FitOptions {
 /// shared/reference/freight-severity.md): a0 ∈ [0, 30] s, a1 ∈ [−0.5, 0.5] s/mph,
 /// a2 ∈ [−0.1, 0.1] s/kip, a3 ∈ [−0.001, 0.001] s/kip, b0 ∈ [0, 1000] kip,
 /// b1 ∈ [−2, 4].
-pub const DEFAULT_BOUNDS: [(f64, f64); 6] = [(0.0, 30.0), (-0.5, 0.5), (-0.1, 0.1), (-0.001, 0.001), (0.0, 1000.0), (-2.0, 4.0)];
+pub const DEFAULT_BOUNDS: [(f64, f64); 6] = [
+    (0.0, 30.0),
+    (-0.5, 0.5),
+    (-0.1, 0.1),
+    (-0.001, 0.001),
+    (0.0, 1000.0),
+    (-2.0, 4.0),
+];
 
 impl Default for FitOptions {
     fn default() -> Self {
-        FitOptions { seed: 1, iterations: 3000, t_start: 0.5, t_end: 0.002, step_start: 0.3, step_end: 0.005, bounds: DEFAULT_BOUNDS, start: Laws::TYPICAL }
+        FitOptions {
+            seed: 1,
+            iterations: 3000,
+            t_start: 0.5,
+            t_end: 0.002,
+            step_start: 0.3,
+            step_end: 0.005,
+            bounds: DEFAULT_BOUNDS,
+            start: Laws::TYPICAL,
+        }
     }
 }
 
@@ -71,16 +87,20 @@ pub struct FitResult {
 
 /// Run every row with `laws`, in parallel, outcomes in row order.
 pub fn predict(rows: &[Row], laws: &Laws, settings: &Settings) -> Result<Vec<Outcome>> {
-    rows.par_iter().map(|r| r.model(laws, settings).run(None)).collect()
+    rows.par_iter()
+        .map(|r| r.model(laws, settings).run(None))
+        .collect()
 }
 
 /// Objective: mean |x_stop/L_c − observed| over `rows`; `buf` (len = rows) is scratch.
 pub fn objective(rows: &[Row], laws: &Laws, settings: &Settings, buf: &mut [f64]) -> Result<f64> {
-    buf.par_iter_mut().zip(rows.par_iter()).try_for_each(|(b, r)| -> Result<()> {
-        let out = r.model(laws, settings).run(None)?;
-        *b = (out.cars_past_pod - r.cars_derailed as f64).abs();
-        Ok(())
-    })?;
+    buf.par_iter_mut()
+        .zip(rows.par_iter())
+        .try_for_each(|(b, r)| -> Result<()> {
+            let out = r.model(laws, settings).run(None)?;
+            *b = (out.cars_past_pod - r.cars_derailed as f64).abs();
+            Ok(())
+        })?;
     // Sequential sum in row order: deterministic for any thread count.
     Ok(buf.iter().sum::<f64>() / rows.len() as f64)
 }
@@ -125,14 +145,24 @@ impl Precondition {
                 sd[k] += (feat(r)[k] - mean[k]).powi(2) / n;
             }
         }
-        Precondition { mean, sd: sd.map(|v| if v > 1e-12 { v.sqrt() } else { 1.0 }) }
+        Precondition {
+            mean,
+            sd: sd.map(|v| if v > 1e-12 { v.sqrt() } else { 1.0 }),
+        }
     }
 
     /// Published → internal.
     fn to_internal(&self, p: &[f64; 6]) -> [f64; 6] {
         let [mv, mw, mr] = self.mean;
         let [sv, sw, sr] = self.sd;
-        [p[0] + p[1] * mv + p[2] * mw + p[3] * mr, p[1] * sv, p[2] * sw, p[3] * sr, p[4] + p[5] * mw, p[5] * sw]
+        [
+            p[0] + p[1] * mv + p[2] * mw + p[3] * mr,
+            p[1] * sv,
+            p[2] * sw,
+            p[3] * sr,
+            p[4] + p[5] * mw,
+            p[5] * sw,
+        ]
     }
 
     /// Internal → published.
@@ -140,7 +170,14 @@ impl Precondition {
         let [mv, mw, mr] = self.mean;
         let [sv, sw, sr] = self.sd;
         let (a1, a2, a3, b1) = (u[1] / sv, u[2] / sw, u[3] / sr, u[5] / sw);
-        [u[0] - a1 * mv - a2 * mw - a3 * mr, a1, a2, a3, u[4] - b1 * mw, b1]
+        [
+            u[0] - a1 * mv - a2 * mw - a3 * mr,
+            a1,
+            a2,
+            a3,
+            u[4] - b1 * mw,
+            b1,
+        ]
     }
 }
 
@@ -155,26 +192,41 @@ const STEP_SCALE: [f64; 6] = [10.0, 10.0, 10.0, 10.0, 200.0, 200.0];
 /// point found so far.
 pub fn fit(rows: &[Row], settings: &Settings, opts: &FitOptions) -> Result<FitResult> {
     if rows.is_empty() {
-        return Err(Error::Run("no derailments left to fit (after train-type selection and the outlier rule)".into()));
+        return Err(Error::Run(
+            "no derailments left to fit (after train-type selection and the outlier rule)".into(),
+        ));
     }
     for (k, (lo, hi)) in opts.bounds.iter().enumerate() {
         if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
-            return Err(Error::input("--bounds", super::laws::NAMES[k], format!("bad range [{lo}, {hi}]")));
+            return Err(Error::input(
+                "--bounds",
+                super::laws::NAMES[k],
+                format!("bad range [{lo}, {hi}]"),
+            ));
         }
     }
     let pre = Precondition::new(rows);
     let mut rng = Rng::new(opts.seed);
     let mut buf = vec![0.0; rows.len()];
     let mut cur = opts.start.to_array();
-    for k in 0..6 {
-        cur[k] = cur[k].clamp(opts.bounds[k].0, opts.bounds[k].1);
+    for (c, (lo, hi)) in cur.iter_mut().zip(opts.bounds) {
+        *c = c.clamp(lo, hi);
     }
     let mut cur_f = objective(rows, &Laws::from_array(cur), settings, &mut buf)?;
     let start_objective = cur_f;
     let (mut best, mut best_f) = (cur, cur_f);
     let n = opts.iterations.max(1);
-    let ratio = |a: f64, b: f64| if n > 1 { (b / a).powf(1.0 / (n - 1) as f64) } else { 1.0 };
-    let (cool, shrink) = (ratio(opts.t_start, opts.t_end), ratio(opts.step_start, opts.step_end));
+    let ratio = |a: f64, b: f64| {
+        if n > 1 {
+            (b / a).powf(1.0 / (n - 1) as f64)
+        } else {
+            1.0
+        }
+    };
+    let (cool, shrink) = (
+        ratio(opts.t_start, opts.t_end),
+        ratio(opts.step_start, opts.step_end),
+    );
     let (mut temp, mut step) = (opts.t_start, opts.step_start);
     let mut accepted = 0;
     let restart_every = (n / 10).max(1);
@@ -235,7 +287,13 @@ pub fn fit(rows: &[Row], settings: &Settings, opts: &FitOptions) -> Result<FitRe
         temp *= cool;
         step *= shrink;
     }
-    Ok(FitResult { laws: Laws::from_array(best), objective: best_f, start_objective, accepted, runs: (n + 1) * rows.len() })
+    Ok(FitResult {
+        laws: Laws::from_array(best),
+        objective: best_f,
+        start_objective,
+        accepted,
+        runs: (n + 1) * rows.len(),
+    })
 }
 
 /// Lower Cholesky factor of the sample covariance of `pts`, regularised by a
@@ -266,7 +324,7 @@ fn cholesky_of_cov(pts: &[[f64; 6]]) -> Option<[[f64; 6]; 6]> {
             let s: f64 = (0..j).map(|k| l[i][k] * l[j][k]).sum();
             if i == j {
                 let d = c[i][i] - s;
-                if !(d > 0.0) {
+                if d.is_nan() || d <= 0.0 {
                     return None;
                 }
                 l[i][i] = d.sqrt();
@@ -285,7 +343,10 @@ mod tests {
     /// Contract: the preconditioning map round-trips (internal ∘ published = id).
     #[test]
     fn precondition_round_trip() {
-        let pre = super::Precondition { mean: [30.0, 200.0, 15000.0], sd: [12.0, 60.0, 8000.0] };
+        let pre = super::Precondition {
+            mean: [30.0, 200.0, 15000.0],
+            sd: [12.0, 60.0, 8000.0],
+        };
         let p = [3.0, 0.12, 0.015, 0.0002, 250.0, 0.8];
         let q = pre.to_published(&pre.to_internal(&p));
         for k in 0..6 {

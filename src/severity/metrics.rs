@@ -22,7 +22,10 @@ pub fn class_label(k: usize) -> String {
 
 /// Class index of an observed count.
 pub fn class_of(observed: u32) -> usize {
-    CLASSES.iter().position(|&(lo, hi)| observed >= lo && observed <= hi).unwrap_or(0)
+    CLASSES
+        .iter()
+        .position(|&(lo, hi)| observed >= lo && observed <= hi)
+        .unwrap_or(0)
 }
 
 /// MAE of one class.
@@ -61,17 +64,29 @@ pub fn mae_report(observed: &[u32], predicted: &[f64]) -> MaeReport {
     MaeReport {
         n,
         mae: if n > 0 { total / n as f64 } else { 0.0 },
-        classes: (0..5).map(|k| ClassMae { class: class_label(k), n: cnt[k], mae: (cnt[k] > 0).then(|| sum[k] / cnt[k] as f64) }).collect(),
+        classes: (0..5)
+            .map(|k| ClassMae {
+                class: class_label(k),
+                n: cnt[k],
+                mae: (cnt[k] > 0).then(|| sum[k] / cnt[k] as f64),
+            })
+            .collect(),
     }
 }
 
 impl MaeReport {
     /// Human-readable lines.
     pub fn to_text(&self) -> String {
-        let mut s = format!("MAE overall: {:.3} cars over {} derailments\n", self.mae, self.n);
+        let mut s = format!(
+            "MAE overall: {:.3} cars over {} derailments\n",
+            self.mae, self.n
+        );
         for c in &self.classes {
             match c.mae {
-                Some(m) => s.push_str(&format!("  class {:>6} cars: MAE {:>7.3} (n = {})\n", c.class, m, c.n)),
+                Some(m) => s.push_str(&format!(
+                    "  class {:>6} cars: MAE {:>7.3} (n = {})\n",
+                    c.class, m, c.n
+                )),
                 None => s.push_str(&format!("  class {:>6} cars: no rows\n", c.class)),
             }
         }

@@ -98,7 +98,9 @@ impl Default for Settings {
             loco_brake_ratio: 0.09,
             car_axles: 4.0,
             loco_axles: 6.0,
-            davis_c: Some(DavisC::Classical { frontal_area_ft2: super::forces::DEFAULT_FRONTAL_AREA_FT2 }),
+            davis_c: Some(DavisC::Classical {
+                frontal_area_ft2: super::forces::DEFAULT_FRONTAL_AREA_FT2,
+            }),
             onset_s: super::brake::DEFAULT_ONSET_S,
             rise_s: super::brake::DEFAULT_RISE_S,
             baseline_length_ft: super::brake::BASELINE_LENGTH_FT,
@@ -138,27 +140,60 @@ impl Model {
     /// or shifted by the propagation formula when `shift_curve`); `None` = the
     /// parametric baseline shifted for this train. `shrinking`: cars leave the body
     /// as they pass the POD (the residual train); false for braking-only runs.
-    pub fn build(inp: &Inputs, s: &Settings, curve: Option<PiecewiseLinear>, shift_curve: bool, shrinking: bool) -> Model {
+    pub fn build(
+        inp: &Inputs,
+        s: &Settings,
+        curve: Option<PiecewiseLinear>,
+        shift_curve: bool,
+        shrinking: bool,
+    ) -> Model {
         let car_mass_kg = inp.car_weight_kip * KIP_KG;
         let one_loco_kg = inp.loco_weight_kip * KIP_KG;
-        let shift = super::brake::propagation_shift_s(inp.cars, inp.car_length_ft, s.baseline_length_ft, s.pipe_speed_ft_per_s);
+        let shift = super::brake::propagation_shift_s(
+            inp.cars,
+            inp.car_length_ft,
+            s.baseline_length_ft,
+            s.pipe_speed_ft_per_s,
+        );
         let brake = match curve {
-            None => BrakeCurve::parametric_shifted(s.onset_s, s.rise_s, inp.cars, inp.car_length_ft, s.baseline_length_ft, s.pipe_speed_ft_per_s, inp.brake_delay_s),
+            None => BrakeCurve::parametric_shifted(
+                s.onset_s,
+                s.rise_s,
+                inp.cars,
+                inp.car_length_ft,
+                s.baseline_length_ft,
+                s.pipe_speed_ft_per_s,
+                inp.brake_delay_s,
+            ),
             Some(t) => {
                 let shape = if shift_curve {
                     let xs: Vec<f64> = t.xs().iter().map(|x| x + shift).collect();
                     // Shifting keeps x strictly increasing, so this cannot fail.
-                    PiecewiseLinear::new(&crate::spec::validate::Ctx::new("brake curve"), "time_s", xs, t.ys().to_vec(), crate::util::table::Extrapolation::Clamp).unwrap_or(t)
+                    PiecewiseLinear::new(
+                        &crate::spec::validate::Ctx::new("brake curve"),
+                        "time_s",
+                        xs,
+                        t.ys().to_vec(),
+                        crate::util::table::Extrapolation::Clamp,
+                    )
+                    .unwrap_or(t)
                 } else {
                     t
                 };
-                BrakeCurve { shape: CurveShape::Table(shape), delay_s: inp.brake_delay_s }
+                BrakeCurve {
+                    shape: CurveShape::Table(shape),
+                    delay_s: inp.brake_delay_s,
+                }
             }
         };
         let (car_davis, loco_davis) = match s.davis_c {
             Some(c) => (
                 Some(Davis::for_vehicle(car_mass_kg, s.car_axles, c)),
-                Some(Davis::default().combine(0.0, &Davis::for_vehicle(one_loco_kg, s.loco_axles, c), inp.locos)),
+                Some(Davis::default().combine(
+                    0.0,
+                    &Davis::for_vehicle(one_loco_kg, s.loco_axles, c),
+                    inp.locos,
+                )),
             ),
             None => (None, None),
         };
@@ -171,7 +206,11 @@ impl Model {
             car_brake_n: s.car_brake_lbf * LBF_N,
             loco_brake_n: s.loco_brake_ratio * inp.locos * inp.loco_weight_kip * KIP_N,
             brake,
-            blockage: inp.blockage.map(|(d, f)| Blockage { delay_s: d, ramp_s: s.ramp_s, force_n: f * KIP_N }),
+            blockage: inp.blockage.map(|(d, f)| Blockage {
+                delay_s: d,
+                ramp_s: s.ramp_s,
+                force_n: f * KIP_N,
+            }),
             car_davis,
             loco_davis,
             grade: inp.grade_pct / 100.0,
@@ -215,7 +254,14 @@ impl Model {
         };
         let grade_n = grade_force(mass_kg, self.grade);
         let accel = -(brake_n + blockage_n + resistance_n + grade_n) / mass_kg;
-        Forces { brake_n, blockage_n, resistance_n, grade_n, mass_kg, accel }
+        Forces {
+            brake_n,
+            blockage_n,
+            resistance_n,
+            grade_n,
+            mass_kg,
+            accel,
+        }
     }
 
     /// One classical RK4 step of size `h` from (t, x, v): returns (x, v).
@@ -228,7 +274,10 @@ impl Model {
         let a3 = self.forces(t + 0.5 * h, x3, v3).accel;
         let (x4, v4) = (x + h * v3, v + h * a3);
         let a4 = self.forces(t + h, x4, v4).accel;
-        (x + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4))
+        (
+            x + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4),
+            v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
+        )
     }
 
     /// Root in h ∈ (0, h_max] of g(h) by the Illinois false-position method; g(0) > 0 ≥ g(h_max).
@@ -240,7 +289,11 @@ impl Model {
         });
         let mut side = 0;
         for _ in 0..60 {
-            let h = if glo != ghi { (lo * ghi - hi * glo) / (ghi - glo) } else { 0.5 * (lo + hi) };
+            let h = if glo != ghi {
+                (lo * ghi - hi * glo) / (ghi - glo)
+            } else {
+                0.5 * (lo + hi)
+            };
             let h = if h > lo && h < hi { h } else { 0.5 * (lo + hi) };
             let (x1, v1) = self.rk4(t, x, v, h);
             let gh = g(x1, v1);
@@ -285,20 +338,40 @@ impl Model {
             let (x1, v1) = self.rk4(t, x, v, h);
             if !v1.is_finite() || !x1.is_finite() {
                 let dof = if v1.is_finite() { "x" } else { "v" };
-                return Err(Error::NonFinite { time_s: t + h, body: "residual_train".into(), dof: dof.into() });
+                return Err(Error::NonFinite {
+                    time_s: t + h,
+                    body: "residual_train".into(),
+                    dof: dof.into(),
+                });
             }
             let stop = v1 <= 0.0;
             let all_past = self.shrinking && x1 >= x_all;
             if stop || all_past {
                 // Locate the event inside the step (stop: v = 0; all cars past: x = x_all),
                 // whichever comes first.
-                let hs = if stop { self.event_step(t, x, v, h, |_, v| v) } else { h };
-                let ha = if all_past { self.event_step(t, x, v, h, |x, _| x_all - x) } else { h };
-                let (he, kind) = if all_past && (!stop || ha < hs) { (ha, End::AllCarsPast) } else { (hs, End::Stopped) };
+                let hs = if stop {
+                    self.event_step(t, x, v, h, |_, v| v)
+                } else {
+                    h
+                };
+                let ha = if all_past {
+                    self.event_step(t, x, v, h, |x, _| x_all - x)
+                } else {
+                    h
+                };
+                let (he, kind) = if all_past && (!stop || ha < hs) {
+                    (ha, End::AllCarsPast)
+                } else {
+                    (hs, End::Stopped)
+                };
                 let (xe, ve) = self.rk4(t, x, v, he);
                 t += he;
                 x = if kind == End::AllCarsPast { x_all } else { xe };
-                v = if kind == End::Stopped { 0.0 } else { ve.max(0.0) };
+                v = if kind == End::Stopped {
+                    0.0
+                } else {
+                    ve.max(0.0)
+                };
                 end = kind;
             } else {
                 t += h;
@@ -320,7 +393,14 @@ impl Model {
         let past = (x / self.car_length_m).min(self.n_cars);
         // Round-off guard: a stop 1e-9 car past a car boundary is on that boundary.
         let derailed = ((past - 1e-9).ceil().max(0.0) as u32).min(self.n_cars as u32);
-        Ok(Outcome { cars_derailed: derailed, cars_past_pod: past, stop_time_s: t, stop_distance_m: x, final_speed_ms: v, end })
+        Ok(Outcome {
+            cars_derailed: derailed,
+            cars_past_pod: past,
+            stop_time_s: t,
+            stop_distance_m: x,
+            final_speed_ms: v,
+            end,
+        })
     }
 }
 

@@ -19,7 +19,12 @@ pub const COVARIATES: [&str; 4] = ["intercept", "speed_mph", "cars_in_train", "g
 
 /// Standard covariate vector of a derailment.
 pub fn covariates(r: &Row) -> Vec<f64> {
-    vec![1.0, r.speed_mph, r.cars_in_train as f64, r.cars_in_train as f64 * r.car_weight_kip / 2000.0]
+    vec![
+        1.0,
+        r.speed_mph,
+        r.cars_in_train as f64,
+        r.cars_in_train as f64 * r.car_weight_kip / 2000.0,
+    ]
 }
 
 /// ln(1 + e^z) without overflow.
@@ -139,7 +144,10 @@ pub fn fit(ns: &[u32], ls: &[u32], xs: &[Vec<f64>]) -> Result<TgFit> {
     let k = xs[0].len();
     for (i, (&n, &l)) in ns.iter().zip(ls).enumerate() {
         if n < 1 || n > l {
-            return Err(Error::Run(format!("truncated geometric fit: row {} has {n} cars derailed out of {l}; needs 1 ≤ n ≤ L", i + 1)));
+            return Err(Error::Run(format!(
+                "truncated geometric fit: row {} has {n} cars derailed out of {l}; needs 1 ≤ n ≤ L",
+                i + 1
+            )));
         }
     }
     // Standardise columns 1.. (constant columns keep scale 1).
@@ -150,7 +158,14 @@ pub fn fit(ns: &[u32], ls: &[u32], xs: &[Vec<f64>]) -> Result<TgFit> {
         let v = xs.iter().map(|x| (x[j] - mu[j]).powi(2)).sum::<f64>() / m as f64;
         sd[j] = if v > 1e-300 { v.sqrt() } else { 1.0 };
     }
-    let z: Vec<Vec<f64>> = xs.iter().map(|x| (0..k).map(|j| if j == 0 { x[0] } else { (x[j] - mu[j]) / sd[j] }).collect()).collect();
+    let z: Vec<Vec<f64>> = xs
+        .iter()
+        .map(|x| {
+            (0..k)
+                .map(|j| if j == 0 { x[0] } else { (x[j] - mu[j]) / sd[j] })
+                .collect()
+        })
+        .collect();
     let eval = |beta: &[f64]| -> (f64, Vec<f64>, Vec<f64>) {
         let (mut ll, mut g, mut h) = (0.0, vec![0.0; k], vec![0.0; k * k]);
         for i in 0..m {
@@ -177,7 +192,10 @@ pub fn fit(ns: &[u32], ls: &[u32], xs: &[Vec<f64>]) -> Result<TgFit> {
     for it in 0..200 {
         iters = it + 1;
         let mut a: Vec<f64> = h.iter().map(|v| -v).collect();
-        let scale = (0..k).map(|j| a[j * k + j].abs()).fold(0.0, f64::max).max(1.0);
+        let scale = (0..k)
+            .map(|j| a[j * k + j].abs())
+            .fold(0.0, f64::max)
+            .max(1.0);
         for j in 0..k {
             a[j * k + j] += lambda * scale;
         }
@@ -195,7 +213,9 @@ pub fn fit(ns: &[u32], ls: &[u32], xs: &[Vec<f64>]) -> Result<TgFit> {
             h = h2;
             lambda = (lambda * 0.3).max(1e-12);
             let gnorm = g.iter().map(|v| v * v).sum::<f64>().sqrt();
-            if gnorm < 1e-9 * m as f64 || gain.abs() < 1e-13 * ll.abs().max(1.0) && gnorm < 1e-6 * m as f64 {
+            if gnorm < 1e-9 * m as f64
+                || gain.abs() < 1e-13 * ll.abs().max(1.0) && gnorm < 1e-6 * m as f64
+            {
                 break;
             }
         } else {
@@ -212,7 +232,11 @@ pub fn fit(ns: &[u32], ls: &[u32], xs: &[Vec<f64>]) -> Result<TgFit> {
         coef[j] = beta[j] / sd[j];
         coef[0] -= beta[j] * mu[j] / sd[j];
     }
-    Ok(TgFit { coefficients: coef, log_likelihood: ll, iterations: iters })
+    Ok(TgFit {
+        coefficients: coef,
+        log_likelihood: ll,
+        iterations: iters,
+    })
 }
 
 /// Fit the standard TG model to data-set rows (rows need 1 ≤ observed ≤ cars behind POD).
@@ -231,13 +255,24 @@ mod tests {
     /// finite differences of the log-likelihood itself.
     #[test]
     fn derivatives_match_finite_differences() {
-        for &(n, l, eta) in &[(1u32, 10u32, 0.3), (7, 40, -2.0), (30, 31, -4.0), (3, 200, 1.5)] {
+        for &(n, l, eta) in &[
+            (1u32, 10u32, 0.3),
+            (7, 40, -2.0),
+            (30, 31, -4.0),
+            (3, 200, 1.5),
+        ] {
             let h = 1e-4;
             let (_, d1, d2) = loglik_eta(n, l, eta);
             let (lp, d1p, _) = loglik_eta(n, l, eta + h);
             let (lm, d1m, _) = loglik_eta(n, l, eta - h);
-            assert!((d1 - (lp - lm) / (2.0 * h)).abs() < 1e-6 * (1.0 + d1.abs()), "d1 {n} {l} {eta}");
-            assert!((d2 - (d1p - d1m) / (2.0 * h)).abs() < 1e-5 * (1.0 + d2.abs()), "d2 {n} {l} {eta}");
+            assert!(
+                (d1 - (lp - lm) / (2.0 * h)).abs() < 1e-6 * (1.0 + d1.abs()),
+                "d1 {n} {l} {eta}"
+            );
+            assert!(
+                (d2 - (d1p - d1m) / (2.0 * h)).abs() < 1e-5 * (1.0 + d2.abs()),
+                "d2 {n} {l} {eta}"
+            );
         }
     }
 
