@@ -18,11 +18,17 @@
 //! - Errors: [`Error`] names the file, key path and reason; exit code 2 for bad
 //!   input, 1 for a failed run.
 
+pub mod analysis;
 pub mod cli;
+pub mod dynamics;
+pub mod elements;
 pub mod error;
+pub mod model;
 pub mod output;
 pub mod severity;
 pub mod spec;
+pub mod state;
+pub mod support;
 pub mod util;
 
 pub use error::{Error, Result};

@@ -9,6 +9,9 @@ pub mod severity_tg;
 
 use clap::{Parser, Subcommand};
 
+pub mod equilibrium;
+pub mod modes;
+
 /// derail: rail-vehicle collision and derailment solver.
 #[derive(Debug, Parser)]
 #[command(name = "derail", version, about, long_about = None)]
@@ -21,6 +24,10 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Settle a vehicle under gravity: wheel loads, suspension deflections, body heights.
+    Equilibrium(equilibrium::Args),
+    /// Linear modes about equilibrium: natural frequency, damping ratio, label.
+    Modes(modes::Args),
     /// Freight derailment severity: one residual-train ride-down.
     Severity(severity::Args),
     /// Calibrate the severity model's delay and blockage laws by simulated annealing.
@@ -32,6 +39,8 @@ pub enum Command {
 /// Run one subcommand.
 pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
     match cmd {
+        Command::Equilibrium(a) => equilibrium::run(a),
+        Command::Modes(a) => modes::run(a),
         Command::Severity(a) => severity::run(a),
         Command::SeverityFit(a) => severity_fit::run(a),
         Command::SeverityTg(a) => severity_tg::run(a),
