@@ -24,7 +24,6 @@ pub mod dynamics;
 pub mod elements;
 pub mod error;
 pub mod model;
-pub mod output;
 pub mod severity;
 pub mod spec;
 pub mod state;

@@ -3,7 +3,7 @@
 //! the predicted-vs-observed table and a scatter plot.
 
 use super::severity::write_atomic;
-use crate::output::svg::{Chart, Style};
+use crate::severity::plot::{Chart, Style};
 use crate::severity::{dataset, fit, laws, metrics, model::Settings};
 use std::fmt::Write;
 use std::path::PathBuf;

@@ -199,8 +199,8 @@ pub fn fit(rows: &[Row], settings: &Settings, opts: &FitOptions) -> Result<FitRe
     for (k, (lo, hi)) in opts.bounds.iter().enumerate() {
         if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
             return Err(Error::input(
-                "--bounds",
-                super::laws::NAMES[k],
+                "fit options",
+                format!("bounds.{}", super::laws::NAMES[k]),
                 format!("bad range [{lo}, {hi}]"),
             ));
         }

@@ -18,5 +18,6 @@ pub mod forces;
 pub mod laws;
 pub mod metrics;
 pub mod model;
+pub mod plot;
 pub mod tg;
 pub mod units;

@@ -1,6 +1,7 @@
-//! A minimal, dependency-free SVG chart writer: x–y axes with "nice" ticks,
-//! scatter and polyline series, a legend. Enough for diagnostic plots
-//! (predicted vs observed, time histories); not a plotting library.
+//! A minimal, dependency-free SVG chart writer for the severity plots
+//! (predicted-vs-observed scatter): x–y axes with "nice" ticks, scatter and
+//! polyline series, a legend. Kept inside `severity` because the shared
+//! `output::svg` writer lives on another branch; switch to it once merged.
 
 use std::fmt::Write;
 

@@ -1,3 +1,0 @@
-//! Output writers shared by the models (plots; MCAP lives beside them).
-
-pub mod svg;
