@@ -634,3 +634,25 @@ fn shipped_synthetic_example_is_reproducible() {
     assert_eq!(std::fs::read_to_string(&path).unwrap(), text);
     assert_eq!(dataset::parse(&text, "x").unwrap(), rows);
 }
+
+/// Contract: a residual train whose energy the blockage cannot absorb before its
+/// last car reaches the POD ends with every car derailed, at distance N·L_c
+/// exactly (the event is located inside the step), still moving.
+#[test]
+fn all_cars_past_ends_the_run() {
+    let mut md = bare(25.0, 1.0e6);
+    md.n_cars = 5.0;
+    md.car_mass_kg = 1.0e5;
+    md.loco_mass_kg = 5.0e5;
+    md.shrinking = true;
+    md.blockage = Some(Blockage {
+        delay_s: 0.0,
+        ramp_s: 0.0,
+        force_n: 1.0e4,
+    });
+    let out = md.run(None).unwrap();
+    assert_eq!(out.end, End::AllCarsPast);
+    assert_eq!(out.cars_derailed, 5);
+    assert!((out.stop_distance_m - 5.0 * 18.0).abs() < 1e-9);
+    assert!(out.final_speed_ms > 20.0);
+}
