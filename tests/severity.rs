@@ -656,3 +656,28 @@ fn all_cars_past_ends_the_run() {
     assert!((out.stop_distance_m - 5.0 * 18.0).abs() < 1e-9);
     assert!(out.final_speed_ms > 20.0);
 }
+
+/// Contract: a case without `brake.delay_s` / `blockage.force_kip` takes them
+/// from its `[laws]` table: δ = a0 + a1·v + a2·w_car + a3·w_res and
+/// BF = b0 + b1·w_car (hand values: 2 + 0.1·30 + 0.01·250 + 0.0001·(40·250) = 8.5 s,
+/// 300 + 0.5·250 = 425 kip), and the blockage delay follows the brake delay.
+#[test]
+fn case_uses_laws_when_values_absent() {
+    let toml = r#"
+speed_mph = 30.0
+cars = 40
+car_weight_kip = 250.0
+[laws]
+a0_s = 2.0
+a1_s_per_mph = 0.1
+a2_s_per_kip = 0.01
+a3_s_per_kip = 0.0001
+b0_kip = 300.0
+b1 = 0.5
+"#;
+    let spec: case::CaseSpec = derail::spec::parse_toml(toml, "l.toml").unwrap();
+    let c = case::compile(&spec, "l.toml", Path::new(".")).unwrap();
+    assert!((c.brake_delay_s - 8.5).abs() < 1e-12, "{}", c.brake_delay_s);
+    let (d, r, f) = c.blockage.unwrap();
+    assert!((d - 8.5).abs() < 1e-12 && r == 4.0 && (f - 425.0).abs() < 1e-12);
+}
