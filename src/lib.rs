@@ -20,10 +20,14 @@
 
 pub mod analysis;
 pub mod cli;
+pub mod collision;
+pub mod criteria;
 pub mod dynamics;
+pub mod contact;
 pub mod elements;
 pub mod error;
 pub mod model;
+pub mod output;
 pub mod severity;
 pub mod spec;
 pub mod state;

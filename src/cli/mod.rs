@@ -9,6 +9,7 @@ pub mod severity_tg;
 
 use clap::{Parser, Subcommand};
 
+pub mod contact;
 pub mod equilibrium;
 pub mod modes;
 
@@ -28,6 +29,8 @@ pub enum Command {
     Equilibrium(equilibrium::Args),
     /// Linear modes about equilibrium: natural frequency, damping ratio, label.
     Modes(modes::Args),
+    /// Quasi-static wheelset on track: contact patches for a lateral shift and yaw.
+    Contact(contact::Args),
     /// Freight derailment severity: one residual-train ride-down.
     Severity(severity::Args),
     /// Calibrate the severity model's delay and blockage laws by simulated annealing.
@@ -41,6 +44,7 @@ pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
     match cmd {
         Command::Equilibrium(a) => equilibrium::run(a),
         Command::Modes(a) => modes::run(a),
+        Command::Contact(a) => contact::run(a),
         Command::Severity(a) => severity::run(a),
         Command::SeverityFit(a) => severity_fit::run(a),
         Command::SeverityTg(a) => severity_tg::run(a),

@@ -11,11 +11,15 @@
 
 pub mod axial;
 pub mod bump_stop;
+pub mod coupler;
+pub mod crush;
 pub mod spring_damper;
 pub mod torsion;
 
 pub use axial::{Axial, DamperLaw};
 pub use bump_stop::{BumpAxis, BumpStop};
+pub use coupler::{Coupler, CouplerLaw};
+pub use crush::CrushLaw;
 pub use spring_damper::SpringDamper;
 pub use torsion::Torsion;
 
@@ -33,7 +37,10 @@ pub struct Elements {
     pub bump_stops: Vec<BumpStop>,
     /// Rotational springs: anti-roll bars, bogie yaw stiffness.
     pub torsions: Vec<Torsion>,
-    /// Element names in report order: spring_dampers, axials, bump_stops, torsions.
+    /// Inter-car couplers.
+    pub couplers: Vec<Coupler>,
+    /// Element names in report order: spring_dampers, axials, bump_stops, torsions,
+    /// couplers.
     pub names: Vec<String>,
 }
 
@@ -58,7 +65,11 @@ pub struct Coupling {
 impl Elements {
     /// Number of elements (= number of reports).
     pub fn len(&self) -> usize {
-        self.spring_dampers.len() + self.axials.len() + self.bump_stops.len() + self.torsions.len()
+        self.spring_dampers.len()
+            + self.axials.len()
+            + self.bump_stops.len()
+            + self.torsions.len()
+            + self.couplers.len()
     }
 
     /// True if there are no elements.
@@ -98,6 +109,11 @@ impl Elements {
             power += reports[i].dissipation;
             i += 1;
         }
+        for e in &self.couplers {
+            reports[i] = e.evaluate(kin, z, loads, dz);
+            power += reports[i].dissipation;
+            i += 1;
+        }
         power
     }
 
@@ -108,6 +124,7 @@ impl Elements {
         out.extend(self.axials.iter().map(|e| e.coupling()));
         out.extend(self.bump_stops.iter().map(|e| e.coupling()));
         out.extend(self.torsions.iter().map(|e| e.coupling()));
+        out.extend(self.couplers.iter().map(|e| e.coupling()));
         out
     }
 
