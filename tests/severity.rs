@@ -681,3 +681,40 @@ b1 = 0.5
     let (d, r, f) = c.blockage.unwrap();
     assert!((d - 8.5).abs() < 1e-12 && r == 4.0 && (f - 425.0).abs() < 1e-12);
 }
+
+/// Contract: `--out X.mcap` writes a finished MCAP file (no `.partial` left)
+/// whose `/severity/ride_down` topic holds one message per ride-down sample,
+/// the same samples as the JSON output, and whose `summary` metadata carries
+/// the predicted cars derailed.
+#[test]
+fn cli_severity_mcap() {
+    let dir = std::env::temp_dir().join(format!("derail-sev-mcap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("wagner.mcap");
+    let o = derail()
+        .args(["severity", "--json", "--case"])
+        .arg(scenario("wagner.toml"))
+        .arg("--out")
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let f = derail::output::McapFile::open(&path).unwrap();
+    assert!(!dir.join("wagner.mcap.partial").exists());
+    let msgs: Vec<_> = f
+        .messages("/severity/ride_down")
+        .unwrap()
+        .map(|m| m.unwrap())
+        .collect();
+    let times = j["ride_down"]["time_s"].as_array().unwrap();
+    let speeds = j["ride_down"]["speed_m_per_s"].as_array().unwrap();
+    assert_eq!(msgs.len(), times.len());
+    for (k, m) in msgs.iter().enumerate() {
+        assert_eq!(m.value["speed_m_per_s"], speeds[k]);
+        assert!((m.time_s() - times[k].as_f64().unwrap()).abs() < 1e-9);
+    }
+    let s = f.metadata_json("summary").unwrap();
+    assert_eq!(s["cars_derailed"], j["cars_derailed"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

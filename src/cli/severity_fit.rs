@@ -3,7 +3,7 @@
 //! the predicted-vs-observed table and a scatter plot.
 
 use super::severity::write_atomic;
-use crate::severity::plot::{Chart, Style};
+use crate::output::svg::{Chart, Marker};
 use crate::severity::{dataset, fit, laws, metrics, model::Settings};
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -91,26 +91,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .max()
         .unwrap_or(1)
         .max(outs.iter().map(|o| o.cars_derailed).max().unwrap_or(1)) as f64;
-    let mut chart = Chart::new(
-        &format!(
-            "severity-fit {}: predicted vs observed (MAE {:.2} cars)",
-            args.train_type.as_str(),
-            report.mae
-        ),
-        "observed cars derailed",
-        "predicted cars derailed",
-    );
-    chart.add("y = x", vec![(0.0, 0.0), (max, max)], Style::Dashed, "gray");
-    chart.add(
-        "derailments",
-        observed
-            .iter()
-            .zip(&predicted)
-            .map(|(&o, &p)| (o as f64, p))
-            .collect(),
-        Style::Scatter,
-        "steelblue",
-    );
+    let mut chart = Chart::new(&format!(
+        "severity-fit {}: predicted vs observed (MAE {:.2} cars)",
+        args.train_type.as_str(),
+        report.mae
+    ))
+    .x_label("observed cars derailed")
+    .y_label("predicted cars derailed")
+    .x_range(0.0, max)
+    .y_range(0.0, max);
+    chart.dashed_line("y = x", "gray", &[(0.0, 0.0), (max, max)]);
+    let pts: Vec<(f64, f64)> = observed
+        .iter()
+        .zip(&predicted)
+        .map(|(&o, &p)| (o as f64, p))
+        .collect();
+    chart.scatter("derailments", "steelblue", Marker::Circle, &pts);
     let a = res.laws;
     let laws_toml = format!(
         "# Fitted by `derail severity-fit --train-type {} --seed {} --iterations {}` on {}\n[laws]\na0_s = {:e}\na1_s_per_mph = {:e}\na2_s_per_kip = {:e}\na3_s_per_kip = {:e}\nb0_kip = {:e}\nb1 = {:e}\n",

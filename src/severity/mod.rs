@@ -18,6 +18,5 @@ pub mod forces;
 pub mod laws;
 pub mod metrics;
 pub mod model;
-pub mod plot;
 pub mod tg;
 pub mod units;
