@@ -28,6 +28,7 @@ pub mod elements;
 pub mod error;
 pub mod model;
 pub mod output;
+pub mod severity;
 pub mod spec;
 pub mod state;
 pub mod support;

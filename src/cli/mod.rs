@@ -3,6 +3,10 @@
 //! Adding a subcommand: a module here with an `Args` struct (clap) and
 //! `run(args) -> anyhow::Result<()>`, a variant in `Command`, an arm in `dispatch`.
 
+pub mod severity;
+pub mod severity_fit;
+pub mod severity_tg;
+
 use clap::{Parser, Subcommand};
 
 pub mod contact;
@@ -30,6 +34,12 @@ pub enum Command {
     Run(run::Args),
     /// Quasi-static wheelset on track: contact patches for a lateral shift and yaw.
     Contact(contact::Args),
+    /// Freight derailment severity: one residual-train ride-down.
+    Severity(severity::Args),
+    /// Calibrate the severity model's delay and blockage laws by simulated annealing.
+    SeverityFit(severity_fit::Args),
+    /// Fit the truncated geometric severity model by maximum likelihood.
+    SeverityTg(severity_tg::Args),
 }
 
 /// Run one subcommand.
@@ -39,5 +49,8 @@ pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
         Command::Modes(a) => modes::run(a),
         Command::Run(a) => run::run(a),
         Command::Contact(a) => contact::run(a),
+        Command::Severity(a) => severity::run(a),
+        Command::SeverityFit(a) => severity_fit::run(a),
+        Command::SeverityTg(a) => severity_tg::run(a),
     }
 }
