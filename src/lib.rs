@@ -20,6 +20,7 @@
 
 pub mod cli;
 pub mod error;
+pub mod planar;
 pub mod spec;
 pub mod util;
 

@@ -3,6 +3,8 @@
 //! Adding a subcommand: a module here with an `Args` struct (clap) and
 //! `run(args) -> anyhow::Result<()>`, a variant in `Command`, an arm in `dispatch`.
 
+pub mod planar;
+
 use clap::{Parser, Subcommand};
 
 /// derail: rail-vehicle collision and derailment solver.
@@ -17,10 +19,13 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Planar pile-up after a derailment: cars in the plane, couplers, impacts, rollover.
+    Planar(planar::Args),
 }
 
 /// Run one subcommand.
 pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
     match cmd {
+        Command::Planar(a) => planar::run(a),
     }
 }

@@ -1,0 +1,202 @@
+//! Car–car contact: each car body a convex outline (a parry2d `Cuboid`, the
+//! length × width rectangle), penalty normal force with damping and Coulomb
+//! friction at the contact point; impacts recorded with closing speed and peak force.
+//!
+//! Broad phase: sort-and-sweep on the x-extent of each car's bounding box. The
+//! order from the previous step is kept and re-sorted by insertion, which is O(n)
+//! when cars barely change order, so a long consist costs O(n) pair tests, not
+//! O(n²). The whole step allocates nothing (buffers are sized once).
+
+use super::model::{CarModel, ContactModel};
+use super::state::CarState;
+use super::friction::coulomb;
+use nalgebra::{Isometry2, Vector2};
+use parry2d_f64::query::details::contact_cuboid_cuboid;
+use parry2d_f64::shape::Cuboid;
+use serde::Serialize;
+
+/// First contact of a pair, or a later one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ImpactKind {
+    /// First time this pair touched.
+    Initial,
+    /// The pair touched before.
+    Secondary,
+}
+
+/// One car–car impact (a contact episode of one pair).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Impact {
+    /// The two cars, 1-based, lower number first.
+    pub cars: [usize; 2],
+    /// Time of first contact, s.
+    pub time_s: f64,
+    /// Normal approach speed at first contact, m/s.
+    pub closing_speed_m_per_s: f64,
+    /// Largest normal force during the episode, N.
+    pub peak_force_n: f64,
+    /// Initial or secondary.
+    pub kind: ImpactKind,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Episode {
+    a: usize,
+    b: usize,
+    impact: usize,
+    last_t: f64,
+}
+
+/// Buffers of the contact stage, one per run.
+#[derive(Debug, Clone)]
+pub struct ContactWorkspace {
+    shapes: Vec<Cuboid>,
+    order: Vec<usize>,
+    min_x: Vec<f64>,
+    max_x: Vec<f64>,
+    min_y: Vec<f64>,
+    max_y: Vec<f64>,
+    episodes: Vec<Episode>,
+    /// Impacts so far, in time order.
+    pub impacts: Vec<Impact>,
+    /// Narrow-phase queries in the last step (for benches and tests of the broad phase).
+    pub narrow_tests: usize,
+}
+
+#[inline]
+fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+#[inline]
+fn point_velocity(c: &CarState, p: Vector2<f64>) -> Vector2<f64> {
+    let r = p - c.pos;
+    c.vel + Vector2::new(-r.y, r.x) * c.w
+}
+
+impl ContactWorkspace {
+    /// Buffers for `cars`.
+    pub fn new(cars: &[CarModel]) -> Self {
+        let n = cars.len();
+        ContactWorkspace {
+            shapes: cars.iter().map(|c| Cuboid::new(Vector2::new(0.5 * c.length_m, 0.5 * c.width_m))).collect(),
+            order: (0..n).collect(),
+            min_x: vec![0.0; n],
+            max_x: vec![0.0; n],
+            min_y: vec![0.0; n],
+            max_y: vec![0.0; n],
+            episodes: Vec::with_capacity(4 * n + 8),
+            impacts: Vec::with_capacity(4 * n + 8),
+            narrow_tests: 0,
+        }
+    }
+
+    fn update_bounds(&mut self, cars: &[CarModel], st: &[CarState]) {
+        for (i, (c, s)) in cars.iter().zip(st).enumerate() {
+            let (sn, cs) = s.psi.sin_cos();
+            let hx = 0.5 * (c.length_m * cs.abs() + c.width_m * sn.abs());
+            let hy = 0.5 * (c.length_m * sn.abs() + c.width_m * cs.abs());
+            self.min_x[i] = s.pos.x - hx;
+            self.max_x[i] = s.pos.x + hx;
+            self.min_y[i] = s.pos.y - hy;
+            self.max_y[i] = s.pos.y + hy;
+        }
+        // Insertion sort by min_x: nearly sorted from the last step, no allocation.
+        for k in 1..self.order.len() {
+            let mut j = k;
+            while j > 0 && self.min_x[self.order[j - 1]] > self.min_x[self.order[j]] {
+                self.order.swap(j - 1, j);
+                j -= 1;
+            }
+        }
+    }
+
+    /// Add contact forces to `f` ([fx, fy, mz] per car) and record impacts at time `t`.
+    pub fn forces(&mut self, m: &ContactModel, cars: &[CarModel], st: &[CarState], t: f64, eps: f64, f: &mut [[f64; 3]]) {
+        self.update_bounds(cars, st);
+        self.narrow_tests = 0;
+        let n = self.order.len();
+        for k in 0..n {
+            let i = self.order[k];
+            for kk in k + 1..n {
+                let j = self.order[kk];
+                if self.min_x[j] > self.max_x[i] {
+                    break;
+                }
+                if self.min_y[j] > self.max_y[i] || self.min_y[i] > self.max_y[j] {
+                    continue;
+                }
+                let (a, b) = if i < j { (i, j) } else { (j, i) };
+                self.pair(m, cars, st, a, b, t, eps, f);
+            }
+        }
+        // Close episodes that ended more than the gap ago.
+        let gap = m.impact_gap_s;
+        self.episodes.retain(|e| t - e.last_t <= gap);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn pair(&mut self, m: &ContactModel, cars: &[CarModel], st: &[CarState], a: usize, b: usize, t: f64, eps: f64, f: &mut [[f64; 3]]) {
+        self.narrow_tests += 1;
+        let (sa, sb) = (&st[a], &st[b]);
+        let pos1 = Isometry2::new(sa.pos, sa.psi);
+        let pos2 = Isometry2::new(sb.pos, sb.psi);
+        let Some(mut c) = contact_cuboid_cuboid(&pos1.inv_mul(&pos2), &self.shapes[a], &self.shapes[b], 0.0) else {
+            return;
+        };
+        if c.dist >= 0.0 {
+            return;
+        }
+        c.transform_by_mut(&pos1, &pos2);
+        let pen = -c.dist;
+        let nrm = c.normal1.into_inner();
+        let p = (c.point1.coords + c.point2.coords) * 0.5;
+        let vrel = point_velocity(sb, p) - point_velocity(sa, p);
+        let closing = -vrel.dot(&nrm);
+        let (ma, mb) = (cars[a].mass_kg, cars[b].mass_kg);
+        let damping = 2.0 * m.damping_ratio * (m.stiffness_n_per_m * ma * mb / (ma + mb)).sqrt();
+        let fn_ = (m.stiffness_n_per_m * pen + damping * closing).max(0.0);
+        let vt = vrel - nrm * vrel.dot(&nrm);
+        let ft = coulomb(vt, vt.norm(), m.mu * fn_, eps);
+        let fb = nrm * fn_ + ft;
+        let (ra, rb) = (p - sa.pos, p - sb.pos);
+        f[a][0] -= fb.x;
+        f[a][1] -= fb.y;
+        f[a][2] -= cross(ra, fb);
+        f[b][0] += fb.x;
+        f[b][1] += fb.y;
+        f[b][2] += cross(rb, fb);
+        self.record(a, b, t, closing, fn_, m.impact_gap_s);
+    }
+
+    fn record(&mut self, a: usize, b: usize, t: f64, closing: f64, force: f64, gap: f64) {
+        if let Some(e) = self.episodes.iter_mut().find(|e| e.a == a && e.b == b && t - e.last_t <= gap) {
+            e.last_t = t;
+            let imp = &mut self.impacts[e.impact];
+            imp.peak_force_n = imp.peak_force_n.max(force);
+            return;
+        }
+        let cars = [a + 1, b + 1];
+        let kind = if self.impacts.iter().any(|i| i.cars == cars) { ImpactKind::Secondary } else { ImpactKind::Initial };
+        self.impacts.push(Impact { cars, time_s: t, closing_speed_m_per_s: closing, peak_force_n: force, kind });
+        self.episodes.push(Episode { a, b, impact: self.impacts.len() - 1, last_t: t });
+    }
+
+    /// Penalty energy stored in all overlaps, J (every pair tested: for checks only).
+    pub fn energy(&self, m: &ContactModel, st: &[CarState]) -> f64 {
+        let mut e = 0.0;
+        for a in 0..st.len() {
+            for b in a + 1..st.len() {
+                let pos1 = Isometry2::new(st[a].pos, st[a].psi);
+                let pos2 = Isometry2::new(st[b].pos, st[b].psi);
+                if let Some(c) = contact_cuboid_cuboid(&pos1.inv_mul(&pos2), &self.shapes[a], &self.shapes[b], 0.0) {
+                    if c.dist < 0.0 {
+                        e += 0.5 * m.stiffness_n_per_m * c.dist * c.dist;
+                    }
+                }
+            }
+        }
+        e
+    }
+}

@@ -1,0 +1,425 @@
+//! Compiled planar model: every input checked and converted to SI once, here.
+//! The `Model` is immutable and shared by all runs of a `--vary` study.
+//!
+//! Defaults chosen where the reference (ref: shared/reference/planar-derailment.md)
+//! gives no value are named `DEFAULT_*` below, each with its reason.
+
+use super::coupler::CouplerModel;
+use super::friction::{FrictionModel, GroundFriction, Stribeck};
+use super::spec::{CarSpec, FrictionModelSpec, ScenarioSpec};
+use crate::error::Result;
+use crate::spec::validate::Ctx;
+
+/// Standard gravity, m/s².
+pub const G: f64 = 9.80665;
+/// Exact unit conversions to SI.
+pub mod units {
+    /// m per ft.
+    pub const FT: f64 = 0.3048;
+    /// kg per lb.
+    pub const LB: f64 = 0.453_592_37;
+    /// N per lbf.
+    pub const LBF: f64 = 4.448_221_615_260_5;
+    /// (m/s) per mph.
+    pub const MPH: f64 = 0.447_04;
+    /// (m/s) per (km/h).
+    pub const KMH: f64 = 1.0 / 3.6;
+    /// (N/m) per (lbf/ft).
+    pub const LBF_PER_FT: f64 = LBF / FT;
+    /// N·m per lbf·ft.
+    pub const LBF_FT: f64 = LBF * FT;
+}
+
+/// Time-step safety factor: fraction of the explicit stability limit (see [`Model::dt_s`]).
+pub const DEFAULT_STEP_SAFETY: f64 = 0.3;
+/// Largest step, s; keeps slow scenarios (no stiff couplers) resolved.
+pub const DEFAULT_MAX_STEP_S: f64 = 0.01;
+/// Stop criterion, m/s: a car moving slower than this is at rest.
+pub const DEFAULT_STOP_SPEED: f64 = 0.05;
+/// The reference reports coupler statistics over the first 20 couplers.
+pub const DEFAULT_STATS_COUPLERS: usize = 20;
+/// Axial coupler damping ratio: a small value so draft-gear ringing dies out
+/// (the reference gives stiffness only; set 0 for a pure spring).
+pub const DEFAULT_COUPLER_DAMPING: f64 = 0.05;
+/// Lateral rail restraint per truck on track, N/m: the order of a track panel's
+/// lateral stiffness; only keeps on-track trucks on the centre line.
+pub const DEFAULT_RAIL_STIFFNESS: f64 = 5.0e7;
+/// Rail restraint damping ratio.
+pub const DEFAULT_RAIL_DAMPING: f64 = 0.5;
+/// Car–car penalty stiffness, N/m: the order of car-body/tank-head crush stiffness.
+pub const DEFAULT_CONTACT_STIFFNESS: f64 = 5.0e7;
+/// Car–car normal damping ratio (restitution ≈ 0.5).
+pub const DEFAULT_CONTACT_DAMPING: f64 = 0.2;
+/// Steel-on-steel sliding friction between car bodies.
+pub const DEFAULT_CONTACT_MU: f64 = 0.3;
+/// Contacts of one pair closer together than this form one impact, s.
+pub const DEFAULT_IMPACT_GAP_S: f64 = 0.1;
+/// Rollover uses lateral acceleration low-passed over this, s: a penalty-contact
+/// spike of a few ms cannot tip a car; a sustained push can.
+pub const DEFAULT_ROLLOVER_FILTER_S: f64 = 0.1;
+/// Friction ramps to zero below this slip speed, m/s.
+pub const DEFAULT_REG_SPEED: f64 = 0.01;
+/// MCAP pose rate, Hz.
+pub const DEFAULT_SAMPLE_RATE: f64 = 30.0;
+
+/// One rigid car in the plane.
+#[derive(Debug, Clone)]
+pub struct CarModel {
+    /// Body length, m.
+    pub length_m: f64,
+    /// Body width, m.
+    pub width_m: f64,
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Yaw inertia about the CG, kg·m².
+    pub yaw_inertia_kg_m2: f64,
+    /// Distance from the CG to each truck centre, m (trucks symmetric).
+    pub truck_half_spacing_m: f64,
+    /// CG height, m.
+    pub cg_height_m: f64,
+    /// Lateral contact-point spacing, m.
+    pub contact_spacing_m: f64,
+}
+
+impl CarModel {
+    /// Lateral acceleration at which the car tips: g·(spacing/2)/h_cg, m/s².
+    pub fn rollover_limit_m_per_s2(&self) -> f64 {
+        super::rollover::tipping_limit(self.cg_height_m, self.contact_spacing_m)
+    }
+}
+
+/// Lateral restraint of trucks still on the rails (track centre line y = 0).
+#[derive(Debug, Clone, Copy)]
+pub struct RailModel {
+    /// Stiffness per truck, N/m.
+    pub stiffness_n_per_m: f64,
+    /// Damping ratio against the truck's effective mass.
+    pub damping_ratio: f64,
+}
+
+/// Car–car contact parameters.
+#[derive(Debug, Clone, Copy)]
+pub struct ContactModel {
+    /// Penalty stiffness, N/m.
+    pub stiffness_n_per_m: f64,
+    /// Damping ratio against the pair's reduced mass.
+    pub damping_ratio: f64,
+    /// Coulomb friction coefficient.
+    pub mu: f64,
+    /// Impact grouping gap, s.
+    pub impact_gap_s: f64,
+}
+
+/// Run control, SI.
+#[derive(Debug, Clone)]
+pub struct RunModel {
+    /// Longest simulated time, s.
+    pub duration_s: f64,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Stop speed, m/s.
+    pub stop_speed_m_per_s: f64,
+    /// Number of couplers the statistics cover.
+    pub stats_couplers: usize,
+    /// SVG snapshot times, s.
+    pub snapshot_times_s: Vec<f64>,
+    /// MCAP sample rate, Hz.
+    pub sample_rate_hz: f64,
+}
+
+/// Compiled scenario.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// Scenario name.
+    pub name: String,
+    /// Cars, lead first.
+    pub cars: Vec<CarModel>,
+    /// Coupler design (None: cars uncoupled).
+    pub coupler: Option<CouplerModel>,
+    /// Initial distance between consecutive car ends (the coupler's neutral length), m.
+    pub car_gap_m: f64,
+    /// Axial damping coefficient of coupler i (between car i and i+1, 0-based), N·s/m.
+    pub coupler_damping_n_s_per_m: Vec<f64>,
+    /// Truck friction.
+    pub friction: FrictionModel,
+    /// Rail restraint.
+    pub rail: RailModel,
+    /// Car–car contact.
+    pub contact: ContactModel,
+    /// Rollover filter time constant, s.
+    pub rollover_filter_s: f64,
+    /// Run control.
+    pub run: RunModel,
+    /// Initial speed, m/s.
+    pub speed_m_per_s: f64,
+    /// Initial yaw rate of the lead car, rad/s.
+    pub lead_yaw_rate_rad_per_s: f64,
+}
+
+/// Exactly one of several unit variants of one quantity, converted to SI.
+fn pick(ctx: &Ctx, prefix: &str, opts: &[(&str, Option<f64>, f64)]) -> Result<Option<f64>> {
+    let given: Vec<_> = opts.iter().filter(|o| o.1.is_some()).collect();
+    match given.len() {
+        0 => Ok(None),
+        1 => {
+            let (k, v, f) = given[0];
+            let key = format!("{prefix}{k}");
+            Ok(Some(ctx.finite(&key, v.unwrap_or(0.0))? * f))
+        }
+        _ => Err(ctx.err(
+            &format!("{prefix}{}", given[1].0),
+            format!("give only one of {}", given.iter().map(|g| g.0).collect::<Vec<_>>().join(", ")),
+        )),
+    }
+}
+
+fn need(ctx: &Ctx, prefix: &str, key: &str, v: Option<f64>) -> Result<f64> {
+    v.ok_or_else(|| ctx.err(&format!("{prefix}{key}"), "missing value"))
+}
+
+/// Car quantities of one spec (default or override), SI, each optional.
+struct CarParts {
+    length: Option<f64>,
+    width: Option<f64>,
+    mass: Option<f64>,
+    trucks: Option<f64>,
+    cg: Option<f64>,
+    spacing: Option<f64>,
+    inertia: Option<f64>,
+}
+
+fn car_parts(ctx: &Ctx, p: &str, c: &CarSpec) -> Result<CarParts> {
+    use units::*;
+    Ok(CarParts {
+        length: pick(ctx, p, &[("length_ft", c.length_ft, FT), ("length_m", c.length_m, 1.0)])?,
+        width: pick(ctx, p, &[("width_ft", c.width_ft, FT), ("width_m", c.width_m, 1.0)])?,
+        mass: pick(ctx, p, &[("mass_lb", c.mass_lb, LB), ("mass_kg", c.mass_kg, 1.0)])?,
+        trucks: pick(ctx, p, &[("truck_centers_ft", c.truck_centers_ft, FT), ("truck_centers_m", c.truck_centers_m, 1.0)])?,
+        cg: pick(ctx, p, &[("cg_height_ft", c.cg_height_ft, FT), ("cg_height_m", c.cg_height_m, 1.0)])?,
+        spacing: pick(
+            ctx,
+            p,
+            &[("contact_spacing_ft", c.contact_spacing_ft, FT), ("contact_spacing_m", c.contact_spacing_m, 1.0)],
+        )?,
+        inertia: c.yaw_inertia_kg_m2,
+    })
+}
+
+impl Model {
+    /// Validate `spec` (read from `file`) and convert it to SI.
+    pub fn compile(spec: &ScenarioSpec, file: &str) -> Result<Model> {
+        use units::*;
+        let ctx = Ctx::new(file);
+        // --- consist
+        let n = spec.consist.cars;
+        if n == 0 {
+            return Err(ctx.err("consist.cars", "must be at least 1"));
+        }
+        if spec.consist.car.car.is_some() {
+            return Err(ctx.err("consist.car.car", "`car` belongs in [[consist.override]] only"));
+        }
+        let base = car_parts(&ctx, "consist.car.", &spec.consist.car)?;
+        let mut parts: Vec<(String, CarParts)> = (0..n)
+            .map(|_| {
+                (
+                    "consist.car.".to_string(),
+                    CarParts { length: base.length, width: base.width, mass: base.mass, trucks: base.trucks, cg: base.cg, spacing: base.spacing, inertia: base.inertia },
+                )
+            })
+            .collect();
+        for (k, o) in spec.consist.overrides.iter().enumerate() {
+            let p = format!("consist.override[{k}].");
+            let idx = o.car.ok_or_else(|| ctx.err(&format!("{p}car"), "missing car number (1-based)"))?;
+            if idx == 0 || idx > n {
+                return Err(ctx.err(&format!("{p}car"), format!("car {idx} not in 1..={n}")));
+            }
+            let op = car_parts(&ctx, &p, o)?;
+            let slot = &mut parts[idx - 1];
+            let dst = &mut slot.1;
+            // Keys named in errors follow the override that supplied the value.
+            macro_rules! take {
+                ($f:ident) => {
+                    if op.$f.is_some() {
+                        dst.$f = op.$f;
+                    }
+                };
+            }
+            take!(length);
+            take!(width);
+            take!(mass);
+            take!(trucks);
+            take!(cg);
+            take!(spacing);
+            take!(inertia);
+            slot.0 = p;
+        }
+        let mut cars = Vec::with_capacity(n);
+        for (p, c) in &parts {
+            let length_m = ctx.positive(&format!("{p}length_m"), need(&ctx, p, "length_m", c.length)?)?;
+            let width_m = ctx.positive(&format!("{p}width_m"), need(&ctx, p, "width_m", c.width)?)?;
+            let mass_kg = ctx.positive(&format!("{p}mass_kg"), need(&ctx, p, "mass_kg", c.mass)?)?;
+            let trucks = ctx.non_negative(&format!("{p}truck_centers_m"), need(&ctx, p, "truck_centers_m", c.trucks)?)?;
+            if trucks > length_m {
+                return Err(ctx.err(&format!("{p}truck_centers_m"), "truck centres lie beyond the car ends"));
+            }
+            let cg_height_m = ctx.positive(&format!("{p}cg_height_m"), need(&ctx, p, "cg_height_m", c.cg)?)?;
+            let contact_spacing_m =
+                ctx.positive(&format!("{p}contact_spacing_m"), need(&ctx, p, "contact_spacing_m", c.spacing)?)?;
+            // Slender body: yaw inertia of a thin rod (ref: shared/reference/planar-derailment.md).
+            let yaw_inertia_kg_m2 = match c.inertia {
+                Some(i) => ctx.positive(&format!("{p}yaw_inertia_kg_m2"), i)?,
+                None => mass_kg * length_m * length_m / 12.0,
+            };
+            cars.push(CarModel { length_m, width_m, mass_kg, yaw_inertia_kg_m2, truck_half_spacing_m: 0.5 * trucks, cg_height_m, contact_spacing_m });
+        }
+
+        // --- initial
+        let i = &spec.initial;
+        let speed_m_per_s = pick(
+            &ctx,
+            "initial.",
+            &[("speed_mph", i.speed_mph, MPH), ("speed_kmh", i.speed_kmh, KMH), ("speed_m_per_s", i.speed_m_per_s, 1.0)],
+        )?
+        .ok_or_else(|| ctx.err("initial.speed_mph", "missing initial speed (speed_mph, speed_kmh or speed_m_per_s)"))?;
+        ctx.non_negative("initial.speed_m_per_s", speed_m_per_s)?;
+        let lead_yaw_rate_rad_per_s = pick(
+            &ctx,
+            "initial.",
+            &[
+                ("lead_yaw_rate_deg_per_s", i.lead_yaw_rate_deg_per_s, std::f64::consts::PI / 180.0),
+                ("lead_yaw_rate_rad_per_s", i.lead_yaw_rate_rad_per_s, 1.0),
+            ],
+        )?
+        .unwrap_or(0.0);
+
+        // --- coupler
+        let compiled = CouplerModel::compile(&ctx, &spec.coupler)?;
+        let car_gap_m = compiled.length_m;
+        let coupler = if spec.coupler.enabled == Some(false) { None } else { Some(compiled) };
+        let cd = spec.coupler.damping_ratio.unwrap_or(DEFAULT_COUPLER_DAMPING);
+        ctx.non_negative("coupler.damping_ratio", cd)?;
+        let coupler_damping_n_s_per_m = match &coupler {
+            Some(c) => cars
+                .windows(2)
+                .map(|w| {
+                    let mr = w[0].mass_kg * w[1].mass_kg / (w[0].mass_kg + w[1].mass_kg);
+                    2.0 * cd * (c.stiffness_n_per_m * mr).sqrt()
+                })
+                .collect(),
+            None => vec![0.0; n.saturating_sub(1)],
+        };
+
+        // --- friction
+        let f = &spec.friction;
+        let mu_on = ctx.non_negative("friction.mu_on", f.mu_on)?;
+        let brake_response_s = ctx.non_negative("friction.brake_response_s", f.brake_response_s.unwrap_or(0.0))?;
+        let off = match f.model.unwrap_or(FrictionModelSpec::Coulomb) {
+            FrictionModelSpec::Coulomb => {
+                let mu = f.mu_off.ok_or_else(|| ctx.err("friction.mu_off", "missing (needed by model = \"coulomb\")"))?;
+                GroundFriction::Coulomb { mu: ctx.non_negative("friction.mu_off", mu)? }
+            }
+            FrictionModelSpec::Stribeck => {
+                let s = f.stribeck.as_ref().ok_or_else(|| ctx.err("friction.stribeck", "missing table (needed by model = \"stribeck\")"))?;
+                GroundFriction::Stribeck(Stribeck {
+                    boundary: ctx.non_negative("friction.stribeck.boundary", s.boundary)?,
+                    dynamic: ctx.non_negative("friction.stribeck.dynamic", s.dynamic)?,
+                    stribeck_speed_m_per_s: ctx.positive("friction.stribeck.stribeck_speed_m_per_s", s.stribeck_speed_m_per_s)?,
+                    exponent: ctx.positive("friction.stribeck.exponent", s.exponent.unwrap_or(2.0))?,
+                    viscous_s_per_m: ctx.non_negative("friction.stribeck.viscous_s_per_m", s.viscous_s_per_m.unwrap_or(0.0))?,
+                    ballast_multiplier: ctx.positive("friction.stribeck.ballast_multiplier", s.ballast_multiplier.unwrap_or(1.0))?,
+                })
+            }
+        };
+        if f.stribeck.is_some() && matches!(off, GroundFriction::Coulomb { .. }) {
+            return Err(ctx.err("friction.stribeck", "given but friction.model is not \"stribeck\""));
+        }
+        let reg_user = ctx.positive(
+            "friction.regularisation_speed_m_per_s",
+            f.regularisation_speed_m_per_s.unwrap_or(DEFAULT_REG_SPEED),
+        )?;
+
+        // --- rail, contact, rollover
+        let rail = RailModel {
+            stiffness_n_per_m: ctx.non_negative("rail.lateral_stiffness_n_per_m", spec.rail.lateral_stiffness_n_per_m.unwrap_or(DEFAULT_RAIL_STIFFNESS))?,
+            damping_ratio: ctx.non_negative("rail.damping_ratio", spec.rail.damping_ratio.unwrap_or(DEFAULT_RAIL_DAMPING))?,
+        };
+        let c = &spec.contact;
+        let contact = ContactModel {
+            stiffness_n_per_m: ctx.positive("contact.stiffness_n_per_m", c.stiffness_n_per_m.unwrap_or(DEFAULT_CONTACT_STIFFNESS))?,
+            damping_ratio: ctx.non_negative("contact.damping_ratio", c.damping_ratio.unwrap_or(DEFAULT_CONTACT_DAMPING))?,
+            mu: ctx.non_negative("contact.mu", c.mu.unwrap_or(DEFAULT_CONTACT_MU))?,
+            impact_gap_s: ctx.non_negative("contact.impact_gap_s", c.impact_gap_s.unwrap_or(DEFAULT_IMPACT_GAP_S))?,
+        };
+        let rollover_filter_s = ctx.non_negative("rollover.filter_s", spec.rollover.filter_s.unwrap_or(DEFAULT_ROLLOVER_FILTER_S))?;
+
+        // --- run
+        let r = &spec.run;
+        let duration_s = ctx.positive("run.duration_s", r.duration_s)?;
+        let safety = ctx.positive("run.step_safety", r.step_safety.unwrap_or(DEFAULT_STEP_SAFETY))?;
+        if safety > 1.0 {
+            return Err(ctx.err("run.step_safety", format!("must be at most 1 (the stability limit), got {safety}")));
+        }
+        let max_step = ctx.positive("run.max_step_s", r.max_step_s.unwrap_or(DEFAULT_MAX_STEP_S))?;
+        let stop_user = ctx.positive("run.stop_speed_m_per_s", r.stop_speed_m_per_s.unwrap_or(DEFAULT_STOP_SPEED))?;
+        let stats_couplers = r.stats_couplers.unwrap_or(DEFAULT_STATS_COUPLERS);
+        let snapshot_times_s = match &r.snapshot_times_s {
+            Some(v) => {
+                ctx.finite_all("run.snapshot_times_s", v)?;
+                let mut v = v.clone();
+                v.sort_by(f64::total_cmp);
+                v
+            }
+            None => (0..5).map(|k| duration_s * k as f64 / 4.0).collect(),
+        };
+        let sample_rate_hz = ctx.positive("run.sample_rate_hz", r.sample_rate_hz.unwrap_or(DEFAULT_SAMPLE_RATE))?;
+
+        let dt_s = step_rule(&cars, coupler.as_ref(), &rail, &contact, safety).min(max_step);
+        // Friction ramp wide enough that the explicit step stays stable on it.
+        let mu_max = mu_on.max(off.max_mu());
+        let lever = cars
+            .iter()
+            .map(|c| c.mass_kg * c.truck_half_spacing_m.powi(2) / c.yaw_inertia_kg_m2)
+            .fold(0.0, f64::max);
+        let reg_speed_m_per_s = reg_user.max(mu_max * G * dt_s * (1.0 + lever));
+        let friction = FrictionModel { mu_on, brake_response_s, off, reg_speed_m_per_s };
+        let stop_speed_m_per_s = stop_user.max(2.0 * reg_speed_m_per_s);
+
+        Ok(Model {
+            name: spec.name.clone().unwrap_or_else(|| file.to_string()),
+            cars,
+            coupler,
+            car_gap_m,
+            coupler_damping_n_s_per_m,
+            friction,
+            rail,
+            contact,
+            rollover_filter_s,
+            run: RunModel { duration_s, dt_s, stop_speed_m_per_s, stats_couplers, snapshot_times_s, sample_rate_hz },
+            speed_m_per_s,
+            lead_yaw_rate_rad_per_s,
+        })
+    }
+
+    /// Number of couplers (cars − 1, whether coupled or not).
+    pub fn n_couplers(&self) -> usize {
+        self.cars.len().saturating_sub(1)
+    }
+}
+
+/// Explicit step from the stiffest element and the lightest car.
+///
+/// A force at a car end acts on an effective mass m/(1 + (L/2)²·m/I) = m/4 for a
+/// slender rod; two such ends on one spring, in a chain (highest chain mode twice
+/// the single-pair frequency in ω²) give ω_max = 4·√(k_max/m_min). Semi-implicit
+/// Euler is stable for ω·dt < 2, so dt = safety · 2/ω_max.
+/// k_max covers the coupler, the contact penalty, the rail restraint and the
+/// lateral stiffness of the swing moment at its break limit (dM/dα / L_c²).
+pub fn step_rule(cars: &[CarModel], coupler: Option<&CouplerModel>, rail: &RailModel, contact: &ContactModel, safety: f64) -> f64 {
+    let m_min = cars.iter().map(|c| c.mass_kg).fold(f64::INFINITY, f64::min);
+    let mut k_max = contact.stiffness_n_per_m.max(rail.stiffness_n_per_m);
+    if let Some(c) = coupler {
+        k_max = k_max.max(c.stiffness_n_per_m).max(c.swing_lateral_stiffness_n_per_m());
+    }
+    let omega = 4.0 * (k_max / m_min).sqrt();
+    safety * 2.0 / omega
+}
