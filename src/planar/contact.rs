@@ -1,6 +1,7 @@
 //! Car–car contact: each car body a convex outline (a parry2d `Cuboid`, the
 //! length × width rectangle), penalty normal force with damping and Coulomb
-//! friction at the contact point; impacts recorded with closing speed and peak force.
+//! friction at each point of the contact manifold (stiffness per point);
+//! impacts recorded with closing speed and peak (summed) normal force.
 //!
 //! Broad phase: sort-and-sweep on the x-extent of each car's bounding box. The
 //! order from the previous step is kept and re-sorted by insertion, which is O(n)
@@ -11,7 +12,8 @@ use super::model::{CarModel, ContactModel};
 use super::state::CarState;
 use super::friction::coulomb;
 use nalgebra::{Isometry2, Vector2};
-use parry2d_f64::query::details::contact_cuboid_cuboid;
+use parry2d_f64::query::details::contact_manifold_cuboid_cuboid;
+use parry2d_f64::query::ContactManifold;
 use parry2d_f64::shape::Cuboid;
 use serde::Serialize;
 
@@ -60,6 +62,7 @@ pub struct ContactWorkspace {
     episodes: Vec<Episode>,
     /// Impacts so far, in time order.
     pub impacts: Vec<Impact>,
+    manifold: ContactManifold<(), ()>,
     /// Narrow-phase queries in the last step (for benches and tests of the broad phase).
     pub narrow_tests: usize,
 }
@@ -88,6 +91,7 @@ impl ContactWorkspace {
             max_y: vec![0.0; n],
             episodes: Vec::with_capacity(4 * n + 8),
             impacts: Vec::with_capacity(4 * n + 8),
+            manifold: ContactManifold::new(),
             narrow_tests: 0,
         }
     }
@@ -136,38 +140,49 @@ impl ContactWorkspace {
         self.episodes.retain(|e| t - e.last_t <= gap);
     }
 
+    /// Contact manifold of cars `a`, `b` (up to two points in 2-D: a face-on-face
+    /// contact gets both ends of the overlap, so a square impact makes no spurious yaw).
+    fn manifold(&mut self, st: &[CarState], a: usize, b: usize) -> (Isometry2<f64>, Isometry2<f64>) {
+        let pos1 = Isometry2::new(st[a].pos, st[a].psi);
+        let pos2 = Isometry2::new(st[b].pos, st[b].psi);
+        // Cleared first: the one manifold is reused for every pair, so its
+        // spatial-coherence cache must never serve another pair's points.
+        self.manifold.clear();
+        contact_manifold_cuboid_cuboid(&pos1.inv_mul(&pos2), &self.shapes[a], &self.shapes[b], 0.0, &mut self.manifold);
+        (pos1, pos2)
+    }
+
     #[allow(clippy::too_many_arguments)]
     fn pair(&mut self, m: &ContactModel, cars: &[CarModel], st: &[CarState], a: usize, b: usize, t: f64, eps: f64, f: &mut [[f64; 3]]) {
         self.narrow_tests += 1;
+        let (pos1, pos2) = self.manifold(st, a, b);
         let (sa, sb) = (&st[a], &st[b]);
-        let pos1 = Isometry2::new(sa.pos, sa.psi);
-        let pos2 = Isometry2::new(sb.pos, sb.psi);
-        let Some(mut c) = contact_cuboid_cuboid(&pos1.inv_mul(&pos2), &self.shapes[a], &self.shapes[b], 0.0) else {
-            return;
-        };
-        if c.dist >= 0.0 {
-            return;
-        }
-        c.transform_by_mut(&pos1, &pos2);
-        let pen = -c.dist;
-        let nrm = c.normal1.into_inner();
-        let p = (c.point1.coords + c.point2.coords) * 0.5;
-        let vrel = point_velocity(sb, p) - point_velocity(sa, p);
-        let closing = -vrel.dot(&nrm);
+        let nrm = pos1.rotation * self.manifold.local_n1;
         let (ma, mb) = (cars[a].mass_kg, cars[b].mass_kg);
         let damping = 2.0 * m.damping_ratio * (m.stiffness_n_per_m * ma * mb / (ma + mb)).sqrt();
-        let fn_ = (m.stiffness_n_per_m * pen + damping * closing).max(0.0);
-        let vt = vrel - nrm * vrel.dot(&nrm);
-        let ft = coulomb(vt, vt.norm(), m.mu * fn_, eps);
-        let fb = nrm * fn_ + ft;
-        let (ra, rb) = (p - sa.pos, p - sb.pos);
-        f[a][0] -= fb.x;
-        f[a][1] -= fb.y;
-        f[a][2] -= cross(ra, fb);
-        f[b][0] += fb.x;
-        f[b][1] += fb.y;
-        f[b][2] += cross(rb, fb);
-        self.record(a, b, t, closing, fn_, m.impact_gap_s);
+        let (mut total, mut closing_max, mut any) = (0.0, f64::NEG_INFINITY, false);
+        for c in self.manifold.points.iter().filter(|c| c.dist < 0.0) {
+            any = true;
+            let p = ((pos1 * c.local_p1).coords + (pos2 * c.local_p2).coords) * 0.5;
+            let vrel = point_velocity(sb, p) - point_velocity(sa, p);
+            let closing = -vrel.dot(&nrm);
+            closing_max = closing_max.max(closing);
+            let fn_ = (m.stiffness_n_per_m * -c.dist + damping * closing).max(0.0);
+            total += fn_;
+            let vt = vrel - nrm * vrel.dot(&nrm);
+            let ft = coulomb(vt, vt.norm(), m.mu * fn_, eps);
+            let fb = nrm * fn_ + ft;
+            let (ra, rb) = (p - sa.pos, p - sb.pos);
+            f[a][0] -= fb.x;
+            f[a][1] -= fb.y;
+            f[a][2] -= cross(ra, fb);
+            f[b][0] += fb.x;
+            f[b][1] += fb.y;
+            f[b][2] += cross(rb, fb);
+        }
+        if any {
+            self.record(a, b, t, closing_max, total, m.impact_gap_s);
+        }
     }
 
     fn record(&mut self, a: usize, b: usize, t: f64, closing: f64, force: f64, gap: f64) {
@@ -184,17 +199,12 @@ impl ContactWorkspace {
     }
 
     /// Penalty energy stored in all overlaps, J (every pair tested: for checks only).
-    pub fn energy(&self, m: &ContactModel, st: &[CarState]) -> f64 {
+    pub fn energy(&mut self, m: &ContactModel, st: &[CarState]) -> f64 {
         let mut e = 0.0;
         for a in 0..st.len() {
             for b in a + 1..st.len() {
-                let pos1 = Isometry2::new(st[a].pos, st[a].psi);
-                let pos2 = Isometry2::new(st[b].pos, st[b].psi);
-                if let Some(c) = contact_cuboid_cuboid(&pos1.inv_mul(&pos2), &self.shapes[a], &self.shapes[b], 0.0) {
-                    if c.dist < 0.0 {
-                        e += 0.5 * m.stiffness_n_per_m * c.dist * c.dist;
-                    }
-                }
+                self.manifold(st, a, b);
+                e += self.manifold.points.iter().filter(|c| c.dist < 0.0).map(|c| 0.5 * m.stiffness_n_per_m * c.dist * c.dist).sum::<f64>();
             }
         }
         e

@@ -33,8 +33,11 @@ pub struct CouplerModel {
     pub torque_slope_nm_per_deg_n: f64,
     /// Polynomial order n.
     pub torque_order: f64,
-    /// Breaks above this |axial force|, N (∞: never).
+    /// Breaks above this tensile force, N (∞: never).
     pub break_force_n: f64,
+    /// Breaks above this compressive force, N (∞: never). Couplers rarely fail in
+    /// buff (they override or the draft gear bottoms), hence a separate limit.
+    pub break_buff_force_n: f64,
     /// Breaks above this |swing moment|, N·m (∞: never).
     pub break_moment_nm: f64,
     /// Axial force saturates here, N (∞: elastic).
@@ -165,6 +168,10 @@ impl CouplerModel {
             }
         };
         let break_force_n = limit(one(("break_force_lbf", s.break_force_lbf, LBF), ("break_force_n", s.break_force_n, 1.0), false)?, "coupler.break_force_n")?;
+        let break_buff_force_n = limit(
+            one(("break_buff_force_lbf", s.break_buff_force_lbf, LBF), ("break_buff_force_n", s.break_buff_force_n, 1.0), false)?,
+            "coupler.break_buff_force_n",
+        )?;
         let break_moment_nm = limit(one(("break_moment_lbf_ft", s.break_moment_lbf_ft, LBF_FT), ("break_moment_nm", s.break_moment_nm, 1.0), false)?, "coupler.break_moment_nm")?;
         let yield_force_n = limit(one(("yield_force_lbf", s.yield_force_lbf, LBF), ("yield_force_n", s.yield_force_n, 1.0), false)?, "coupler.yield_force_n")?;
         let break_stroke_m = limit(s.break_stroke_m, "coupler.break_stroke_m")?;
@@ -176,6 +183,7 @@ impl CouplerModel {
             torque_slope_nm_per_deg_n: slope,
             torque_order: order,
             break_force_n,
+            break_buff_force_n,
             break_moment_nm,
             yield_force_n,
             break_stroke_m,
@@ -253,12 +261,14 @@ impl CouplerModel {
             st.plastic_m += spring.signum() * excess;
             spring = spring.signum() * self.yield_force_n;
         }
-        let axial = if s != 0.0 { spring + c * rate } else { 0.0 };
+        let mut axial = if s != 0.0 { spring + c * rate } else { 0.0 };
+        // A yielding connector transmits at most its yield strength, damping included.
+        axial = axial.clamp(-self.yield_force_n, self.yield_force_n);
         let phi = u.y.atan2(u.x);
         let ma = self.swing_moment(wrap(phi - e.psi_a));
         let mb = self.swing_moment(wrap(phi - e.psi_b));
         let swing = ma.abs().max(mb.abs());
-        let cause = if axial.abs() > self.break_force_n {
+        let cause = if axial > self.break_force_n || -axial > self.break_buff_force_n {
             Some(BreakCause::Force)
         } else if swing > self.break_moment_nm {
             Some(BreakCause::Moment)
@@ -269,6 +279,8 @@ impl CouplerModel {
         };
         if cause.is_some() {
             st.broken = true;
+            // Nothing transmitted: the statistics see zero; the break event keeps the
+            // load that broke it.
             let load = CouplerLoad { axial_n: axial, swing_moment_nm: swing, ..Default::default() };
             return (load, cause);
         }

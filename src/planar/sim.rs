@@ -106,9 +106,13 @@ impl<'m> Sim<'m> {
                 let (pb, vb, rb) = cb.axis_point(0.5 * m.cars[j + 1].length_m);
                 let ends = Ends { pa, va, ra, psi_a: ca.psi, pb, vb, rb, psi_b: cb.psi };
                 let (load, cause) = cm.evaluate(&ends, m.coupler_damping_n_s_per_m[j], &mut st.couplers[j]);
-                if let Some(cause) = cause {
-                    self.obs.record_break(CouplerBreak { coupler: j + 1, cars: [j + 1, j + 2], time_s: t, cause, axial_n: load.axial_n, moment_nm: load.swing_moment_nm });
-                }
+                let load = match cause {
+                    Some(cause) => {
+                        self.obs.record_break(CouplerBreak { coupler: j + 1, cars: [j + 1, j + 2], time_s: t, cause, axial_n: load.axial_n, moment_nm: load.swing_moment_nm });
+                        CouplerLoad::default()
+                    }
+                    None => load,
+                };
                 self.ws.f[j][0] += load.force_a.x;
                 self.ws.f[j][1] += load.force_a.y;
                 self.ws.f[j][2] += load.moment_a;
@@ -179,7 +183,7 @@ impl<'m> Sim<'m> {
 
     /// Mechanical energy: kinetic + coupler (spring, swing) + contact penalty + rail
     /// restraint potential, J. Friction, damping, yielding and breakage only remove it.
-    pub fn energy(&self) -> f64 {
+    pub fn energy(&mut self) -> f64 {
         let m = self.model;
         let st = &self.state;
         let mut e = 0.0;
@@ -202,7 +206,8 @@ impl<'m> Sim<'m> {
                 }
             }
         }
-        e + self.ws.contact.energy(&m.contact, &st.cars)
+        let cars = &self.state.cars;
+        e + self.ws.contact.energy(&m.contact, cars)
     }
 
     /// Total linear momentum, kg·m/s.

@@ -150,10 +150,14 @@ pub struct CouplerSpec {
     pub torque_slope_nm_per_deg_n: Option<f64>,
     /// Polynomial order n of the restoring moment.
     pub torque_order: f64,
-    /// Coupler breaks above this axial force (tension or compression).
+    /// Coupler breaks above this tensile (draft) force.
     pub break_force_lbf: Option<f64>,
-    /// Break force, N.
+    /// Tensile break force, N.
     pub break_force_n: Option<f64>,
+    /// Coupler breaks above this compressive (buff) force (default: never).
+    pub break_buff_force_lbf: Option<f64>,
+    /// Compressive break force, N.
+    pub break_buff_force_n: Option<f64>,
     /// Coupler breaks above this swing moment.
     pub break_moment_lbf_ft: Option<f64>,
     /// Break moment, N·m.
