@@ -48,7 +48,9 @@ fn model(sets: &[&str]) -> derail::planar::Model {
 }
 
 fn scenario(name: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/planar").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios/planar")
+        .join(name)
 }
 
 /// Contract: a single car sliding with Coulomb friction μ from speed v stops after
@@ -56,16 +58,26 @@ fn scenario(name: &str) -> std::path::PathBuf {
 #[test]
 fn coulomb_slide_stops_at_v2_over_2mug() {
     for (mu, v) in [(0.5, 20.0), (0.15, 17.8816)] {
-        let m = model(&[&format!("friction.mu_off={mu}"), &format!("initial.speed_m_per_s={v}")]);
+        let m = model(&[
+            &format!("friction.mu_off={mu}"),
+            &format!("initial.speed_m_per_s={v}"),
+        ]);
         let mut sim = Sim::new(&m);
         while !sim.stopped() {
             sim.step().unwrap();
         }
         let d = sim.state.cars[0].pos.x;
         let want = v * v / (2.0 * mu * G);
-        assert!((d / want - 1.0).abs() < 5e-3, "mu {mu}: stopped after {d} m, closed form {want} m");
+        assert!(
+            (d / want - 1.0).abs() < 5e-3,
+            "mu {mu}: stopped after {d} m, closed form {want} m"
+        );
         let tw = v / (mu * G);
-        assert!((sim.state.t / tw - 1.0).abs() < 1e-2, "stop time {} vs {tw}", sim.state.t);
+        assert!(
+            (sim.state.t / tw - 1.0).abs() < 1e-2,
+            "stop time {} vs {tw}",
+            sim.state.t
+        );
         assert!(sim.state.cars[0].pos.y.abs() < 1e-12 && sim.state.cars[0].psi.abs() < 1e-12);
     }
 }
@@ -95,12 +107,21 @@ fn stribeck_slide_matches_quadrature() {
     let mut s = 0.0;
     for k in 0..=n {
         let u = k as f64 * h;
-        let w = if k == 0 || k == n { 1.0 } else if k % 2 == 1 { 4.0 } else { 2.0 };
+        let w = if k == 0 || k == n {
+            1.0
+        } else if k % 2 == 1 {
+            4.0
+        } else {
+            2.0
+        };
         s += w * u / (mu(u) * G);
     }
     let want = s * h / 3.0;
     let d = sim.state.cars[0].pos.x;
-    assert!((d / want - 1.0).abs() < 5e-3, "slid {d} m, quadrature {want} m");
+    assert!(
+        (d / want - 1.0).abs() < 5e-3,
+        "slid {d} m, quadrature {want} m"
+    );
 }
 
 /// Contract: a coupler's dead band transmits no force inside its play: the lead car
@@ -111,14 +132,23 @@ fn stribeck_slide_matches_quadrature() {
 fn dead_band_transmits_nothing_inside_play() {
     let play = 0.2;
     let v = 0.5;
-    let m = model(&["consist.cars=2", "initial.speed_m_per_s=0.0", &format!("coupler.dead_band_m={play}"), "run.max_step_s=0.0005"]);
+    let m = model(&[
+        "consist.cars=2",
+        "initial.speed_m_per_s=0.0",
+        &format!("coupler.dead_band_m={play}"),
+        "run.max_step_s=0.0005",
+    ]);
     let mut sim = Sim::new(&m);
     sim.state.cars[0].vel = Vector2::new(v, 0.0);
     let t_slack = 0.5 * play / v;
     let dt = m.run.dt_s;
     while sim.state.t < t_slack - 2.0 * dt {
         sim.step().unwrap();
-        assert_eq!(sim.ws.coupler_loads[0].axial_n, 0.0, "force inside play at t = {}", sim.state.t);
+        assert_eq!(
+            sim.ws.coupler_loads[0].axial_n, 0.0,
+            "force inside play at t = {}",
+            sim.state.t
+        );
         assert_eq!(sim.state.cars[1].vel.x, 0.0);
     }
     // Half a period of the two-mass spring after engagement, plus margin.
@@ -126,14 +156,28 @@ fn dead_band_transmits_nothing_inside_play() {
     while sim.state.t < t_slack + std::f64::consts::PI / omega + 0.02 {
         sim.step().unwrap();
     }
-    assert!(sim.ws.coupler_loads[0].axial_n == 0.0, "spring released after the exchange");
-    assert!((sim.state.cars[1].vel.x / v - 1.0).abs() < 1e-2, "trailing car {}", sim.state.cars[1].vel.x);
-    assert!(sim.state.cars[0].vel.x.abs() < 1e-2 * v, "lead car {}", sim.state.cars[0].vel.x);
+    assert!(
+        sim.ws.coupler_loads[0].axial_n == 0.0,
+        "spring released after the exchange"
+    );
+    assert!(
+        (sim.state.cars[1].vel.x / v - 1.0).abs() < 1e-2,
+        "trailing car {}",
+        sim.state.cars[1].vel.x
+    );
+    assert!(
+        sim.state.cars[0].vel.x.abs() < 1e-2 * v,
+        "lead car {}",
+        sim.state.cars[0].vel.x
+    );
 }
 
 fn swing_coupler() -> CouplerModel {
     let m = load_text(
-        &BASE.replace("torque_slope_nm_per_deg_n = 1.0e5\ntorque_order = 2", "torque_slope_lbf_ft_per_deg_n = 1.3e5\ntorque_order = 8"),
+        &BASE.replace(
+            "torque_slope_nm_per_deg_n = 1.0e5\ntorque_order = 2",
+            "torque_slope_lbf_ft_per_deg_n = 1.3e5\ntorque_order = 8",
+        ),
         "t",
         &["consist.cars=2".into()],
     )
@@ -193,7 +237,11 @@ fn swing_moment_balance() {
 /// separates once the set exceeds its stroke.
 #[test]
 fn connector_yield_and_stroke() {
-    let m = model(&["consist.cars=2", "coupler.yield_force_n=150e3", "coupler.break_stroke_m=0.4"]);
+    let m = model(&[
+        "consist.cars=2",
+        "coupler.yield_force_n=150e3",
+        "coupler.break_stroke_m=0.4",
+    ]);
     let c = m.coupler.clone().unwrap();
     let mut st = CouplerState::default();
     let ends = |stretch: f64| Ends {
@@ -222,7 +270,12 @@ fn connector_yield_and_stroke() {
 #[test]
 fn two_car_impact_conserves_momentum() {
     let v = 3.0;
-    let m = model(&["consist.cars=2", "coupler.enabled=false", "initial.speed_m_per_s=0.0", "run.max_step_s=0.0005"]);
+    let m = model(&[
+        "consist.cars=2",
+        "coupler.enabled=false",
+        "initial.speed_m_per_s=0.0",
+        "run.max_step_s=0.0005",
+    ]);
     let mut sim = Sim::new(&m);
     sim.state.cars[1].vel = Vector2::new(v, 0.0);
     let p0 = sim.momentum();
@@ -232,7 +285,10 @@ fn two_car_impact_conserves_momentum() {
     }
     assert!((sim.state.cars[0].vel.x / v - 1.0).abs() < 1e-2);
     assert!(sim.state.cars[1].vel.x.abs() < 1e-2 * v);
-    assert!(sim.state.cars.iter().all(|c| c.psi.abs() < 1e-9), "square impact makes no yaw");
+    assert!(
+        sim.state.cars.iter().all(|c| c.psi.abs() < 1e-9),
+        "square impact makes no yaw"
+    );
     let imp = &sim.ws.contact.impacts;
     assert_eq!(imp.len(), 1);
     assert_eq!(imp[0].cars, [1, 2]);
@@ -240,14 +296,24 @@ fn two_car_impact_conserves_momentum() {
     let k = m.contact.stiffness_n_per_m;
     // Two manifold points of stiffness k each: the face contact acts as 2k.
     let peak = v * (2.0 * k * 30000.0f64).sqrt();
-    assert!((imp[0].peak_force_n / peak - 1.0).abs() < 2e-2, "peak {} vs {peak}", imp[0].peak_force_n);
+    assert!(
+        (imp[0].peak_force_n / peak - 1.0).abs() < 2e-2,
+        "peak {} vs {peak}",
+        imp[0].peak_force_n
+    );
 }
 
 /// Contract: a damped, frictional, oblique two-car impact still conserves linear
 /// momentum at every step.
 #[test]
 fn oblique_damped_impact_conserves_momentum() {
-    let m = model(&["consist.cars=2", "coupler.enabled=false", "initial.speed_m_per_s=0.0", "contact.damping_ratio=0.3", "contact.mu=0.4"]);
+    let m = model(&[
+        "consist.cars=2",
+        "coupler.enabled=false",
+        "initial.speed_m_per_s=0.0",
+        "contact.damping_ratio=0.3",
+        "contact.mu=0.4",
+    ]);
     let mut sim = Sim::new(&m);
     sim.state.cars[1].vel = Vector2::new(4.0, 1.0);
     sim.state.cars[1].psi = 0.3;
@@ -288,7 +354,10 @@ fn energy_never_increases() {
 #[test]
 fn rollover_from_sideways_slide() {
     for (mu, rolls) in [(0.5, true), (0.3, false)] {
-        let m = model(&["initial.speed_m_per_s=0.0", &format!("friction.mu_off={mu}")]);
+        let m = model(&[
+            "initial.speed_m_per_s=0.0",
+            &format!("friction.mu_off={mu}"),
+        ]);
         let mut sim = Sim::new(&m);
         sim.state.cars[0].vel = Vector2::new(0.0, 8.0);
         while !sim.stopped() {
@@ -303,7 +372,11 @@ fn rollover_from_sideways_slide() {
 /// front truck, L + L_c − 2a behind it (a: CG to truck centre), derails at that over v.
 #[test]
 fn trucks_derail_at_pod() {
-    let m = model(&["consist.cars=2", "initial.speed_m_per_s=10.0", "run.duration_s=3.0"]);
+    let m = model(&[
+        "consist.cars=2",
+        "initial.speed_m_per_s=10.0",
+        "run.duration_s=3.0",
+    ]);
     let mut sim = Sim::new(&m);
     let dist = 20.0 + 1.0 - 14.0;
     while !sim.state.trucks_off[1][0] {
@@ -320,14 +393,23 @@ fn broad_phase_is_linear() {
     let m = load(&scenario("tank-100.toml"), &[]).unwrap();
     let mut sim = Sim::new(&m);
     sim.step().unwrap();
-    assert!(sim.ws.contact.narrow_tests < 2 * m.cars.len(), "{} tests", sim.ws.contact.narrow_tests);
+    assert!(
+        sim.ws.contact.narrow_tests < 2 * m.cars.len(),
+        "{} tests",
+        sim.ws.contact.narrow_tests
+    );
 }
 
 /// Contract: every shipped scenario compiles; the 30-car baseline runs to a stop
 /// within its duration with between 1 and 30 derailed cars and finite outputs.
 #[test]
 fn shipped_scenarios_run() {
-    for n in ["tank-30.toml", "tank-100.toml", "tank-30-lumped.toml", "emu320-double.toml"] {
+    for n in [
+        "tank-30.toml",
+        "tank-100.toml",
+        "tank-30-lumped.toml",
+        "emu320-double.toml",
+    ] {
         load(&scenario(n), &[]).unwrap_or_else(|e| panic!("{n}: {e}"));
     }
     let m = load(&scenario("tank-30.toml"), &[]).unwrap();
@@ -341,7 +423,10 @@ fn shipped_scenarios_run() {
 #[test]
 fn study_independent_of_thread_count() {
     let text = std::fs::read_to_string(scenario("tank-30.toml")).unwrap();
-    let varies = [Vary::parse("initial.speed_mph=30:40:10").unwrap(), Vary::parse("coupler.dead_band_ft=0:0.5:0.5").unwrap()];
+    let varies = [
+        Vary::parse("initial.speed_mph=30:40:10").unwrap(),
+        Vary::parse("coupler.dead_band_ft=0:0.5:0.5").unwrap(),
+    ];
     let run = |threads| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -358,14 +443,21 @@ fn study_independent_of_thread_count() {
 /// Contract: `--vary` rejects malformed ranges by name.
 #[test]
 fn vary_parse() {
-    assert_eq!(Vary::parse("a.b=1:2:0.5").unwrap().values(), vec![1.0, 1.5, 2.0]);
+    assert_eq!(
+        Vary::parse("a.b=1:2:0.5").unwrap().values(),
+        vec![1.0, 1.5, 2.0]
+    );
     assert!(Vary::parse("a.b=1:2").is_err());
     assert!(Vary::parse("a.b=2:1:1").is_err());
     assert!(Vary::parse("a.b=1:2:0").is_err());
 }
 
 fn cli(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_derail")).arg("planar").args(args).output().unwrap()
+    std::process::Command::new(env!("CARGO_BIN_EXE_derail"))
+        .arg("planar")
+        .args(args)
+        .output()
+        .unwrap()
 }
 
 /// Contract: bad input exits 2 with one line naming file/option, key and reason:
@@ -375,8 +467,14 @@ fn cli_bad_input_exit_2() {
     let sc = scenario("tank-30.toml");
     let sc = sc.to_str().unwrap();
     for (args, needle) in [
-        (vec!["--scenario", sc, "--set", "coupler.stiffnes_lbf_per_ft=1"], "stiffnes_lbf_per_ft"),
-        (vec!["--scenario", sc, "--set", "friction.mu_off=-1"], "friction.mu_off"),
+        (
+            vec!["--scenario", sc, "--set", "coupler.stiffnes_lbf_per_ft=1"],
+            "stiffnes_lbf_per_ft",
+        ),
+        (
+            vec!["--scenario", sc, "--set", "friction.mu_off=-1"],
+            "friction.mu_off",
+        ),
         (vec!["--scenario", sc, "--set", "nonsense"], "--set"),
         (vec!["--scenario", "/nonexistent.toml"], "/nonexistent.toml"),
     ] {
@@ -395,7 +493,13 @@ fn cli_json_and_svg() {
     std::fs::create_dir_all(&dir).unwrap();
     let svg = dir.join("p.svg");
     let sc = scenario("tank-30.toml");
-    let o = cli(&["--scenario", sc.to_str().unwrap(), "--json", "--svg", svg.to_str().unwrap()]);
+    let o = cli(&[
+        "--scenario",
+        sc.to_str().unwrap(),
+        "--json",
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     for k in [
@@ -429,11 +533,22 @@ fn cli_json_and_svg() {
 /// never rises above its earlier minimum by more than 0.1 % of E(0).
 #[test]
 fn energy_without_dissipation_is_bounded() {
-    let base = ["consist.cars=5", "initial.speed_m_per_s=10.0", "initial.lead_yaw_rate_rad_per_s=0.4", "coupler.dead_band_m=0.1", "rail.lateral_stiffness_n_per_m=5e6", "rail.damping_ratio=0.0"];
+    let base = [
+        "consist.cars=5",
+        "initial.speed_m_per_s=10.0",
+        "initial.lead_yaw_rate_rad_per_s=0.4",
+        "coupler.dead_band_m=0.1",
+        "rail.lateral_stiffness_n_per_m=5e6",
+        "rail.damping_ratio=0.0",
+    ];
     for damped in [false, true] {
         let mut sets: Vec<&str> = base.to_vec();
         if damped {
-            sets.extend(["coupler.damping_ratio=0.1", "contact.damping_ratio=0.2", "rail.damping_ratio=0.5"]);
+            sets.extend([
+                "coupler.damping_ratio=0.1",
+                "contact.damping_ratio=0.2",
+                "rail.damping_ratio=0.5",
+            ]);
         }
         let m = model(&sets);
         let mut sim = Sim::new(&m);
@@ -446,7 +561,10 @@ fn energy_without_dissipation_is_bounded() {
             rise = rise.max((e - lowest) / e0);
             lowest = lowest.min(e);
         }
-        eprintln!("damped {damped}: |E/E0-1| ≤ {dev:e}, rise {rise:e}, impacts {}", sim.ws.contact.impacts.len());
+        eprintln!(
+            "damped {damped}: |E/E0-1| ≤ {dev:e}, rise {rise:e}, impacts {}",
+            sim.ws.contact.impacts.len()
+        );
         if damped {
             assert!(rise < 1e-3, "rise {rise}");
         } else {

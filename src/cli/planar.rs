@@ -45,9 +45,14 @@ fn write_atomic(path: &Path, text: &[u8]) -> crate::Result<()> {
 /// Run the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let file = args.scenario.display().to_string();
-    let text = std::fs::read_to_string(&args.scenario).map_err(|e| Error::input(&file, "-", format!("cannot read file: {e}")))?;
+    let text = std::fs::read_to_string(&args.scenario)
+        .map_err(|e| Error::input(&file, "-", format!("cannot read file: {e}")))?;
     if !args.varies.is_empty() {
-        let varies = args.varies.iter().map(|v| vary::Vary::parse(v)).collect::<crate::Result<Vec<_>>>()?;
+        let varies = args
+            .varies
+            .iter()
+            .map(|v| vary::Vary::parse(v))
+            .collect::<crate::Result<Vec<_>>>()?;
         let st = vary::study(&text, &file, &args.sets, &varies)?;
         let csv_path = args.vary_out.with_extension("csv");
         let svg_path = args.vary_out.with_extension("svg");
@@ -61,7 +66,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let model = planar::load_text(&text, &file, &args.sets)?;
     if let Some(out) = &args.out {
         // The shared MCAP writer (src/output/mcap.rs) is not in this branch yet.
-        return Err(Error::input("--out", out.display().to_string(), "MCAP output is not supported yet").into());
+        return Err(Error::input(
+            "--out",
+            out.display().to_string(),
+            "MCAP output is not supported yet",
+        )
+        .into());
     }
     let mut rec = Recording::default();
     let want_rec = args.svg.is_some();
@@ -69,7 +79,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let x_pod = sim.state.x_pod;
     let summary = sim.run(if want_rec { Some(&mut rec) } else { None })?;
     if let Some(path) = &args.svg {
-        write_atomic(path, svg::pileup(&model, &rec, &model.run.snapshot_times_s, x_pod).as_bytes())?;
+        write_atomic(
+            path,
+            svg::pileup(&model, &rec, &model.run.snapshot_times_s, x_pod).as_bytes(),
+        )?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);

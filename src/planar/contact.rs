@@ -8,9 +8,9 @@
 //! when cars barely change order, so a long consist costs O(n) pair tests, not
 //! O(n²). The whole step allocates nothing (buffers are sized once).
 
+use super::friction::coulomb;
 use super::model::{CarModel, ContactModel};
 use super::state::CarState;
-use super::friction::coulomb;
 use nalgebra::{Isometry2, Vector2};
 use parry2d_f64::query::details::contact_manifold_cuboid_cuboid;
 use parry2d_f64::query::ContactManifold;
@@ -83,7 +83,10 @@ impl ContactWorkspace {
     pub fn new(cars: &[CarModel]) -> Self {
         let n = cars.len();
         ContactWorkspace {
-            shapes: cars.iter().map(|c| Cuboid::new(Vector2::new(0.5 * c.length_m, 0.5 * c.width_m))).collect(),
+            shapes: cars
+                .iter()
+                .map(|c| Cuboid::new(Vector2::new(0.5 * c.length_m, 0.5 * c.width_m)))
+                .collect(),
             order: (0..n).collect(),
             min_x: vec![0.0; n],
             max_x: vec![0.0; n],
@@ -117,7 +120,15 @@ impl ContactWorkspace {
     }
 
     /// Add contact forces to `f` ([fx, fy, mz] per car) and record impacts at time `t`.
-    pub fn forces(&mut self, m: &ContactModel, cars: &[CarModel], st: &[CarState], t: f64, eps: f64, f: &mut [[f64; 3]]) {
+    pub fn forces(
+        &mut self,
+        m: &ContactModel,
+        cars: &[CarModel],
+        st: &[CarState],
+        t: f64,
+        eps: f64,
+        f: &mut [[f64; 3]],
+    ) {
         self.update_bounds(cars, st);
         self.narrow_tests = 0;
         let n = self.order.len();
@@ -142,18 +153,39 @@ impl ContactWorkspace {
 
     /// Contact manifold of cars `a`, `b` (up to two points in 2-D: a face-on-face
     /// contact gets both ends of the overlap, so a square impact makes no spurious yaw).
-    fn manifold(&mut self, st: &[CarState], a: usize, b: usize) -> (Isometry2<f64>, Isometry2<f64>) {
+    fn manifold(
+        &mut self,
+        st: &[CarState],
+        a: usize,
+        b: usize,
+    ) -> (Isometry2<f64>, Isometry2<f64>) {
         let pos1 = Isometry2::new(st[a].pos, st[a].psi);
         let pos2 = Isometry2::new(st[b].pos, st[b].psi);
         // Cleared first: the one manifold is reused for every pair, so its
         // spatial-coherence cache must never serve another pair's points.
         self.manifold.clear();
-        contact_manifold_cuboid_cuboid(&pos1.inv_mul(&pos2), &self.shapes[a], &self.shapes[b], 0.0, &mut self.manifold);
+        contact_manifold_cuboid_cuboid(
+            &pos1.inv_mul(&pos2),
+            &self.shapes[a],
+            &self.shapes[b],
+            0.0,
+            &mut self.manifold,
+        );
         (pos1, pos2)
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn pair(&mut self, m: &ContactModel, cars: &[CarModel], st: &[CarState], a: usize, b: usize, t: f64, eps: f64, f: &mut [[f64; 3]]) {
+    fn pair(
+        &mut self,
+        m: &ContactModel,
+        cars: &[CarModel],
+        st: &[CarState],
+        a: usize,
+        b: usize,
+        t: f64,
+        eps: f64,
+        f: &mut [[f64; 3]],
+    ) {
         self.narrow_tests += 1;
         let (pos1, pos2) = self.manifold(st, a, b);
         let (sa, sb) = (&st[a], &st[b]);
@@ -186,16 +218,35 @@ impl ContactWorkspace {
     }
 
     fn record(&mut self, a: usize, b: usize, t: f64, closing: f64, force: f64, gap: f64) {
-        if let Some(e) = self.episodes.iter_mut().find(|e| e.a == a && e.b == b && t - e.last_t <= gap) {
+        if let Some(e) = self
+            .episodes
+            .iter_mut()
+            .find(|e| e.a == a && e.b == b && t - e.last_t <= gap)
+        {
             e.last_t = t;
             let imp = &mut self.impacts[e.impact];
             imp.peak_force_n = imp.peak_force_n.max(force);
             return;
         }
         let cars = [a + 1, b + 1];
-        let kind = if self.impacts.iter().any(|i| i.cars == cars) { ImpactKind::Secondary } else { ImpactKind::Initial };
-        self.impacts.push(Impact { cars, time_s: t, closing_speed_m_per_s: closing, peak_force_n: force, kind });
-        self.episodes.push(Episode { a, b, impact: self.impacts.len() - 1, last_t: t });
+        let kind = if self.impacts.iter().any(|i| i.cars == cars) {
+            ImpactKind::Secondary
+        } else {
+            ImpactKind::Initial
+        };
+        self.impacts.push(Impact {
+            cars,
+            time_s: t,
+            closing_speed_m_per_s: closing,
+            peak_force_n: force,
+            kind,
+        });
+        self.episodes.push(Episode {
+            a,
+            b,
+            impact: self.impacts.len() - 1,
+            last_t: t,
+        });
     }
 
     /// Penalty energy stored in all overlaps, J (every pair tested: for checks only).
@@ -204,7 +255,13 @@ impl ContactWorkspace {
         for a in 0..st.len() {
             for b in a + 1..st.len() {
                 self.manifold(st, a, b);
-                e += self.manifold.points.iter().filter(|c| c.dist < 0.0).map(|c| 0.5 * m.stiffness_n_per_m * c.dist * c.dist).sum::<f64>();
+                e += self
+                    .manifold
+                    .points
+                    .iter()
+                    .filter(|c| c.dist < 0.0)
+                    .map(|c| 0.5 * m.stiffness_n_per_m * c.dist * c.dist)
+                    .sum::<f64>();
             }
         }
         e

@@ -127,39 +127,75 @@ impl CouplerModel {
     /// spacing of the car ends).
     pub fn compile(ctx: &Ctx, s: &CouplerSpec) -> Result<CouplerModel> {
         use units::*;
-        let one = |a: (&str, Option<f64>, f64), b: (&str, Option<f64>, f64), required: bool| -> Result<Option<f64>> {
+        let one = |a: (&str, Option<f64>, f64),
+                   b: (&str, Option<f64>, f64),
+                   required: bool|
+         -> Result<Option<f64>> {
             match (a.1, b.1) {
-                (Some(_), Some(_)) => Err(ctx.err(&format!("coupler.{}", b.0), format!("give only one of {}, {}", a.0, b.0))),
+                (Some(_), Some(_)) => Err(ctx.err(
+                    &format!("coupler.{}", b.0),
+                    format!("give only one of {}, {}", a.0, b.0),
+                )),
                 (Some(v), None) => Ok(Some(ctx.finite(&format!("coupler.{}", a.0), v)? * a.2)),
                 (None, Some(v)) => Ok(Some(ctx.finite(&format!("coupler.{}", b.0), v)? * b.2)),
-                (None, None) if required => Err(ctx.err(&format!("coupler.{}", a.0), format!("missing (or {})", b.0))),
+                (None, None) if required => {
+                    Err(ctx.err(&format!("coupler.{}", a.0), format!("missing (or {})", b.0)))
+                }
                 (None, None) => Ok(None),
             }
         };
-        let length_m = one(("length_ft", s.length_ft, FT), ("length_m", s.length_m, 1.0), true)?.unwrap_or(0.0);
+        let length_m = one(
+            ("length_ft", s.length_ft, FT),
+            ("length_m", s.length_m, 1.0),
+            true,
+        )?
+        .unwrap_or(0.0);
         ctx.positive("coupler.length_m", length_m)?;
-        let play = one(("dead_band_ft", s.dead_band_ft, FT), ("dead_band_m", s.dead_band_m, 1.0), true)?.unwrap_or(0.0);
+        let play = one(
+            ("dead_band_ft", s.dead_band_ft, FT),
+            ("dead_band_m", s.dead_band_m, 1.0),
+            true,
+        )?
+        .unwrap_or(0.0);
         ctx.non_negative("coupler.dead_band_m", play)?;
         if play >= 2.0 * length_m {
-            return Err(ctx.err("coupler.dead_band_m", "free play must be shorter than twice the coupler length"));
+            return Err(ctx.err(
+                "coupler.dead_band_m",
+                "free play must be shorter than twice the coupler length",
+            ));
         }
-        let k = one(("stiffness_lbf_per_ft", s.stiffness_lbf_per_ft, LBF_PER_FT), ("stiffness_n_per_m", s.stiffness_n_per_m, 1.0), true)?
-            .unwrap_or(0.0);
+        let k = one(
+            ("stiffness_lbf_per_ft", s.stiffness_lbf_per_ft, LBF_PER_FT),
+            ("stiffness_n_per_m", s.stiffness_n_per_m, 1.0),
+            true,
+        )?
+        .unwrap_or(0.0);
         ctx.positive("coupler.stiffness_n_per_m", k)?;
         let swing = ctx.non_negative("coupler.max_swing_deg", s.max_swing_deg)?;
         if swing >= 90.0 {
             return Err(ctx.err("coupler.max_swing_deg", "must be below 90°"));
         }
         let slope = one(
-            ("torque_slope_lbf_ft_per_deg_n", s.torque_slope_lbf_ft_per_deg_n, LBF_FT),
-            ("torque_slope_nm_per_deg_n", s.torque_slope_nm_per_deg_n, 1.0),
+            (
+                "torque_slope_lbf_ft_per_deg_n",
+                s.torque_slope_lbf_ft_per_deg_n,
+                LBF_FT,
+            ),
+            (
+                "torque_slope_nm_per_deg_n",
+                s.torque_slope_nm_per_deg_n,
+                1.0,
+            ),
             true,
         )?
         .unwrap_or(0.0);
         ctx.non_negative("coupler.torque_slope_nm_per_deg_n", slope)?;
         let order = ctx.positive("coupler.torque_order", s.torque_order)?;
         if order < 1.0 {
-            return Err(ctx.err("coupler.torque_order", "must be at least 1 (moment must start from zero at the limit)"));
+            return Err(ctx.err(
+                "coupler.torque_order",
+                "must be at least 1 (moment must start from zero at the limit)",
+            ));
         }
         let limit = |v: Option<f64>, key: &str| -> Result<f64> {
             match v {
@@ -167,13 +203,38 @@ impl CouplerModel {
                 None => Ok(f64::INFINITY),
             }
         };
-        let break_force_n = limit(one(("break_force_lbf", s.break_force_lbf, LBF), ("break_force_n", s.break_force_n, 1.0), false)?, "coupler.break_force_n")?;
+        let break_force_n = limit(
+            one(
+                ("break_force_lbf", s.break_force_lbf, LBF),
+                ("break_force_n", s.break_force_n, 1.0),
+                false,
+            )?,
+            "coupler.break_force_n",
+        )?;
         let break_buff_force_n = limit(
-            one(("break_buff_force_lbf", s.break_buff_force_lbf, LBF), ("break_buff_force_n", s.break_buff_force_n, 1.0), false)?,
+            one(
+                ("break_buff_force_lbf", s.break_buff_force_lbf, LBF),
+                ("break_buff_force_n", s.break_buff_force_n, 1.0),
+                false,
+            )?,
             "coupler.break_buff_force_n",
         )?;
-        let break_moment_nm = limit(one(("break_moment_lbf_ft", s.break_moment_lbf_ft, LBF_FT), ("break_moment_nm", s.break_moment_nm, 1.0), false)?, "coupler.break_moment_nm")?;
-        let yield_force_n = limit(one(("yield_force_lbf", s.yield_force_lbf, LBF), ("yield_force_n", s.yield_force_n, 1.0), false)?, "coupler.yield_force_n")?;
+        let break_moment_nm = limit(
+            one(
+                ("break_moment_lbf_ft", s.break_moment_lbf_ft, LBF_FT),
+                ("break_moment_nm", s.break_moment_nm, 1.0),
+                false,
+            )?,
+            "coupler.break_moment_nm",
+        )?;
+        let yield_force_n = limit(
+            one(
+                ("yield_force_lbf", s.yield_force_lbf, LBF),
+                ("yield_force_n", s.yield_force_n, 1.0),
+                false,
+            )?,
+            "coupler.yield_force_n",
+        )?;
         let break_stroke_m = limit(s.break_stroke_m, "coupler.break_stroke_m")?;
         Ok(CouplerModel {
             length_m,
@@ -219,7 +280,9 @@ impl CouplerModel {
         if x <= 0.0 {
             return 0.0;
         }
-        self.torque_slope_nm_per_deg_n * x.powf(self.torque_order + 1.0) / (self.torque_order + 1.0) * std::f64::consts::PI / 180.0
+        self.torque_slope_nm_per_deg_n * x.powf(self.torque_order + 1.0) / (self.torque_order + 1.0)
+            * std::f64::consts::PI
+            / 180.0
     }
 
     /// Lateral stiffness of the swing moment at its largest admissible angle,
@@ -233,14 +296,23 @@ impl CouplerModel {
         } else {
             UNLIMITED_SWING_EXCESS_DEG
         };
-        let dm_dalpha = self.torque_slope_nm_per_deg_n * self.torque_order * x.powf(self.torque_order - 1.0) * 180.0 / std::f64::consts::PI;
+        let dm_dalpha = self.torque_slope_nm_per_deg_n
+            * self.torque_order
+            * x.powf(self.torque_order - 1.0)
+            * 180.0
+            / std::f64::consts::PI;
         dm_dalpha / (self.length_m * self.length_m)
     }
 
     /// Forces of one coupler for ends `e`, axial damping `c` (N·s/m); updates the
     /// permanent set and breakage in `st`. Returns the break cause the moment it
     /// breaks (the coupler then transmits nothing, from this evaluation on).
-    pub fn evaluate(&self, e: &Ends, c: f64, st: &mut CouplerState) -> (CouplerLoad, Option<BreakCause>) {
+    pub fn evaluate(
+        &self,
+        e: &Ends,
+        c: f64,
+        st: &mut CouplerState,
+    ) -> (CouplerLoad, Option<BreakCause>) {
         if st.broken {
             return (CouplerLoad::default(), None);
         }
@@ -281,7 +353,11 @@ impl CouplerModel {
             st.broken = true;
             // Nothing transmitted: the statistics see zero; the break event keeps the
             // load that broke it.
-            let load = CouplerLoad { axial_n: axial, swing_moment_nm: swing, ..Default::default() };
+            let load = CouplerLoad {
+                axial_n: axial,
+                swing_moment_nm: swing,
+                ..Default::default()
+            };
             return (load, cause);
         }
         // Massless link: end moments M_a + M_b must be balanced by a shear (M_a+M_b)/ℓ.
@@ -308,6 +384,8 @@ impl CouplerModel {
         let len = d.norm();
         let s = self.engaged(len - self.length_m - st.plastic_m);
         let phi = d.y.atan2(d.x);
-        0.5 * self.stiffness_n_per_m * s * s + self.swing_energy(wrap(phi - e.psi_a)) + self.swing_energy(wrap(phi - e.psi_b))
+        0.5 * self.stiffness_n_per_m * s * s
+            + self.swing_energy(wrap(phi - e.psi_a))
+            + self.swing_energy(wrap(phi - e.psi_b))
     }
 }

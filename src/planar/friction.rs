@@ -31,7 +31,9 @@ impl Stribeck {
     pub fn mu(&self, v: f64) -> f64 {
         let x = (v / self.stribeck_speed_m_per_s).powf(self.exponent);
         self.ballast_multiplier
-            * (self.dynamic + (self.boundary - self.dynamic) * (-x).exp() + self.viscous_s_per_m * v)
+            * (self.dynamic
+                + (self.boundary - self.dynamic) * (-x).exp()
+                + self.viscous_s_per_m * v)
     }
 }
 
@@ -119,7 +121,14 @@ mod tests {
     use super::*;
 
     fn curve() -> Stribeck {
-        Stribeck { boundary: 0.6, dynamic: 0.3, stribeck_speed_m_per_s: 2.0, exponent: 2.0, viscous_s_per_m: 0.0, ballast_multiplier: 2.0 }
+        Stribeck {
+            boundary: 0.6,
+            dynamic: 0.3,
+            stribeck_speed_m_per_s: 2.0,
+            exponent: 2.0,
+            viscous_s_per_m: 0.0,
+            ballast_multiplier: 2.0,
+        }
     }
 
     /// Contract: μ(0) = μ_B·μ_s; μ(v_s) = μ_B·(μ_d + (μ_s−μ_d)/e); μ(∞) → μ_B·μ_d;
@@ -142,7 +151,12 @@ mod tests {
     /// brakes on the rails act only after the response time.
     #[test]
     fn coulomb_direction_and_brake_delay() {
-        let f = FrictionModel { mu_on: 0.15, brake_response_s: 1.0, off: GroundFriction::Coulomb { mu: 0.5 }, reg_speed_m_per_s: 0.01 };
+        let f = FrictionModel {
+            mu_on: 0.15,
+            brake_response_s: 1.0,
+            off: GroundFriction::Coulomb { mu: 0.5 },
+            reg_speed_m_per_s: 0.01,
+        };
         let v = Vector2::new(3.0, 4.0);
         let off = f.force(v, 1000.0, false, 0.0);
         assert!((off.norm() - 500.0).abs() < 1e-9);

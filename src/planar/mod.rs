@@ -34,7 +34,8 @@ use std::path::Path;
 /// Read a scenario file, apply `--set` overrides (`KEY=VALUE` strings), compile.
 pub fn load(path: &Path, sets: &[String]) -> Result<Model> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| crate::Error::input(&file, "-", format!("cannot read file: {e}")))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| crate::Error::input(&file, "-", format!("cannot read file: {e}")))?;
     load_text(&text, &file, sets)
 }
 

@@ -168,7 +168,10 @@ fn pick(ctx: &Ctx, prefix: &str, opts: &[(&str, Option<f64>, f64)]) -> Result<Op
         }
         _ => Err(ctx.err(
             &format!("{prefix}{}", given[1].0),
-            format!("give only one of {}", given.iter().map(|g| g.0).collect::<Vec<_>>().join(", ")),
+            format!(
+                "give only one of {}",
+                given.iter().map(|g| g.0).collect::<Vec<_>>().join(", ")
+            ),
         )),
     }
 }
@@ -191,15 +194,47 @@ struct CarParts {
 fn car_parts(ctx: &Ctx, p: &str, c: &CarSpec) -> Result<CarParts> {
     use units::*;
     Ok(CarParts {
-        length: pick(ctx, p, &[("length_ft", c.length_ft, FT), ("length_m", c.length_m, 1.0)])?,
-        width: pick(ctx, p, &[("width_ft", c.width_ft, FT), ("width_m", c.width_m, 1.0)])?,
-        mass: pick(ctx, p, &[("mass_lb", c.mass_lb, LB), ("mass_kg", c.mass_kg, 1.0)])?,
-        trucks: pick(ctx, p, &[("truck_centers_ft", c.truck_centers_ft, FT), ("truck_centers_m", c.truck_centers_m, 1.0)])?,
-        cg: pick(ctx, p, &[("cg_height_ft", c.cg_height_ft, FT), ("cg_height_m", c.cg_height_m, 1.0)])?,
+        length: pick(
+            ctx,
+            p,
+            &[
+                ("length_ft", c.length_ft, FT),
+                ("length_m", c.length_m, 1.0),
+            ],
+        )?,
+        width: pick(
+            ctx,
+            p,
+            &[("width_ft", c.width_ft, FT), ("width_m", c.width_m, 1.0)],
+        )?,
+        mass: pick(
+            ctx,
+            p,
+            &[("mass_lb", c.mass_lb, LB), ("mass_kg", c.mass_kg, 1.0)],
+        )?,
+        trucks: pick(
+            ctx,
+            p,
+            &[
+                ("truck_centers_ft", c.truck_centers_ft, FT),
+                ("truck_centers_m", c.truck_centers_m, 1.0),
+            ],
+        )?,
+        cg: pick(
+            ctx,
+            p,
+            &[
+                ("cg_height_ft", c.cg_height_ft, FT),
+                ("cg_height_m", c.cg_height_m, 1.0),
+            ],
+        )?,
         spacing: pick(
             ctx,
             p,
-            &[("contact_spacing_ft", c.contact_spacing_ft, FT), ("contact_spacing_m", c.contact_spacing_m, 1.0)],
+            &[
+                ("contact_spacing_ft", c.contact_spacing_ft, FT),
+                ("contact_spacing_m", c.contact_spacing_m, 1.0),
+            ],
         )?,
         inertia: c.yaw_inertia_kg_m2,
     })
@@ -216,20 +251,33 @@ impl Model {
             return Err(ctx.err("consist.cars", "must be at least 1"));
         }
         if spec.consist.car.car.is_some() {
-            return Err(ctx.err("consist.car.car", "`car` belongs in [[consist.override]] only"));
+            return Err(ctx.err(
+                "consist.car.car",
+                "`car` belongs in [[consist.override]] only",
+            ));
         }
         let base = car_parts(&ctx, "consist.car.", &spec.consist.car)?;
         let mut parts: Vec<(String, CarParts)> = (0..n)
             .map(|_| {
                 (
                     "consist.car.".to_string(),
-                    CarParts { length: base.length, width: base.width, mass: base.mass, trucks: base.trucks, cg: base.cg, spacing: base.spacing, inertia: base.inertia },
+                    CarParts {
+                        length: base.length,
+                        width: base.width,
+                        mass: base.mass,
+                        trucks: base.trucks,
+                        cg: base.cg,
+                        spacing: base.spacing,
+                        inertia: base.inertia,
+                    },
                 )
             })
             .collect();
         for (k, o) in spec.consist.overrides.iter().enumerate() {
             let p = format!("consist.override[{k}].");
-            let idx = o.car.ok_or_else(|| ctx.err(&format!("{p}car"), "missing car number (1-based)"))?;
+            let idx = o
+                .car
+                .ok_or_else(|| ctx.err(&format!("{p}car"), "missing car number (1-based)"))?;
             if idx == 0 || idx > n {
                 return Err(ctx.err(&format!("{p}car"), format!("car {idx} not in 1..={n}")));
             }
@@ -255,22 +303,46 @@ impl Model {
         }
         let mut cars = Vec::with_capacity(n);
         for (p, c) in &parts {
-            let length_m = ctx.positive(&format!("{p}length_m"), need(&ctx, p, "length_m", c.length)?)?;
-            let width_m = ctx.positive(&format!("{p}width_m"), need(&ctx, p, "width_m", c.width)?)?;
-            let mass_kg = ctx.positive(&format!("{p}mass_kg"), need(&ctx, p, "mass_kg", c.mass)?)?;
-            let trucks = ctx.non_negative(&format!("{p}truck_centers_m"), need(&ctx, p, "truck_centers_m", c.trucks)?)?;
+            let length_m = ctx.positive(
+                &format!("{p}length_m"),
+                need(&ctx, p, "length_m", c.length)?,
+            )?;
+            let width_m =
+                ctx.positive(&format!("{p}width_m"), need(&ctx, p, "width_m", c.width)?)?;
+            let mass_kg =
+                ctx.positive(&format!("{p}mass_kg"), need(&ctx, p, "mass_kg", c.mass)?)?;
+            let trucks = ctx.non_negative(
+                &format!("{p}truck_centers_m"),
+                need(&ctx, p, "truck_centers_m", c.trucks)?,
+            )?;
             if trucks > length_m {
-                return Err(ctx.err(&format!("{p}truck_centers_m"), "truck centres lie beyond the car ends"));
+                return Err(ctx.err(
+                    &format!("{p}truck_centers_m"),
+                    "truck centres lie beyond the car ends",
+                ));
             }
-            let cg_height_m = ctx.positive(&format!("{p}cg_height_m"), need(&ctx, p, "cg_height_m", c.cg)?)?;
-            let contact_spacing_m =
-                ctx.positive(&format!("{p}contact_spacing_m"), need(&ctx, p, "contact_spacing_m", c.spacing)?)?;
+            let cg_height_m = ctx.positive(
+                &format!("{p}cg_height_m"),
+                need(&ctx, p, "cg_height_m", c.cg)?,
+            )?;
+            let contact_spacing_m = ctx.positive(
+                &format!("{p}contact_spacing_m"),
+                need(&ctx, p, "contact_spacing_m", c.spacing)?,
+            )?;
             // Slender body: yaw inertia of a thin rod (ref: shared/reference/planar-derailment.md).
             let yaw_inertia_kg_m2 = match c.inertia {
                 Some(i) => ctx.positive(&format!("{p}yaw_inertia_kg_m2"), i)?,
                 None => mass_kg * length_m * length_m / 12.0,
             };
-            cars.push(CarModel { length_m, width_m, mass_kg, yaw_inertia_kg_m2, truck_half_spacing_m: 0.5 * trucks, cg_height_m, contact_spacing_m });
+            cars.push(CarModel {
+                length_m,
+                width_m,
+                mass_kg,
+                yaw_inertia_kg_m2,
+                truck_half_spacing_m: 0.5 * trucks,
+                cg_height_m,
+                contact_spacing_m,
+            });
         }
 
         // --- initial
@@ -278,15 +350,28 @@ impl Model {
         let speed_m_per_s = pick(
             &ctx,
             "initial.",
-            &[("speed_mph", i.speed_mph, MPH), ("speed_kmh", i.speed_kmh, KMH), ("speed_m_per_s", i.speed_m_per_s, 1.0)],
+            &[
+                ("speed_mph", i.speed_mph, MPH),
+                ("speed_kmh", i.speed_kmh, KMH),
+                ("speed_m_per_s", i.speed_m_per_s, 1.0),
+            ],
         )?
-        .ok_or_else(|| ctx.err("initial.speed_mph", "missing initial speed (speed_mph, speed_kmh or speed_m_per_s)"))?;
+        .ok_or_else(|| {
+            ctx.err(
+                "initial.speed_mph",
+                "missing initial speed (speed_mph, speed_kmh or speed_m_per_s)",
+            )
+        })?;
         ctx.non_negative("initial.speed_m_per_s", speed_m_per_s)?;
         let lead_yaw_rate_rad_per_s = pick(
             &ctx,
             "initial.",
             &[
-                ("lead_yaw_rate_deg_per_s", i.lead_yaw_rate_deg_per_s, std::f64::consts::PI / 180.0),
+                (
+                    "lead_yaw_rate_deg_per_s",
+                    i.lead_yaw_rate_deg_per_s,
+                    std::f64::consts::PI / 180.0,
+                ),
                 ("lead_yaw_rate_rad_per_s", i.lead_yaw_rate_rad_per_s, 1.0),
             ],
         )?
@@ -295,8 +380,15 @@ impl Model {
         // --- coupler
         let compiled = CouplerModel::compile(&ctx, &spec.coupler)?;
         let car_gap_m = compiled.length_m;
-        let coupler = if spec.coupler.enabled == Some(false) { None } else { Some(compiled) };
-        let cd = spec.coupler.damping_ratio.unwrap_or(DEFAULT_COUPLER_DAMPING);
+        let coupler = if spec.coupler.enabled == Some(false) {
+            None
+        } else {
+            Some(compiled)
+        };
+        let cd = spec
+            .coupler
+            .damping_ratio
+            .unwrap_or(DEFAULT_COUPLER_DAMPING);
         ctx.non_negative("coupler.damping_ratio", cd)?;
         let coupler_damping_n_s_per_m = match &coupler {
             Some(c) => cars
@@ -312,26 +404,51 @@ impl Model {
         // --- friction
         let f = &spec.friction;
         let mu_on = ctx.non_negative("friction.mu_on", f.mu_on)?;
-        let brake_response_s = ctx.non_negative("friction.brake_response_s", f.brake_response_s.unwrap_or(0.0))?;
+        let brake_response_s = ctx.non_negative(
+            "friction.brake_response_s",
+            f.brake_response_s.unwrap_or(0.0),
+        )?;
         let off = match f.model.unwrap_or(FrictionModelSpec::Coulomb) {
             FrictionModelSpec::Coulomb => {
-                let mu = f.mu_off.ok_or_else(|| ctx.err("friction.mu_off", "missing (needed by model = \"coulomb\")"))?;
-                GroundFriction::Coulomb { mu: ctx.non_negative("friction.mu_off", mu)? }
+                let mu = f.mu_off.ok_or_else(|| {
+                    ctx.err("friction.mu_off", "missing (needed by model = \"coulomb\")")
+                })?;
+                GroundFriction::Coulomb {
+                    mu: ctx.non_negative("friction.mu_off", mu)?,
+                }
             }
             FrictionModelSpec::Stribeck => {
-                let s = f.stribeck.as_ref().ok_or_else(|| ctx.err("friction.stribeck", "missing table (needed by model = \"stribeck\")"))?;
+                let s = f.stribeck.as_ref().ok_or_else(|| {
+                    ctx.err(
+                        "friction.stribeck",
+                        "missing table (needed by model = \"stribeck\")",
+                    )
+                })?;
                 GroundFriction::Stribeck(Stribeck {
                     boundary: ctx.non_negative("friction.stribeck.boundary", s.boundary)?,
                     dynamic: ctx.non_negative("friction.stribeck.dynamic", s.dynamic)?,
-                    stribeck_speed_m_per_s: ctx.positive("friction.stribeck.stribeck_speed_m_per_s", s.stribeck_speed_m_per_s)?,
-                    exponent: ctx.positive("friction.stribeck.exponent", s.exponent.unwrap_or(2.0))?,
-                    viscous_s_per_m: ctx.non_negative("friction.stribeck.viscous_s_per_m", s.viscous_s_per_m.unwrap_or(0.0))?,
-                    ballast_multiplier: ctx.positive("friction.stribeck.ballast_multiplier", s.ballast_multiplier.unwrap_or(1.0))?,
+                    stribeck_speed_m_per_s: ctx.positive(
+                        "friction.stribeck.stribeck_speed_m_per_s",
+                        s.stribeck_speed_m_per_s,
+                    )?,
+                    exponent: ctx
+                        .positive("friction.stribeck.exponent", s.exponent.unwrap_or(2.0))?,
+                    viscous_s_per_m: ctx.non_negative(
+                        "friction.stribeck.viscous_s_per_m",
+                        s.viscous_s_per_m.unwrap_or(0.0),
+                    )?,
+                    ballast_multiplier: ctx.positive(
+                        "friction.stribeck.ballast_multiplier",
+                        s.ballast_multiplier.unwrap_or(1.0),
+                    )?,
                 })
             }
         };
         if f.stribeck.is_some() && matches!(off, GroundFriction::Coulomb { .. }) {
-            return Err(ctx.err("friction.stribeck", "given but friction.model is not \"stribeck\""));
+            return Err(ctx.err(
+                "friction.stribeck",
+                "given but friction.model is not \"stribeck\"",
+            ));
         }
         let reg_user = ctx.positive(
             "friction.regularisation_speed_m_per_s",
@@ -340,27 +457,57 @@ impl Model {
 
         // --- rail, contact, rollover
         let rail = RailModel {
-            stiffness_n_per_m: ctx.non_negative("rail.lateral_stiffness_n_per_m", spec.rail.lateral_stiffness_n_per_m.unwrap_or(DEFAULT_RAIL_STIFFNESS))?,
-            damping_ratio: ctx.non_negative("rail.damping_ratio", spec.rail.damping_ratio.unwrap_or(DEFAULT_RAIL_DAMPING))?,
+            stiffness_n_per_m: ctx.non_negative(
+                "rail.lateral_stiffness_n_per_m",
+                spec.rail
+                    .lateral_stiffness_n_per_m
+                    .unwrap_or(DEFAULT_RAIL_STIFFNESS),
+            )?,
+            damping_ratio: ctx.non_negative(
+                "rail.damping_ratio",
+                spec.rail.damping_ratio.unwrap_or(DEFAULT_RAIL_DAMPING),
+            )?,
         };
         let c = &spec.contact;
         let contact = ContactModel {
-            stiffness_n_per_m: ctx.positive("contact.stiffness_n_per_m", c.stiffness_n_per_m.unwrap_or(DEFAULT_CONTACT_STIFFNESS))?,
-            damping_ratio: ctx.non_negative("contact.damping_ratio", c.damping_ratio.unwrap_or(DEFAULT_CONTACT_DAMPING))?,
+            stiffness_n_per_m: ctx.positive(
+                "contact.stiffness_n_per_m",
+                c.stiffness_n_per_m.unwrap_or(DEFAULT_CONTACT_STIFFNESS),
+            )?,
+            damping_ratio: ctx.non_negative(
+                "contact.damping_ratio",
+                c.damping_ratio.unwrap_or(DEFAULT_CONTACT_DAMPING),
+            )?,
             mu: ctx.non_negative("contact.mu", c.mu.unwrap_or(DEFAULT_CONTACT_MU))?,
-            impact_gap_s: ctx.non_negative("contact.impact_gap_s", c.impact_gap_s.unwrap_or(DEFAULT_IMPACT_GAP_S))?,
+            impact_gap_s: ctx.non_negative(
+                "contact.impact_gap_s",
+                c.impact_gap_s.unwrap_or(DEFAULT_IMPACT_GAP_S),
+            )?,
         };
-        let rollover_filter_s = ctx.non_negative("rollover.filter_s", spec.rollover.filter_s.unwrap_or(DEFAULT_ROLLOVER_FILTER_S))?;
+        let rollover_filter_s = ctx.non_negative(
+            "rollover.filter_s",
+            spec.rollover.filter_s.unwrap_or(DEFAULT_ROLLOVER_FILTER_S),
+        )?;
 
         // --- run
         let r = &spec.run;
         let duration_s = ctx.positive("run.duration_s", r.duration_s)?;
-        let safety = ctx.positive("run.step_safety", r.step_safety.unwrap_or(DEFAULT_STEP_SAFETY))?;
+        let safety = ctx.positive(
+            "run.step_safety",
+            r.step_safety.unwrap_or(DEFAULT_STEP_SAFETY),
+        )?;
         if safety > 1.0 {
-            return Err(ctx.err("run.step_safety", format!("must be at most 1 (the stability limit), got {safety}")));
+            return Err(ctx.err(
+                "run.step_safety",
+                format!("must be at most 1 (the stability limit), got {safety}"),
+            ));
         }
-        let max_step = ctx.positive("run.max_step_s", r.max_step_s.unwrap_or(DEFAULT_MAX_STEP_S))?;
-        let stop_user = ctx.positive("run.stop_speed_m_per_s", r.stop_speed_m_per_s.unwrap_or(DEFAULT_STOP_SPEED))?;
+        let max_step =
+            ctx.positive("run.max_step_s", r.max_step_s.unwrap_or(DEFAULT_MAX_STEP_S))?;
+        let stop_user = ctx.positive(
+            "run.stop_speed_m_per_s",
+            r.stop_speed_m_per_s.unwrap_or(DEFAULT_STOP_SPEED),
+        )?;
         let stats_couplers = r.stats_couplers.unwrap_or(DEFAULT_STATS_COUPLERS);
         let snapshot_times_s = match &r.snapshot_times_s {
             Some(v) => {
@@ -371,7 +518,10 @@ impl Model {
             }
             None => (0..5).map(|k| duration_s * k as f64 / 4.0).collect(),
         };
-        let sample_rate_hz = ctx.positive("run.sample_rate_hz", r.sample_rate_hz.unwrap_or(DEFAULT_SAMPLE_RATE))?;
+        let sample_rate_hz = ctx.positive(
+            "run.sample_rate_hz",
+            r.sample_rate_hz.unwrap_or(DEFAULT_SAMPLE_RATE),
+        )?;
 
         let dt_s = step_rule(&cars, coupler.as_ref(), &rail, &contact, safety).min(max_step);
         // Friction ramp wide enough that the explicit step stays stable on it.
@@ -381,7 +531,12 @@ impl Model {
             .map(|c| c.mass_kg * c.truck_half_spacing_m.powi(2) / c.yaw_inertia_kg_m2)
             .fold(0.0, f64::max);
         let reg_speed_m_per_s = reg_user.max(mu_max * G * dt_s * (1.0 + lever));
-        let friction = FrictionModel { mu_on, brake_response_s, off, reg_speed_m_per_s };
+        let friction = FrictionModel {
+            mu_on,
+            brake_response_s,
+            off,
+            reg_speed_m_per_s,
+        };
         let stop_speed_m_per_s = stop_user.max(2.0 * reg_speed_m_per_s);
 
         Ok(Model {
@@ -394,7 +549,14 @@ impl Model {
             rail,
             contact,
             rollover_filter_s,
-            run: RunModel { duration_s, dt_s, stop_speed_m_per_s, stats_couplers, snapshot_times_s, sample_rate_hz },
+            run: RunModel {
+                duration_s,
+                dt_s,
+                stop_speed_m_per_s,
+                stats_couplers,
+                snapshot_times_s,
+                sample_rate_hz,
+            },
             speed_m_per_s,
             lead_yaw_rate_rad_per_s,
         })
@@ -414,11 +576,19 @@ impl Model {
 /// Euler is stable for ω·dt < 2, so dt = safety · 2/ω_max.
 /// k_max covers the coupler, the contact penalty, the rail restraint and the
 /// lateral stiffness of the swing moment at its break limit (dM/dα / L_c²).
-pub fn step_rule(cars: &[CarModel], coupler: Option<&CouplerModel>, rail: &RailModel, contact: &ContactModel, safety: f64) -> f64 {
+pub fn step_rule(
+    cars: &[CarModel],
+    coupler: Option<&CouplerModel>,
+    rail: &RailModel,
+    contact: &ContactModel,
+    safety: f64,
+) -> f64 {
     let m_min = cars.iter().map(|c| c.mass_kg).fold(f64::INFINITY, f64::min);
     let mut k_max = contact.stiffness_n_per_m.max(rail.stiffness_n_per_m);
     if let Some(c) = coupler {
-        k_max = k_max.max(c.stiffness_n_per_m).max(c.swing_lateral_stiffness_n_per_m());
+        k_max = k_max
+            .max(c.stiffness_n_per_m)
+            .max(c.swing_lateral_stiffness_n_per_m());
     }
     let omega = 4.0 * (k_max / m_min).sqrt();
     safety * 2.0 / omega

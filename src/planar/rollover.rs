@@ -41,7 +41,12 @@ impl RolloverMonitor {
     /// Monitor for cars with the given limits (m/s²).
     pub fn new(limits: Vec<f64>) -> Self {
         let n = limits.len();
-        RolloverMonitor { filtered: vec![0.0; n], limit: limits, rolled: vec![false; n], events: Vec::with_capacity(n) }
+        RolloverMonitor {
+            filtered: vec![0.0; n],
+            limit: limits,
+            rolled: vec![false; n],
+            events: Vec::with_capacity(n),
+        }
     }
 
     /// Feed car `i`'s lateral acceleration `a` (m/s², car frame) over a step `dt` (s)
@@ -53,7 +58,11 @@ impl RolloverMonitor {
         *f += alpha * (a - *f);
         if !self.rolled[i] && f.abs() > self.limit[i] {
             self.rolled[i] = true;
-            self.events.push(Rollover { car: i + 1, time_s: t, lateral_accel_m_per_s2: *f });
+            self.events.push(Rollover {
+                car: i + 1,
+                time_s: t,
+                lateral_accel_m_per_s2: *f,
+            });
         }
     }
 

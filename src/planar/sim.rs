@@ -62,9 +62,19 @@ impl<'m> Sim<'m> {
         let n = model.cars.len();
         Sim {
             model,
-            ws: Workspace { f: vec![[0.0; 3]; n], coupler_loads: vec![CouplerLoad::default(); model.n_couplers()], contact: ContactWorkspace::new(&model.cars) },
+            ws: Workspace {
+                f: vec![[0.0; 3]; n],
+                coupler_loads: vec![CouplerLoad::default(); model.n_couplers()],
+                contact: ContactWorkspace::new(&model.cars),
+            },
             obs: Observer::new(model, &state),
-            rollover: RolloverMonitor::new(model.cars.iter().map(|c| c.rollover_limit_m_per_s2()).collect()),
+            rollover: RolloverMonitor::new(
+                model
+                    .cars
+                    .iter()
+                    .map(|c| c.rollover_limit_m_per_s2())
+                    .collect(),
+            ),
             state,
             steps: 0,
         }
@@ -88,7 +98,8 @@ impl<'m> Sim<'m> {
                 let on = !st.trucks_off[i][k];
                 let mut fr = m.friction.force(v, normal, on, t);
                 if on && m.rail.stiffness_n_per_m > 0.0 {
-                    let m_eff = car.mass_kg / (1.0 + along * along * car.mass_kg / car.yaw_inertia_kg_m2);
+                    let m_eff =
+                        car.mass_kg / (1.0 + along * along * car.mass_kg / car.yaw_inertia_kg_m2);
                     let c = 2.0 * m.rail.damping_ratio * (m.rail.stiffness_n_per_m * m_eff).sqrt();
                     fr.y -= m.rail.stiffness_n_per_m * p.y + c * v.y;
                 }
@@ -104,11 +115,28 @@ impl<'m> Sim<'m> {
                 let (ca, cb) = (&st.cars[j], &st.cars[j + 1]);
                 let (pa, va, ra) = ca.axis_point(-0.5 * m.cars[j].length_m);
                 let (pb, vb, rb) = cb.axis_point(0.5 * m.cars[j + 1].length_m);
-                let ends = Ends { pa, va, ra, psi_a: ca.psi, pb, vb, rb, psi_b: cb.psi };
-                let (load, cause) = cm.evaluate(&ends, m.coupler_damping_n_s_per_m[j], &mut st.couplers[j]);
+                let ends = Ends {
+                    pa,
+                    va,
+                    ra,
+                    psi_a: ca.psi,
+                    pb,
+                    vb,
+                    rb,
+                    psi_b: cb.psi,
+                };
+                let (load, cause) =
+                    cm.evaluate(&ends, m.coupler_damping_n_s_per_m[j], &mut st.couplers[j]);
                 let load = match cause {
                     Some(cause) => {
-                        self.obs.record_break(CouplerBreak { coupler: j + 1, cars: [j + 1, j + 2], time_s: t, cause, axial_n: load.axial_n, moment_nm: load.swing_moment_nm });
+                        self.obs.record_break(CouplerBreak {
+                            coupler: j + 1,
+                            cars: [j + 1, j + 2],
+                            time_s: t,
+                            cause,
+                            axial_n: load.axial_n,
+                            moment_nm: load.swing_moment_nm,
+                        });
                         CouplerLoad::default()
                     }
                     None => load,
@@ -123,7 +151,14 @@ impl<'m> Sim<'m> {
             }
         }
         // Car–car contact.
-        self.ws.contact.forces(&m.contact, &m.cars, &st.cars, t, m.friction.reg_speed_m_per_s, &mut self.ws.f);
+        self.ws.contact.forces(
+            &m.contact,
+            &m.cars,
+            &st.cars,
+            t,
+            m.friction.reg_speed_m_per_s,
+            &mut self.ws.f,
+        );
     }
 
     /// Advance one step.
@@ -137,7 +172,8 @@ impl<'m> Sim<'m> {
             let acc = Vector2::new(f[0], f[1]) / car.mass_kg;
             // Lateral acceleration in the car frame, for the rollover check.
             let ax = cs.axis();
-            self.rollover.update(i, ax.x * acc.y - ax.y * acc.x, dt, m.rollover_filter_s, t);
+            self.rollover
+                .update(i, ax.x * acc.y - ax.y * acc.x, dt, m.rollover_filter_s, t);
             cs.vel += acc * dt;
             cs.w += f[2] / car.yaw_inertia_kg_m2 * dt;
             cs.pos += cs.vel * dt;
@@ -162,9 +198,20 @@ impl<'m> Sim<'m> {
 
     fn check_finite(&self) -> Result<()> {
         for (i, c) in self.state.cars.iter().enumerate() {
-            let dofs = [("x", c.pos.x), ("y", c.pos.y), ("yaw", c.psi), ("vx", c.vel.x), ("vy", c.vel.y), ("wz", c.w)];
+            let dofs = [
+                ("x", c.pos.x),
+                ("y", c.pos.y),
+                ("yaw", c.psi),
+                ("vx", c.vel.x),
+                ("vy", c.vel.y),
+                ("wz", c.w),
+            ];
             if let Some((d, _)) = dofs.iter().find(|(_, v)| !v.is_finite()) {
-                return Err(Error::NonFinite { time_s: self.state.t, body: format!("car {}", i + 1), dof: d.to_string() });
+                return Err(Error::NonFinite {
+                    time_s: self.state.t,
+                    body: format!("car {}", i + 1),
+                    dof: d.to_string(),
+                });
             }
         }
         Ok(())
@@ -173,7 +220,11 @@ impl<'m> Sim<'m> {
     /// Every car slower than the stop speed (CG and car ends).
     pub fn stopped(&self) -> bool {
         let v = self.model.run.stop_speed_m_per_s;
-        self.model.cars.iter().zip(&self.state.cars).all(|(c, s)| s.vel.norm() < v && s.w.abs() * 0.5 * c.length_m < v)
+        self.model
+            .cars
+            .iter()
+            .zip(&self.state.cars)
+            .all(|(c, s)| s.vel.norm() < v && s.w.abs() * 0.5 * c.length_m < v)
     }
 
     /// Steps taken.
@@ -195,11 +246,26 @@ impl<'m> Sim<'m> {
                 let (ca, cb) = (&st.cars[j], &st.cars[j + 1]);
                 let (pa, va, ra) = ca.axis_point(-0.5 * m.cars[j].length_m);
                 let (pb, vb, rb) = cb.axis_point(0.5 * m.cars[j + 1].length_m);
-                e += cm.energy(&Ends { pa, va, ra, psi_a: ca.psi, pb, vb, rb, psi_b: cb.psi }, &st.couplers[j]);
+                e += cm.energy(
+                    &Ends {
+                        pa,
+                        va,
+                        ra,
+                        psi_a: ca.psi,
+                        pb,
+                        vb,
+                        rb,
+                        psi_b: cb.psi,
+                    },
+                    &st.couplers[j],
+                );
             }
         }
         for (i, (c, s)) in m.cars.iter().zip(&st.cars).enumerate() {
-            for (k, along) in [c.truck_half_spacing_m, -c.truck_half_spacing_m].into_iter().enumerate() {
+            for (k, along) in [c.truck_half_spacing_m, -c.truck_half_spacing_m]
+                .into_iter()
+                .enumerate()
+            {
                 if !st.trucks_off[i][k] {
                     let y = s.axis_point(along).0.y;
                     e += 0.5 * m.rail.stiffness_n_per_m * y * y;
@@ -212,13 +278,20 @@ impl<'m> Sim<'m> {
 
     /// Total linear momentum, kg·m/s.
     pub fn momentum(&self) -> Vector2<f64> {
-        self.model.cars.iter().zip(&self.state.cars).map(|(c, s)| s.vel * c.mass_kg).sum()
+        self.model
+            .cars
+            .iter()
+            .zip(&self.state.cars)
+            .map(|(c, s)| s.vel * c.mass_kg)
+            .sum()
     }
 
     fn sample(&self, rec: &mut Recording) {
         rec.times.push(self.state.t);
-        rec.poses.extend(self.state.cars.iter().map(|c| [c.pos.x, c.pos.y, c.psi]));
-        rec.broken.extend(self.state.couplers.iter().map(|c| c.broken));
+        rec.poses
+            .extend(self.state.cars.iter().map(|c| [c.pos.x, c.pos.y, c.psi]));
+        rec.broken
+            .extend(self.state.couplers.iter().map(|c| c.broken));
     }
 
     /// Run until every car has stopped or the duration is reached. With `rec`,
@@ -244,7 +317,14 @@ impl<'m> Sim<'m> {
         if let Some(r) = rec {
             self.sample(r);
         }
-        Ok(self.obs.finish(m, &self.state, self.ws.contact.impacts.clone(), self.rollover.events.clone(), stop_time, self.steps))
+        Ok(self.obs.finish(
+            m,
+            &self.state,
+            self.ws.contact.impacts.clone(),
+            self.rollover.events.clone(),
+            stop_time,
+            self.steps,
+        ))
     }
 }
 

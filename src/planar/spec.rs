@@ -251,20 +251,31 @@ pub struct RolloverSpec {
 
 /// Parse scenario text into its TOML value tree (syntax errors name the line).
 pub fn parse_tree(text: &str, file: &str) -> Result<toml::Value> {
-    text.parse::<toml::Table>().map(toml::Value::Table).map_err(|e| {
-        let loc = e
-            .span()
-            .map(|s| format!(" (line {})", text[..s.start.min(text.len())].matches('\n').count() + 1))
-            .unwrap_or_default();
-        Error::input(file, "-", format!("{}{loc}", e.message()))
-    })
+    text.parse::<toml::Table>()
+        .map(toml::Value::Table)
+        .map_err(|e| {
+            let loc = e
+                .span()
+                .map(|s| {
+                    format!(
+                        " (line {})",
+                        text[..s.start.min(text.len())].matches('\n').count() + 1
+                    )
+                })
+                .unwrap_or_default();
+            Error::input(file, "-", format!("{}{loc}", e.message()))
+        })
 }
 
 /// Deserialise a value tree into a [`ScenarioSpec`]; errors name `file` and the key path.
 pub fn from_tree(tree: toml::Value, file: &str) -> Result<ScenarioSpec> {
     serde_path_to_error::deserialize(tree).map_err(|e| {
         let key = e.path().to_string();
-        let key = if key.is_empty() || key == "." { "-".to_string() } else { key };
+        let key = if key.is_empty() || key == "." {
+            "-".to_string()
+        } else {
+            key
+        };
         Error::input(file, key, e.into_inner().message().to_string())
     })
 }
@@ -281,7 +292,9 @@ pub fn split_assignment(opt: &str, text: &str) -> Result<(String, String)> {
 /// so `friction.model=stribeck` works without quotes.
 pub fn parse_value(text: &str) -> toml::Value {
     match format!("v = {text}").parse::<toml::Table>() {
-        Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(text.to_string())),
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or_else(|| toml::Value::String(text.to_string())),
         Err(_) => toml::Value::String(text.to_string()),
     }
 }
@@ -302,16 +315,21 @@ pub fn apply_set(tree: &mut toml::Value, key: &str, value: toml::Value) -> Resul
                     t.insert(part.to_string(), value);
                     return Ok(());
                 }
-                t.entry(part.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                t.entry(part.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
             }
             toml::Value::Array(a) => {
-                let idx: usize = part
-                    .parse()
-                    .map_err(|_| Error::input("--set", key, format!("`{part}` must be an array index")))?;
+                let idx: usize = part.parse().map_err(|_| {
+                    Error::input("--set", key, format!("`{part}` must be an array index"))
+                })?;
                 let len = a.len();
-                let slot = a
-                    .get_mut(idx)
-                    .ok_or_else(|| Error::input("--set", key, format!("index {idx} out of range (array has {len})")))?;
+                let slot = a.get_mut(idx).ok_or_else(|| {
+                    Error::input(
+                        "--set",
+                        key,
+                        format!("index {idx} out of range (array has {len})"),
+                    )
+                })?;
                 if last {
                     *slot = value;
                     return Ok(());

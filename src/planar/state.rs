@@ -65,14 +65,25 @@ impl State {
             if i > 0 {
                 x -= 0.5 * m.cars[i - 1].length_m + m.car_gap_m + 0.5 * c.length_m;
             }
-            cars.push(CarState { pos: Vector2::new(x, 0.0), psi: 0.0, vel: Vector2::new(m.speed_m_per_s, 0.0), w: 0.0 });
+            cars.push(CarState {
+                pos: Vector2::new(x, 0.0),
+                psi: 0.0,
+                vel: Vector2::new(m.speed_m_per_s, 0.0),
+                w: 0.0,
+            });
         }
         let a0 = m.cars[0].truck_half_spacing_m;
         cars[0].w = m.lead_yaw_rate_rad_per_s;
         cars[0].vel.y = m.lead_yaw_rate_rad_per_s * a0;
         let mut trucks_off = vec![[false; 2]; n];
         trucks_off[0] = [true, true];
-        State { t: 0.0, cars, trucks_off, couplers: vec![CouplerState::default(); n.saturating_sub(1)], x_pod: -a0 }
+        State {
+            t: 0.0,
+            cars,
+            trucks_off,
+            couplers: vec![CouplerState::default(); n.saturating_sub(1)],
+            x_pod: -a0,
+        }
     }
 
     /// Number of cars with at least one truck off the track.

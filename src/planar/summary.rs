@@ -44,7 +44,11 @@ impl Observer {
     /// Observer for a run starting at `s`.
     pub fn new(m: &Model, s: &State) -> Self {
         let n = m.cars.len();
-        let derail_time = s.trucks_off.iter().map(|t| if t[0] || t[1] { Some(0.0) } else { None }).collect();
+        let derail_time = s
+            .trucks_off
+            .iter()
+            .map(|t| if t[0] || t[1] { Some(0.0) } else { None })
+            .collect();
         Observer {
             x0: s.cars.iter().map(|c| c.pos.x).collect(),
             peak_force: vec![0.0; m.n_couplers()],
@@ -89,7 +93,13 @@ impl Observer {
         steps: u64,
     ) -> Summary {
         let k = m.run.stats_couplers.min(self.peak_force.len());
-        let mean = |v: &[f64]| if v.is_empty() { 0.0 } else { v.iter().sum::<f64>() / v.len() as f64 };
+        let mean = |v: &[f64]| {
+            if v.is_empty() {
+                0.0
+            } else {
+                v.iter().sum::<f64>() / v.len() as f64
+            }
+        };
         let maxv = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
         Summary {
             scenario: m.name.clone(),
@@ -102,7 +112,11 @@ impl Observer {
             stats_couplers: k,
             max_lateral_m: self.max_lateral,
             max_total_m: self.max_total,
-            cars_yawed_over_45: self.max_yaw.iter().filter(|y| **y > std::f64::consts::FRAC_PI_4).count(),
+            cars_yawed_over_45: self
+                .max_yaw
+                .iter()
+                .filter(|y| **y > std::f64::consts::FRAC_PI_4)
+                .count(),
             rollovers: rollovers.len(),
             impacts,
             stop_time_s,
@@ -134,7 +148,10 @@ fn pattern(s: &State) -> String {
         return "none".into();
     }
     let pairs = yawed.len() - 1;
-    let opposite = yawed.windows(2).filter(|w| w[0].signum() != w[1].signum()).count();
+    let opposite = yawed
+        .windows(2)
+        .filter(|w| w[0].signum() != w[1].signum())
+        .count();
     if opposite as f64 >= 0.6 * pairs as f64 {
         "alternating".into()
     } else if (pairs - opposite) as f64 >= 0.6 * pairs as f64 {
@@ -197,10 +214,28 @@ impl Summary {
     /// Human-readable report.
     pub fn text(&self) -> String {
         let mut o = String::new();
-        let _ = writeln!(o, "scenario {}: {} cars, step {:.3} ms, {} steps", self.scenario, self.cars, self.step_s * 1e3, self.steps);
+        let _ = writeln!(
+            o,
+            "scenario {}: {} cars, step {:.3} ms, {} steps",
+            self.scenario,
+            self.cars,
+            self.step_s * 1e3,
+            self.steps
+        );
         let _ = writeln!(o, "derailed cars            {}", self.derailed_cars);
-        let _ = writeln!(o, "coupler force  peak/avg  {:.1} / {:.1} kN (first {} couplers)", self.max_coupler_force_n / 1e3, self.avg_coupler_force_n / 1e3, self.stats_couplers);
-        let _ = writeln!(o, "coupler torque peak/avg  {:.1} / {:.1} kN·m", self.max_coupler_torque_nm / 1e3, self.avg_coupler_torque_nm / 1e3);
+        let _ = writeln!(
+            o,
+            "coupler force  peak/avg  {:.1} / {:.1} kN (first {} couplers)",
+            self.max_coupler_force_n / 1e3,
+            self.avg_coupler_force_n / 1e3,
+            self.stats_couplers
+        );
+        let _ = writeln!(
+            o,
+            "coupler torque peak/avg  {:.1} / {:.1} kN·m",
+            self.max_coupler_torque_nm / 1e3,
+            self.avg_coupler_torque_nm / 1e3
+        );
         let _ = writeln!(o, "largest lateral displ.   {:.2} m", self.max_lateral_m);
         let _ = writeln!(o, "largest total displ.     {:.2} m", self.max_total_m);
         let _ = writeln!(o, "cars yawed over 45°      {}", self.cars_yawed_over_45);
@@ -212,7 +247,12 @@ impl Summary {
             let _ = writeln!(
                 o,
                 "  cars {:>3}-{:<3} t {:6.2} s  closing {:5.2} m/s  peak {:8.1} kN  {:?}",
-                i.cars[0], i.cars[1], i.time_s, i.closing_speed_m_per_s, i.peak_force_n / 1e3, i.kind
+                i.cars[0],
+                i.cars[1],
+                i.time_s,
+                i.closing_speed_m_per_s,
+                i.peak_force_n / 1e3,
+                i.kind
             );
         }
         if self.impacts.len() > 10 {
@@ -223,7 +263,11 @@ impl Summary {
                 let _ = writeln!(o, "stop time                {t:.2} s");
             }
             None => {
-                let _ = writeln!(o, "stop time                not stopped by {:.2} s", self.simulated_s);
+                let _ = writeln!(
+                    o,
+                    "stop time                not stopped by {:.2} s",
+                    self.simulated_s
+                );
             }
         }
         o

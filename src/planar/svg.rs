@@ -8,7 +8,9 @@ use std::fmt::Write as _;
 
 const WIDTH: f64 = 1600.0;
 const MARGIN: f64 = 40.0;
-const COLOURS: [&str; 8] = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf"];
+const COLOURS: [&str; 8] = [
+    "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf",
+];
 
 fn corners(x: f64, y: f64, psi: f64, l: f64, w: f64) -> [(f64, f64); 4] {
     let (s, c) = psi.sin_cos();
@@ -53,21 +55,62 @@ pub fn pileup(m: &Model, rec: &Recording, times: &[f64], x_pod: f64) -> String {
     let strip = (y1 - y0) * scale + 30.0;
     let height = 2.0 * MARGIN + strip * idx.len() as f64;
     let mut o = String::new();
-    let _ = writeln!(o, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{WIDTH}" height="{height:.0}" viewBox="0 0 {WIDTH} {height:.0}" font-family="sans-serif" font-size="12">"#);
+    let _ = writeln!(
+        o,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{WIDTH}" height="{height:.0}" viewBox="0 0 {WIDTH} {height:.0}" font-family="sans-serif" font-size="12">"#
+    );
     let _ = writeln!(o, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let _ = writeln!(o, r#"<text x="{MARGIN}" y="20">{}: plan view (x forward →, y left ↑), {:.1} px/m; red = lead car; dashed = point of derailment</text>"#, xml(&m.name), scale);
+    let _ = writeln!(
+        o,
+        r#"<text x="{MARGIN}" y="20">{}: plan view (x forward →, y left ↑), {:.1} px/m; red = lead car; dashed = point of derailment</text>"#,
+        xml(&m.name),
+        scale
+    );
     for (row, &k) in idx.iter().enumerate() {
         let top = MARGIN + row as f64 * strip + 20.0;
         let sx = |x: f64| MARGIN + (x - x0) * scale;
         let sy = |y: f64| top + (y1 - y) * scale;
-        let _ = writeln!(o, r#"<text x="{MARGIN}" y="{:.1}">t = {:.2} s</text>"#, top - 4.0, rec.times[k]);
-        let _ = writeln!(o, r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#999" stroke-width="1"/>"##, sx(x0), sy(0.0), sx(x1), sy(0.0));
-        let _ = writeln!(o, r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#999" stroke-dasharray="4 3"/>"##, sx(x_pod), sy(y1), sx(x_pod), sy(y0));
+        let _ = writeln!(
+            o,
+            r#"<text x="{MARGIN}" y="{:.1}">t = {:.2} s</text>"#,
+            top - 4.0,
+            rec.times[k]
+        );
+        let _ = writeln!(
+            o,
+            r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#999" stroke-width="1"/>"##,
+            sx(x0),
+            sy(0.0),
+            sx(x1),
+            sy(0.0)
+        );
+        let _ = writeln!(
+            o,
+            r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#999" stroke-dasharray="4 3"/>"##,
+            sx(x_pod),
+            sy(y1),
+            sx(x_pod),
+            sy(y0)
+        );
         for (i, c) in m.cars.iter().enumerate() {
             let p = rec.poses[k * n + i];
-            let pts: Vec<String> = corners(p[0], p[1], p[2], c.length_m, c.width_m).iter().map(|(x, y)| format!("{:.1},{:.1}", sx(*x), sy(*y))).collect();
-            let fill = if i == 0 { "#d62728" } else if i % 2 == 0 { "#6baed6" } else { "#2171b5" };
-            let _ = writeln!(o, r##"<polygon points="{}" fill="{fill}" fill-opacity="0.8" stroke="#08306b" stroke-width="0.5"><title>car {}</title></polygon>"##, pts.join(" "), i + 1);
+            let pts: Vec<String> = corners(p[0], p[1], p[2], c.length_m, c.width_m)
+                .iter()
+                .map(|(x, y)| format!("{:.1},{:.1}", sx(*x), sy(*y)))
+                .collect();
+            let fill = if i == 0 {
+                "#d62728"
+            } else if i % 2 == 0 {
+                "#6baed6"
+            } else {
+                "#2171b5"
+            };
+            let _ = writeln!(
+                o,
+                r##"<polygon points="{}" fill="{fill}" fill-opacity="0.8" stroke="#08306b" stroke-width="0.5"><title>car {}</title></polygon>"##,
+                pts.join(" "),
+                i + 1
+            );
         }
         for j in 0..nc {
             if m.coupler.is_none() || rec.broken[k * nc + j] {
@@ -77,7 +120,14 @@ pub fn pileup(m: &Model, rec: &Recording, times: &[f64], x_pod: f64) -> String {
             let (la, lb) = (0.5 * m.cars[j].length_m, 0.5 * m.cars[j + 1].length_m);
             let (ax, ay) = (a[0] - la * a[2].cos(), a[1] - la * a[2].sin());
             let (bx, by) = (b[0] + lb * b[2].cos(), b[1] + lb * b[2].sin());
-            let _ = writeln!(o, r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="black" stroke-width="1.5"/>"##, sx(ax), sy(ay), sx(bx), sy(by));
+            let _ = writeln!(
+                o,
+                r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="black" stroke-width="1.5"/>"##,
+                sx(ax),
+                sy(ay),
+                sx(bx),
+                sy(by)
+            );
         }
     }
     o.push_str("</svg>\n");
@@ -85,7 +135,9 @@ pub fn pileup(m: &Model, rec: &Recording, times: &[f64], x_pod: f64) -> String {
 }
 
 fn xml(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 /// Plots of a study: one panel per varied key, every metric normalised to the
@@ -95,14 +147,29 @@ pub fn study(st: &Study) -> String {
     let (pw, ph) = (WIDTH - 2.0 * MARGIN - 220.0, 260.0);
     let height = MARGIN + keys.len() as f64 * (ph + 70.0) + MARGIN;
     let mut o = String::new();
-    let _ = writeln!(o, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{WIDTH}" height="{height:.0}" viewBox="0 0 {WIDTH} {height:.0}" font-family="sans-serif" font-size="12">"#);
+    let _ = writeln!(
+        o,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{WIDTH}" height="{height:.0}" viewBox="0 0 {WIDTH} {height:.0}" font-family="sans-serif" font-size="12">"#
+    );
     let _ = writeln!(o, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let _ = writeln!(o, r#"<text x="{MARGIN}" y="22">{}: one-at-a-time sensitivity, outputs / baseline</text>"#, xml(&st.scenario));
+    let _ = writeln!(
+        o,
+        r#"<text x="{MARGIN}" y="22">{}: one-at-a-time sensitivity, outputs / baseline</text>"#,
+        xml(&st.scenario)
+    );
     for (p, key) in keys.iter().enumerate() {
         let rows: Vec<_> = st.rows.iter().filter(|r| &r.key == key).collect();
         let top = MARGIN + 20.0 + p as f64 * (ph + 70.0);
-        let (vx0, vx1) = rows.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| (a.min(r.value), b.max(r.value)));
-        let (vx0, vx1) = if vx1 > vx0 { (vx0, vx1) } else { (vx0 - 1.0, vx1 + 1.0) };
+        let (vx0, vx1) = rows
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
+                (a.min(r.value), b.max(r.value))
+            });
+        let (vx0, vx1) = if vx1 > vx0 {
+            (vx0, vx1)
+        } else {
+            (vx0 - 1.0, vx1 + 1.0)
+        };
         let mut vy1: f64 = 1.2;
         for r in &rows {
             for n in r.normalised.iter().flatten() {
@@ -112,25 +179,72 @@ pub fn study(st: &Study) -> String {
         let vy1 = vy1 * 1.05;
         let sx = |v: f64| MARGIN + 60.0 + (v - vx0) / (vx1 - vx0) * pw;
         let sy = |v: f64| top + ph - v / vy1 * ph;
-        let _ = writeln!(o, r##"<rect x="{:.1}" y="{top:.1}" width="{pw:.1}" height="{ph:.1}" fill="none" stroke="#333"/>"##, MARGIN + 60.0);
-        let _ = writeln!(o, r#"<text x="{:.1}" y="{:.1}">{}</text>"#, MARGIN + 60.0 + pw / 2.0 - 60.0, top + ph + 36.0, xml(key));
+        let _ = writeln!(
+            o,
+            r##"<rect x="{:.1}" y="{top:.1}" width="{pw:.1}" height="{ph:.1}" fill="none" stroke="#333"/>"##,
+            MARGIN + 60.0
+        );
+        let _ = writeln!(
+            o,
+            r#"<text x="{:.1}" y="{:.1}">{}</text>"#,
+            MARGIN + 60.0 + pw / 2.0 - 60.0,
+            top + ph + 36.0,
+            xml(key)
+        );
         for k in 0..=4 {
             let v = vy1 * k as f64 / 4.0;
-            let _ = writeln!(o, r##"<text x="{:.1}" y="{:.1}" text-anchor="end">{v:.2}</text><line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#eee"/>"##, MARGIN + 55.0, sy(v) + 4.0, MARGIN + 60.0, sy(v), MARGIN + 60.0 + pw, sy(v));
+            let _ = writeln!(
+                o,
+                r##"<text x="{:.1}" y="{:.1}" text-anchor="end">{v:.2}</text><line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#eee"/>"##,
+                MARGIN + 55.0,
+                sy(v) + 4.0,
+                MARGIN + 60.0,
+                sy(v),
+                MARGIN + 60.0 + pw,
+                sy(v)
+            );
         }
         for r in &rows {
-            let _ = writeln!(o, r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#, sx(r.value), top + ph + 16.0, r.value);
+            let _ = writeln!(
+                o,
+                r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
+                sx(r.value),
+                top + ph + 16.0,
+                r.value
+            );
         }
-        let _ = writeln!(o, r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#000" stroke-dasharray="5 4"/>"##, MARGIN + 60.0, sy(1.0), MARGIN + 60.0 + pw, sy(1.0));
+        let _ = writeln!(
+            o,
+            r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#000" stroke-dasharray="5 4"/>"##,
+            MARGIN + 60.0,
+            sy(1.0),
+            MARGIN + 60.0 + pw,
+            sy(1.0)
+        );
         for (mi, (name, _)) in METRICS.iter().enumerate() {
             let col = COLOURS[mi % COLOURS.len()];
-            let pts: Vec<String> = rows.iter().filter_map(|r| r.normalised[mi].map(|n| format!("{:.1},{:.1}", sx(r.value), sy(n)))).collect();
+            let pts: Vec<String> = rows
+                .iter()
+                .filter_map(|r| {
+                    r.normalised[mi].map(|n| format!("{:.1},{:.1}", sx(r.value), sy(n)))
+                })
+                .collect();
             if !pts.is_empty() {
-                let _ = writeln!(o, r#"<polyline points="{}" fill="none" stroke="{col}" stroke-width="2"/>"#, pts.join(" "));
+                let _ = writeln!(
+                    o,
+                    r#"<polyline points="{}" fill="none" stroke="{col}" stroke-width="2"/>"#,
+                    pts.join(" ")
+                );
             }
             let ly = top + 14.0 + mi as f64 * 18.0;
             let lx = MARGIN + 70.0 + pw;
-            let _ = writeln!(o, r#"<line x1="{lx:.1}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="{col}" stroke-width="2"/><text x="{:.1}" y="{:.1}">{name}</text>"#, lx + 20.0, lx + 25.0, ly + 4.0);
+            let _ = writeln!(
+                o,
+                r#"<line x1="{lx:.1}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="{col}" stroke-width="2"/><text x="{:.1}" y="{:.1}">{name}</text>"#,
+                lx + 20.0,
+                lx + 25.0,
+                ly + 4.0
+            );
         }
     }
     o.push_str("</svg>\n");

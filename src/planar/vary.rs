@@ -32,12 +32,19 @@ impl Vary {
     pub fn parse(text: &str) -> Result<Vary> {
         let (key, range) = spec::split_assignment("--vary", text)?;
         let parts: Vec<&str> = range.split(':').collect();
-        let bad = |why: &str| Error::input("--vary", &key, format!("{why} (expected KEY=FROM:TO:STEP, got `{text}`)"));
+        let bad = |why: &str| {
+            Error::input(
+                "--vary",
+                &key,
+                format!("{why} (expected KEY=FROM:TO:STEP, got `{text}`)"),
+            )
+        };
         if parts.len() != 3 {
             return Err(bad("need three numbers"));
         }
         let num = |s: &str| s.trim().parse::<f64>().ok().filter(|v| v.is_finite());
-        let (Some(from), Some(to), Some(step)) = (num(parts[0]), num(parts[1]), num(parts[2])) else {
+        let (Some(from), Some(to), Some(step)) = (num(parts[0]), num(parts[1]), num(parts[2]))
+        else {
             return Err(bad("not a number"));
         };
         if step <= 0.0 {
@@ -46,7 +53,12 @@ impl Vary {
         if to < from {
             return Err(bad("TO must not be below FROM"));
         }
-        let v = Vary { key: key.clone(), from, to, step };
+        let v = Vary {
+            key: key.clone(),
+            from,
+            to,
+            step,
+        };
         if v.values().len() > MAX_VALUES {
             return Err(bad(&format!("more than {MAX_VALUES} values")));
         }
@@ -56,12 +68,17 @@ impl Vary {
     /// The values FROM, FROM+STEP, … ≤ TO (with a tolerance of 1e-9 steps).
     pub fn values(&self) -> Vec<f64> {
         let n = ((self.to - self.from) / self.step + 1e-9).floor() as usize;
-        (0..=n.min(MAX_VALUES)).map(|k| self.from + k as f64 * self.step).collect()
+        (0..=n.min(MAX_VALUES))
+            .map(|k| self.from + k as f64 * self.step)
+            .collect()
     }
 }
 
+/// Reads one metric from a summary.
+pub type Metric = fn(&Summary) -> f64;
+
 /// Quantities compared across a study: name and how to read it from a summary.
-pub const METRICS: [(&str, fn(&Summary) -> f64); 8] = [
+pub const METRICS: [(&str, Metric); 8] = [
     ("derailed_cars", |s| s.derailed_cars as f64),
     ("max_coupler_force_n", |s| s.max_coupler_force_n),
     ("avg_coupler_force_n", |s| s.avg_coupler_force_n),
@@ -109,7 +126,11 @@ fn typed(tree: &toml::Value, key: &str, v: f64) -> Result<toml::Value> {
     match cur {
         Some(toml::Value::Integer(_)) => {
             if v.fract() != 0.0 {
-                return Err(Error::input("--vary", key, format!("key takes whole numbers, got {v}")));
+                return Err(Error::input(
+                    "--vary",
+                    key,
+                    format!("key takes whole numbers, got {v}"),
+                ));
             }
             Ok(toml::Value::Integer(v as i64))
         }
@@ -128,13 +149,20 @@ pub fn study(text: &str, file: &str, sets: &[String], varies: &[Vary]) -> Result
             let val = typed(&base_tree, &v.key, x)?;
             spec::apply_set(&mut t, &v.key, val)?;
             let m = compile_tree(t, file).map_err(|e| match e {
-                Error::Input { file, key, reason } => Error::Input { file, key, reason: format!("{reason} (with --vary {}={x})", v.key) },
+                Error::Input { file, key, reason } => Error::Input {
+                    file,
+                    key,
+                    reason: format!("{reason} (with --vary {}={x})", v.key),
+                },
                 other => other,
             })?;
             jobs.push((v.key.clone(), x, m));
         }
     }
-    let results: Vec<Result<Summary>> = jobs.par_iter().map(|(_, _, m)| super::sim::run(m)).collect();
+    let results: Vec<Result<Summary>> = jobs
+        .par_iter()
+        .map(|(_, _, m)| super::sim::run(m))
+        .collect();
     let mut it = jobs.iter().zip(results);
     let (_, base) = it.next().expect("baseline job");
     let baseline = base?;
@@ -143,10 +171,23 @@ pub fn study(text: &str, file: &str, sets: &[String], varies: &[Vary]) -> Result
     for ((key, value, _), r) in it {
         let s = r?;
         let metrics: Vec<f64> = METRICS.iter().map(|(_, f)| f(&s)).collect();
-        let normalised = metrics.iter().zip(&bm).map(|(v, b)| if *b != 0.0 { Some(v / b) } else { None }).collect();
-        rows.push(Row { key: key.clone(), value: *value, metrics, normalised });
+        let normalised = metrics
+            .iter()
+            .zip(&bm)
+            .map(|(v, b)| if *b != 0.0 { Some(v / b) } else { None })
+            .collect();
+        rows.push(Row {
+            key: key.clone(),
+            value: *value,
+            metrics,
+            normalised,
+        });
     }
-    Ok(Study { scenario: baseline.scenario.clone(), baseline, rows })
+    Ok(Study {
+        scenario: baseline.scenario.clone(),
+        baseline,
+        rows,
+    })
 }
 
 impl Study {
