@@ -486,7 +486,8 @@ fn cli_bad_input_exit_2() {
     }
 }
 
-/// Contract: `--json` prints the keys; `--svg` writes a complete SVG.
+/// Contract: `--json` prints the keys; `--svg` writes a complete SVG with
+/// at least the lead car drawn at each of the 5 snapshot times.
 #[test]
 fn cli_json_and_svg() {
     let dir = std::env::temp_dir().join(format!("derail-planar-{}", std::process::id()));
@@ -522,7 +523,8 @@ fn cli_json_and_svg() {
     }
     let text = std::fs::read_to_string(&svg).unwrap();
     assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"));
-    assert_eq!(text.matches("<polygon").count(), 30 * 5);
+    let cars = text.matches("<polygon").count();
+    assert!(cars >= 5 && cars <= 30 * 5, "{cars} outlines");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

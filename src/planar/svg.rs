@@ -31,14 +31,28 @@ fn nearest(times: &[f64], want: &[f64]) -> Vec<usize> {
 }
 
 /// Plan view of the recorded run at `times` (s; the nearest samples are drawn;
-/// times after the run ended show the final state). y (left) points up.
+/// times after the run ended show the final state). y (left) points up. The view
+/// starts three car lengths behind the point of derailment, so the pile-up is drawn
+/// large; cars wholly behind that are left out (they are still on the rails).
 pub fn pileup(m: &Model, rec: &Recording, times: &[f64], x_pod: f64) -> String {
     let n = m.cars.len();
     let nc = m.n_couplers();
     let idx = nearest(&rec.times, times);
+    let l_max = m.cars.iter().map(|c| c.length_m).fold(0.0, f64::max);
+    let view_x0 = x_pod - 3.0 * l_max;
+    let shown = |k: usize, i: usize| {
+        let p = rec.poses[k * n + i];
+        let c = &m.cars[i];
+        corners(p[0], p[1], p[2], c.length_m, c.width_m)
+            .iter()
+            .any(|q| q.0 >= view_x0)
+    };
     let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, -5.0f64, 5.0f64);
     for &k in &idx {
         for (i, c) in m.cars.iter().enumerate() {
+            if !shown(k, i) {
+                continue;
+            }
             let p = rec.poses[k * n + i];
             for (cx, cy) in corners(p[0], p[1], p[2], c.length_m, c.width_m) {
                 x0 = x0.min(cx);
@@ -93,6 +107,9 @@ pub fn pileup(m: &Model, rec: &Recording, times: &[f64], x_pod: f64) -> String {
             sy(y0)
         );
         for (i, c) in m.cars.iter().enumerate() {
+            if !shown(k, i) {
+                continue;
+            }
             let p = rec.poses[k * n + i];
             let pts: Vec<String> = corners(p[0], p[1], p[2], c.length_m, c.width_m)
                 .iter()
@@ -113,7 +130,7 @@ pub fn pileup(m: &Model, rec: &Recording, times: &[f64], x_pod: f64) -> String {
             );
         }
         for j in 0..nc {
-            if m.coupler.is_none() || rec.broken[k * nc + j] {
+            if m.coupler.is_none() || rec.broken[k * nc + j] || !shown(k, j + 1) {
                 continue;
             }
             let (a, b) = (rec.poses[k * n + j], rec.poses[k * n + j + 1]);
