@@ -5,7 +5,30 @@ use derail::planar::model::G;
 use derail::planar::vary::{self, Vary};
 use derail::planar::{load, load_text, Sim};
 use nalgebra::Vector2;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::path::Path;
+
+/// Counts allocations per thread, so a test can assert that stepping allocates nothing
+/// while other tests run on other threads.
+struct CountingAlloc;
+
+thread_local! {
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for CountingAlloc {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.with(|a| a.set(a.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAlloc = CountingAlloc;
 
 /// A frictionless single-car scenario in SI; tests adapt it with `--set` overrides.
 const BASE: &str = r#"
@@ -440,7 +463,8 @@ fn study_independent_of_thread_count() {
     assert_eq!(a.csv(), b.csv());
 }
 
-/// Contract: `--vary` rejects malformed ranges by name.
+/// Contract: `--vary` yields the decimal values written (0.3:0.7:0.1 gives 0.6, not
+/// 0.6000000000000001) and rejects malformed ranges.
 #[test]
 fn vary_parse() {
     assert_eq!(
@@ -573,4 +597,53 @@ fn energy_without_dissipation_is_bounded() {
             assert!(dev < 1e-2, "deviation {dev}");
         }
     }
+}
+
+/// Contract: `Sim::step` allocates nothing: 2 s of the 30-car pile-up (couplers
+/// breaking, car–car contacts, rollovers) stepped with zero heap allocations.
+#[test]
+fn step_allocates_nothing() {
+    let m = load(&scenario("tank-30.toml"), &[]).unwrap();
+    let mut sim = Sim::new(&m);
+    while sim.state.t < 2.0 {
+        sim.step().unwrap();
+    }
+    let before = ALLOCS.with(|a| a.get());
+    while sim.state.t < 4.0 {
+        sim.step().unwrap();
+    }
+    let after = ALLOCS.with(|a| a.get());
+    assert!(!sim.ws.contact.impacts.is_empty());
+    assert_eq!(after - before, 0, "allocations while stepping");
+}
+
+/// Contract: scenario errors name the key: two units for one quantity, an override
+/// of a car that does not exist, a Stribeck model without its table, an unknown key.
+#[test]
+fn spec_errors_name_keys() {
+    let key_of = |sets: &[&str]| match load_text(
+        BASE,
+        "t.toml",
+        &sets.iter().map(|s| s.to_string()).collect::<Vec<_>>(),
+    ) {
+        Err(derail::Error::Input { key, .. }) => key,
+        other => panic!("expected an input error, got {other:?}"),
+    };
+    assert_eq!(
+        key_of(&["consist.car.length_ft=60"]),
+        "consist.car.length_m"
+    );
+    assert_eq!(
+        key_of(&["consist.override=[{car = 3, mass_kg = 1.0}]"]),
+        "consist.override[0].car"
+    );
+    assert_eq!(key_of(&["friction.model=stribeck"]), "friction.stribeck");
+    assert_eq!(
+        key_of(&["contact.stiffnes_n_per_m=1"]),
+        "contact.stiffnes_n_per_m"
+    );
+    assert_eq!(
+        key_of(&["coupler.torque_order=0.5"]),
+        "coupler.torque_order"
+    );
 }

@@ -21,6 +21,20 @@ pub struct Vary {
     pub to: f64,
     /// Increment, > 0.
     pub step: f64,
+    /// Decimal places written in FROM and STEP: values are rounded to them, so
+    /// 0.3 + 3·0.1 reads 0.6, not 0.6000000000000001.
+    pub decimals: i32,
+}
+
+fn decimals(s: &str) -> i32 {
+    let s = s.trim();
+    if s.contains(['e', 'E']) {
+        return 12;
+    }
+    s.split_once('.')
+        .map(|(_, d)| d.len() as i32)
+        .unwrap_or(0)
+        .min(12)
 }
 
 /// Largest number of values one `--vary` may produce (keeps a typo from launching
@@ -58,6 +72,7 @@ impl Vary {
             from,
             to,
             step,
+            decimals: decimals(parts[0]).max(decimals(parts[2])),
         };
         if v.values().len() > MAX_VALUES {
             return Err(bad(&format!("more than {MAX_VALUES} values")));
