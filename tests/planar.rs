@@ -647,3 +647,29 @@ fn spec_errors_name_keys() {
         "coupler.torque_order"
     );
 }
+
+/// Contract: with the optional L/V criterion, a trailing truck held on the rails
+/// derails before the POD once the lateral rail force exceeds L/V × its load; without
+/// it, it stays on the rails until it reaches the POD.
+#[test]
+fn lv_criterion_derails_before_pod() {
+    let sets = [
+        "consist.cars=2",
+        "initial.speed_m_per_s=1.0",
+        "initial.lead_yaw_rate_rad_per_s=0.5",
+        "rail.lateral_stiffness_n_per_m=5e7",
+    ];
+    for (lv, early) in [(None, false), (Some(0.05), true)] {
+        let mut s: Vec<String> = sets.iter().map(|x| x.to_string()).collect();
+        if let Some(lv) = lv {
+            s.push(format!("rail.derail_lv_ratio={lv}"));
+        }
+        let m = load_text(BASE, "t.toml", &s).unwrap();
+        let mut sim = Sim::new(&m);
+        // Car 2's front truck reaches the POD (7 m away) after 7 s at 1 m/s.
+        while sim.state.t < 2.0 {
+            sim.step().unwrap();
+        }
+        assert_eq!(sim.state.trucks_off[1][0], early, "lv {lv:?}");
+    }
+}

@@ -95,6 +95,10 @@ pub struct RailModel {
     pub stiffness_n_per_m: f64,
     /// Damping ratio against the truck's effective mass.
     pub damping_ratio: f64,
+    /// A truck on the rails derails once |lateral rail force| / (its vertical load)
+    /// exceeds this (∞ by default: trucks leave the rails only at the POD, as in
+    /// the reference model).
+    pub derail_lv_ratio: f64,
 }
 
 /// Car–car contact parameters.
@@ -467,6 +471,10 @@ impl Model {
                 "rail.damping_ratio",
                 spec.rail.damping_ratio.unwrap_or(DEFAULT_RAIL_DAMPING),
             )?,
+            derail_lv_ratio: match spec.rail.derail_lv_ratio {
+                Some(v) => ctx.positive("rail.derail_lv_ratio", v)?,
+                None => f64::INFINITY,
+            },
         };
         let c = &spec.contact;
         let contact = ContactModel {

@@ -4,7 +4,7 @@
 //! [`super::model::step_rule`]; then the observers. `step` allocates nothing.
 
 use super::contact::ContactWorkspace;
-use super::coupler::{BreakCause, CouplerLoad, Ends};
+use super::coupler::{CouplerLoad, Ends};
 use super::model::{Model, G};
 use super::rollover::RolloverMonitor;
 use super::state::State;
@@ -101,7 +101,13 @@ impl<'m> Sim<'m> {
                     let m_eff =
                         car.mass_kg / (1.0 + along * along * car.mass_kg / car.yaw_inertia_kg_m2);
                     let c = 2.0 * m.rail.damping_ratio * (m.rail.stiffness_n_per_m * m_eff).sqrt();
-                    fr.y -= m.rail.stiffness_n_per_m * p.y + c * v.y;
+                    let lateral = -(m.rail.stiffness_n_per_m * p.y + c * v.y);
+                    fr.y += lateral;
+                    // Optional flange-climb criterion: a truck pushed sideways beyond
+                    // L/V leaves the rails before reaching the POD (from the next step).
+                    if lateral.abs() > m.rail.derail_lv_ratio * normal {
+                        st.trucks_off[i][k] = true;
+                    }
                 }
                 let f = &mut self.ws.f[i];
                 f[0] += fr.x;
@@ -331,13 +337,4 @@ impl<'m> Sim<'m> {
 /// Convenience: run a model to the end and return its summary.
 pub fn run(model: &Model) -> Result<Summary> {
     Sim::new(model).run(None)
-}
-
-/// Whether a break cause is counted (all are; kept for symmetry in outputs).
-pub fn cause_name(c: BreakCause) -> &'static str {
-    match c {
-        BreakCause::Force => "force",
-        BreakCause::Moment => "moment",
-        BreakCause::Stroke => "stroke",
-    }
 }

@@ -225,6 +225,9 @@ pub struct RailSpec {
     pub lateral_stiffness_n_per_m: Option<f64>,
     /// Damping as a fraction of critical (default 0.5).
     pub damping_ratio: Option<f64>,
+    /// Optional L/V limit: a truck on the rails pushed sideways harder than this
+    /// times its vertical load derails there (default: none).
+    pub derail_lv_ratio: Option<f64>,
 }
 
 /// `[contact]`: car–car contact between convex outlines.
