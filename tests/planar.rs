@@ -548,7 +548,7 @@ fn cli_json_and_svg() {
     let text = std::fs::read_to_string(&svg).unwrap();
     assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"));
     let cars = text.matches("<polygon").count();
-    assert!(cars >= 5 && cars <= 30 * 5, "{cars} outlines");
+    assert!((5..=30 * 5).contains(&cars), "{cars} outlines");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
