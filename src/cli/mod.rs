@@ -7,6 +7,9 @@ pub mod planar;
 
 use clap::{Parser, Subcommand};
 
+pub mod equilibrium;
+pub mod modes;
+
 /// derail: rail-vehicle collision and derailment solver.
 #[derive(Debug, Parser)]
 #[command(name = "derail", version, about, long_about = None)]
@@ -19,6 +22,10 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Settle a vehicle under gravity: wheel loads, suspension deflections, body heights.
+    Equilibrium(equilibrium::Args),
+    /// Linear modes about equilibrium: natural frequency, damping ratio, label.
+    Modes(modes::Args),
     /// Planar pile-up after a derailment: cars in the plane, couplers, impacts, rollover.
     Planar(planar::Args),
 }
@@ -26,6 +33,8 @@ pub enum Command {
 /// Run one subcommand.
 pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
     match cmd {
+        Command::Equilibrium(a) => equilibrium::run(a),
+        Command::Modes(a) => modes::run(a),
         Command::Planar(a) => planar::run(a),
     }
 }
