@@ -48,6 +48,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let text = std::fs::read_to_string(&args.scenario)
         .map_err(|e| Error::input(&file, "-", format!("cannot read file: {e}")))?;
     if !args.varies.is_empty() {
+        if args.json || args.out.is_some() || args.svg.is_some() {
+            return Err(Error::input(
+                "--vary",
+                "-",
+                "a study writes PREFIX.csv and PREFIX.svg (--vary-out); --json, --out and --svg apply to single runs",
+            )
+            .into());
+        }
         let varies = args
             .varies
             .iter()

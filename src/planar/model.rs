@@ -59,6 +59,11 @@ pub const DEFAULT_IMPACT_GAP_S: f64 = 0.1;
 pub const DEFAULT_ROLLOVER_FILTER_S: f64 = 0.1;
 /// Friction ramps to zero below this slip speed, m/s.
 pub const DEFAULT_REG_SPEED: f64 = 0.01;
+/// Largest consist accepted (keeps a typo from allocating gigabytes).
+pub const MAX_CARS: usize = 10_000;
+/// Largest number of steps a run may plan (a typo in `duration_s` would otherwise
+/// run for days).
+pub const MAX_STEPS: f64 = 1.0e8;
 /// MCAP pose rate, Hz.
 pub const DEFAULT_SAMPLE_RATE: f64 = 30.0;
 
@@ -251,8 +256,8 @@ impl Model {
         let ctx = Ctx::new(file);
         // --- consist
         let n = spec.consist.cars;
-        if n == 0 {
-            return Err(ctx.err("consist.cars", "must be at least 1"));
+        if n == 0 || n > MAX_CARS {
+            return Err(ctx.err("consist.cars", format!("must be 1 to {MAX_CARS}, got {n}")));
         }
         if spec.consist.car.car.is_some() {
             return Err(ctx.err(
@@ -532,6 +537,12 @@ impl Model {
         )?;
 
         let dt_s = step_rule(&cars, coupler.as_ref(), &rail, &contact, safety).min(max_step);
+        if duration_s / dt_s > MAX_STEPS {
+            return Err(ctx.err(
+                "run.duration_s",
+                format!("{duration_s} s at the {dt_s:.3e} s step is more than {MAX_STEPS:e} steps"),
+            ));
+        }
         // Friction ramp wide enough that the explicit step stays stable on it.
         let mu_max = mu_on.max(off.max_mu());
         let lever = cars
