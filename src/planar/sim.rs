@@ -307,6 +307,13 @@ impl<'m> Sim<'m> {
         let interval = 1.0 / m.run.sample_rate_hz;
         let mut next_sample = 0.0;
         let mut stop_time = None;
+        if let Some(r) = rec.as_deref_mut() {
+            // Sized once, so recording adds no allocation inside the loop.
+            let samples = (m.run.duration_s * m.run.sample_rate_hz).ceil() as usize + 2;
+            r.times.reserve(samples);
+            r.poses.reserve(samples * m.cars.len());
+            r.broken.reserve(samples * m.n_couplers());
+        }
         while self.state.t < m.run.duration_s - 0.5 * m.run.dt_s {
             if let Some(r) = rec.as_deref_mut() {
                 if self.state.t >= next_sample - 1e-12 {
