@@ -64,6 +64,8 @@ pub const MAX_CARS: usize = 10_000;
 /// Largest number of steps a run may plan (a typo in `duration_s` would otherwise
 /// run for days).
 pub const MAX_STEPS: f64 = 1.0e8;
+/// Largest number of recorded pose samples per run.
+pub const MAX_SAMPLES: f64 = 1.0e6;
 /// MCAP pose rate, Hz.
 pub const DEFAULT_SAMPLE_RATE: f64 = 30.0;
 
@@ -537,6 +539,14 @@ impl Model {
         )?;
 
         let dt_s = step_rule(&cars, coupler.as_ref(), &rail, &contact, safety).min(max_step);
+        if duration_s * sample_rate_hz > MAX_SAMPLES {
+            return Err(ctx.err(
+                "run.sample_rate_hz",
+                format!(
+                    "{sample_rate_hz} Hz over {duration_s} s is more than {MAX_SAMPLES:e} samples"
+                ),
+            ));
+        }
         if duration_s / dt_s > MAX_STEPS {
             return Err(ctx.err(
                 "run.duration_s",
