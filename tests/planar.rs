@@ -442,7 +442,9 @@ fn shipped_scenarios_run() {
     assert!(s.max_coupler_force_n.is_finite() && s.max_lateral_m.is_finite());
 }
 
-/// Contract: a `--vary` study gives bit-identical results on 1 and 3 threads.
+/// Contract: a `--vary` study gives bit-identical results on 1 and 3 threads; its
+/// table has a header, the baseline and one row per value; its plot one line per
+/// metric and key.
 #[test]
 fn study_independent_of_thread_count() {
     let text = std::fs::read_to_string(scenario("tank-30.toml")).unwrap();
@@ -461,6 +463,12 @@ fn study_independent_of_thread_count() {
     assert_eq!(a.rows.len(), 4);
     assert_eq!(a, b);
     assert_eq!(a.csv(), b.csv());
+    // The plot: one panel per key, one line per metric the baseline normalises.
+    let plot = derail::planar::svg::study(&a);
+    assert!(plot.starts_with("<svg") && plot.trim_end().ends_with("</svg>"));
+    let lines = a.rows[0].normalised.iter().filter(|n| n.is_some()).count();
+    assert_eq!(plot.matches("<polyline").count(), 2 * lines);
+    assert_eq!(a.csv().lines().count(), 1 + 1 + 4);
 }
 
 /// Contract: `--vary` yields the decimal values written (0.3:0.7:0.1 gives 0.6, not
