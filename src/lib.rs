@@ -20,10 +20,13 @@
 
 pub mod analysis;
 pub mod cli;
+pub mod collision;
+pub mod criteria;
 pub mod dynamics;
 pub mod elements;
 pub mod error;
 pub mod model;
+pub mod output;
 pub mod planar;
 pub mod spec;
 pub mod state;
