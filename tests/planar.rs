@@ -681,3 +681,51 @@ fn lv_criterion_derails_before_pod() {
         assert_eq!(sim.state.trucks_off[1][0], early, "lv {lv:?}");
     }
 }
+
+/// Contract: `--out` writes a complete MCAP (no `.partial` left) with `/tf`
+/// (foxglove.FrameTransforms: one `car<i>.body` frame per car, parent `track`, car 1
+/// starting at the origin), `/scene` (foxglove.SceneUpdate with one box per car, the
+/// car's length × width) and `/log` events; the `summary` metadata equals the
+/// `--json` summary; the poses run from t = 0 to the stop time.
+#[test]
+fn cli_mcap_output() {
+    let dir = std::env::temp_dir().join(format!("derail-planar-mcap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("p.mcap");
+    let sc = scenario("tank-30.toml");
+    let o = cli(&[
+        "--scenario",
+        sc.to_str().unwrap(),
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!dir.join("p.mcap.partial").exists());
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let f = derail::output::McapFile::open(&out).unwrap();
+    let tf = f.topic("/tf").expect("/tf");
+    assert_eq!(tf.schema_name, "foxglove.FrameTransforms");
+    assert_eq!(
+        f.topic("/scene").unwrap().schema_name,
+        "foxglove.SceneUpdate"
+    );
+    assert!(f.topic("/log").unwrap().message_count > 0);
+    let (t0, t1) = tf.time_range_s().unwrap();
+    assert_eq!(t0, 0.0);
+    assert!((t1 - json["stop_time_s"].as_f64().unwrap()).abs() < 1e-6);
+    let first = f.messages("/tf").unwrap().next().unwrap().unwrap().value;
+    let tr = first["transforms"].as_array().unwrap();
+    assert_eq!(tr.len(), 30);
+    assert_eq!(tr[0]["parent_frame_id"], "track");
+    assert_eq!(tr[0]["child_frame_id"], "car1.body");
+    assert!(tr[0]["translation"]["x"].as_f64().unwrap().abs() < 1e-12);
+    let scene = f.messages("/scene").unwrap().next().unwrap().unwrap().value;
+    let ents = scene["entities"].as_array().unwrap();
+    assert_eq!(ents.len(), 30);
+    assert!((ents[0]["cubes"][0]["size"]["x"].as_f64().unwrap() - 65.0 * 0.3048).abs() < 1e-9);
+    let meta = f.metadata_json("summary").unwrap();
+    assert_eq!(meta["derailed_cars"], json["derailed_cars"]);
+    assert_eq!(meta["max_coupler_force_n"], json["max_coupler_force_n"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

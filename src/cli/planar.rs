@@ -72,17 +72,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         return Ok(());
     }
     let model = planar::load_text(&text, &file, &args.sets)?;
-    if let Some(out) = &args.out {
-        // The shared MCAP writer (src/output/mcap.rs) is not in this branch yet.
-        return Err(Error::input(
-            "--out",
-            out.display().to_string(),
-            "MCAP output is not supported yet",
-        )
-        .into());
-    }
     let mut rec = Recording::default();
-    let want_rec = args.svg.is_some();
+    let want_rec = args.svg.is_some() || args.out.is_some();
     let sim = Sim::new(&model);
     let x_pod = sim.state.x_pod;
     let summary = sim.run(if want_rec { Some(&mut rec) } else { None })?;
@@ -91,6 +82,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             path,
             svg::pileup(&model, &rec, &model.run.snapshot_times_s, x_pod).as_bytes(),
         )?;
+    }
+    if let Some(path) = &args.out {
+        planar::mcap::write(path, &model, &rec, &summary)?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);

@@ -15,6 +15,7 @@
 pub mod contact;
 pub mod coupler;
 pub mod friction;
+pub mod mcap;
 pub mod model;
 pub mod rollover;
 pub mod sim;
