@@ -30,7 +30,7 @@ pub mod units {
     pub const LBF_FT: f64 = LBF * FT;
 }
 
-/// Time-step safety factor: fraction of the explicit stability limit (see [`Model::dt_s`]).
+/// Time-step safety factor: fraction of the explicit stability limit (see [`step_rule`]).
 pub const DEFAULT_STEP_SAFETY: f64 = 0.3;
 /// Largest step, s; keeps slow scenarios (no stiff couplers) resolved.
 pub const DEFAULT_MAX_STEP_S: f64 = 0.01;
