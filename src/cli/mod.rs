@@ -3,16 +3,16 @@
 //! Adding a subcommand: a module here with an `Args` struct (clap) and
 //! `run(args) -> anyhow::Result<()>`, a variant in `Command`, an arm in `dispatch`.
 
-pub mod severity;
-pub mod severity_fit;
-pub mod severity_tg;
-
 use clap::{Parser, Subcommand};
 
 pub mod contact;
 pub mod equilibrium;
 pub mod modes;
+pub mod planar;
 pub mod run;
+pub mod severity;
+pub mod severity_fit;
+pub mod severity_tg;
 
 /// derail: rail-vehicle collision and derailment solver.
 #[derive(Debug, Parser)]
@@ -40,6 +40,8 @@ pub enum Command {
     SeverityFit(severity_fit::Args),
     /// Fit the truncated geometric severity model by maximum likelihood.
     SeverityTg(severity_tg::Args),
+    /// Planar pile-up after a derailment: cars in the plane, couplers, impacts, rollover.
+    Planar(planar::Args),
 }
 
 /// Run one subcommand.
@@ -52,5 +54,6 @@ pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
         Command::Severity(a) => severity::run(a),
         Command::SeverityFit(a) => severity_fit::run(a),
         Command::SeverityTg(a) => severity_tg::run(a),
+        Command::Planar(a) => planar::run(a),
     }
 }
