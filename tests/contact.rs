@@ -531,3 +531,73 @@ fn cli_bad_input_exit_code() {
     let msg = String::from_utf8_lossy(&o.stderr);
     assert!(msg.contains("line 3") && msg.contains("oops"), "{msg}");
 }
+
+/// Contract: the contact force is continuous in the pose even where the contact
+/// point jumps (S1002/60E1 tread jump near ±0.4 mm, tread-to-flange-root near
+/// ±5 mm), where two tread minima swap depth and where secondary minima appear or
+/// vanish: at fixed height and roll (so penetrations reach 0.7 mm at the ends), the
+/// lateral range −6…+6 mm is sampled every 2 µm; every interval over which a
+/// wheel's resultant changes by more than 200 N is bisected down to 1 nm, where the
+/// change must have fallen below 200 N (a jump does not shrink with the step).
+#[test]
+fn contact_force_continuous_in_pose() {
+    let model = WheelRailModel::standard();
+    let e = solve(
+        &model,
+        &QuasiStaticInput {
+            lateral: 0.0,
+            yaw: 0.0,
+            load: 80e3,
+            speed: 0.0,
+            spin: 0.0,
+        },
+    )
+    .unwrap();
+    let z = e.z;
+    let mut out = WheelsetContact::default();
+    let mut at = |y: f64| {
+        model.evaluate(
+            &kin(
+                Vector3::new(0.0, y, z),
+                0.0,
+                0.0,
+                Vector3::zeros(),
+                Vector3::zeros(),
+            ),
+            &mut out,
+        );
+        [out.wheels[0].force, out.wheels[1].force]
+    };
+    let h = 2e-6;
+    let mut prev = at(-6e-3);
+    let mut bisected = 0;
+    for i in 1..=6000 {
+        let y1 = -6e-3 + h * i as f64;
+        let cur = at(y1);
+        for k in 0..2 {
+            if (cur[k] - prev[k]).amax() <= 200.0 {
+                continue;
+            }
+            bisected += 1;
+            let (mut a, mut b) = (y1 - h, y1);
+            let (mut fa, mut fb) = (prev[k], cur[k]);
+            while b - a > 1e-9 {
+                let m = 0.5 * (a + b);
+                let fm = at(m)[k];
+                if (fm - fa).amax() > (fb - fm).amax() {
+                    (b, fb) = (m, fm);
+                } else {
+                    (a, fa) = (m, fm);
+                }
+            }
+            let d = (fb - fa).amax();
+            assert!(
+                d < 200.0,
+                "jump of {d:.0} N at y = {:.6} mm, wheel {k}",
+                a * 1e3
+            );
+        }
+        prev = cur;
+    }
+    println!("{bisected} steep intervals bisected");
+}

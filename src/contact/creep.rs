@@ -149,11 +149,10 @@ fn polach(g: f64, mu: f64, n: f64, a: f64, b: f64, xi: f64, eta: f64, phi: f64) 
     let ks = 1.0 + 6.3 * (1.0 - (-a / b).exp());
     let eps_m = 8.0 * b * (a * b).sqrt() * g * c23 * eta_c.abs() / (3.0 * ks * lim);
     let d = (eps_m * eps_m - 1.0) / (eps_m * eps_m + 1.0);
-    let km = eps_m * (d * d * d / 3.0 - d * d / 2.0 + 1.0 / 6.0)
-        - {
-            let q = (1.0 - d * d).max(0.0);
-            q * q.sqrt()
-        } / 3.0;
+    let km = eps_m * (d * d * d / 3.0 - d * d / 2.0 + 1.0 / 6.0) - {
+        let q = (1.0 - d * d).max(0.0);
+        q * q.sqrt()
+    } / 3.0;
     // Lateral spin force on the wheel = cs·φ; the matching spin moment −cs·η keeps
     // the coupling workless (Kalker's antisymmetric linear term in the small-creep limit).
     let cs = 9.0 / 16.0 * a * lim * km * ks / sc;

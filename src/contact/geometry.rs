@@ -157,17 +157,6 @@ fn gap_d(
     Some((gap, g1, g2, p, w, z))
 }
 
-/// Vertex of the parabola through (−h, gm), (0, g0), (h, gp), as an offset in [−h, h].
-#[inline]
-fn parabola(gm: f64, g0: f64, gp: f64, h: f64) -> f64 {
-    let den = gm - 2.0 * g0 + gp;
-    if den > 0.0 && gm.is_finite() && gp.is_finite() {
-        (0.5 * (gm - gp) / den * h).clamp(-h, h)
-    } else {
-        0.0
-    }
-}
-
 /// Search the contact patches of the wheel on `side`; writes up to `MAX_PATCHES`
 /// into `out` and returns how many. `max_pen` (m) discards regions deeper than it.
 /// Allocation-free.
@@ -201,9 +190,10 @@ pub fn search_wheel(
     let i0 = ((s_lo - w0) / hs).floor().max(0.0) as usize;
     let i1 = (((s_hi - w0) / hs).ceil() as usize).min(g.wheel.nodes.len() - 1);
     // Coarse scan, written out in scalars with per-pose constants: this loop is most
-    // of the search's cost. Only y and z of the locus are needed here; the rail is
-    // read by a linear blend (candidates are refined on the C¹ interpolant later).
+    // of the search's cost. Per node: the gap and its slope dg/ds along the locus
+    // (rail read by linear blends; candidates are refined on the C¹ interpolant).
     let mut gaps = [f64::INFINITY; MAX_NODES];
+    let mut slopes = [0.0f64; MAX_NODES];
     let kx = sigma * f.a.x / f.q;
     let (cy, cz) = (f.c.y + sigma * d * f.a.y, f.c.z + sigma * d * f.a.z);
     let (ay, az) = (sigma * f.a.y, sigma * f.a.z);
@@ -217,117 +207,213 @@ pub fn search_wheel(
         let s = w0 + hs * i as f64;
         let alpha = (kx * w[1]).clamp(-0.999, 0.999);
         let beta = (1.0 - alpha * alpha).sqrt();
-        let py = cy + ay * s + w[0] * (alpha * e1y + beta * e2y);
-        let pz = cz + az * s + w[0] * (alpha * e1z + beta * e2z);
+        let (uy, uz) = (alpha * e1y + beta * e2y, alpha * e1z + beta * e2z);
+        let py = cy + ay * s + w[0] * uy;
+        let pz = cz + az * s + w[0] * uz;
+        // d(locus)/ds = σa + r′u + r·(du/dα)·dα/ds, du/dα = e1 − (α/β)e2.
+        let da = w[0] * kx * w[2];
+        let ab = alpha / beta;
+        let p1y = ay + w[1] * uy + da * (e1y - ab * e2y);
+        let p1z = az + w[1] * uz + da * (e1z - ab * e2z);
         let t = (sigma * py - ru0) * rinv;
-        gaps[n] = if t >= 0.0 && (t as usize) + 1 < rn {
+        if t >= 0.0 && (t as usize) + 1 < rn {
             let j = t as usize;
             let wt = t - j as f64;
-            pz - (rail.nodes[j][0] + wt * (rail.nodes[j + 1][0] - rail.nodes[j][0]))
-        } else {
-            f64::INFINITY
-        };
+            let (za, zb) = (rail.nodes[j], rail.nodes[j + 1]);
+            gaps[n] = pz - (za[0] + wt * (zb[0] - za[0]));
+            slopes[n] = p1z - (za[1] + wt * (zb[1] - za[1])) * sigma * p1y;
+        }
         n += 1;
         i += STRIDE;
     }
     let big_h = hs * STRIDE as f64;
     let s_of = |k: usize| w0 + hs * (i0 + k * STRIDE) as f64;
 
-    // Candidates: discrete local minima near contact, refined.
+    // Candidates, found two ways so that a minimum is lost only when both fail:
+    // (a) every 1 mm cell [k, k+1] across which the gap slope turns from ≤ 0 to > 0
+    //     (also a minimum whose basin is narrower than the cell), kept when the
+    //     tangent lines' intersection (a lower bound of a convex gap over the cell)
+    //     comes within 0.1 mm of contact; (b) every node lower than both neighbours
+    //     and within 0.5 mm of contact (robust where min and max share a cell).
+    // Each is refined by Newton near its cell; duplicates (same minimum) dropped.
     const MAX_CAND: usize = 16;
     let mut cand_k = [0usize; MAX_CAND];
     let mut cand = [(0.0f64, 0.0f64, Vector3::zeros(), [0.0f64; 3], [0.0f64; 3]); MAX_CAND];
     let mut nc = 0;
-    for k in 0..n {
-        let g0 = gaps[k];
-        let gm = if k > 0 { gaps[k - 1] } else { f64::INFINITY };
-        let gp = if k + 1 < n {
-            gaps[k + 1]
-        } else {
-            f64::INFINITY
-        };
-        if !(g0.is_finite() && g0 <= gm && g0 < gp && g0 < 5e-4) || nc == MAX_CAND {
-            continue;
-        }
-        // Where the gap is smooth over the cell (neighbours within 0.2 mm) the coarse
-        // parabola is accurate (error ≲ 10 µm even across a curvature jump of the
-        // profile); skip minima it puts clearly above the rail (> 50 µm).
-        // Steep cells (flanks) are always refined.
-        if g0 > 0.0 && (gm - g0) < 2e-4 && (gp - g0) < 2e-4 {
-            let den = gm - 2.0 * g0 + gp;
-            if den > 0.0 && g0 - (gm - gp) * (gm - gp) / (8.0 * den) > 5e-5 {
-                continue;
+    // Safeguarded Newton on g′(s) = 0 inside a bracket [lo, hi] with g′(lo) < 0 <
+    // g′(hi): Newton steps while they stay inside, bisection otherwise. Only true
+    // interior minima count: without a sign change the minimum lies elsewhere and
+    // is found from its own cell.
+    let refine = |start: f64, lo: f64, hi: f64| {
+        let none = (f64::INFINITY, start, f.c, [0.0; 3], [0.0; 3]);
+        // Pull a bracket end back toward the start while it lies off the rail (or
+        // wheel) or beyond a neighbouring maximum (wrong slope sign): a narrow basin
+        // still gets a valid bracket.
+        let end = |mut e: f64, sign: f64| {
+            for _ in 0..10 {
+                if let Some(v) = gap_d(g, f, sigma, e) {
+                    if v.1 * sign > 0.0 {
+                        return Some(e);
+                    }
+                }
+                e = 0.5 * (e + start);
             }
-        }
-        // Newton on g′(s) = 0 from the coarse parabola's vertex, kept inside the
-        // 1 mm cell around the node (bisection-like fallback where g″ ≤ 0).
-        let (lo, hi) = (s_of(k) - big_h, s_of(k) + big_h);
-        let mut s = s_of(k) + parabola(gm, g0, gp, big_h);
-        for _ in 0..12 {
+            None
+        };
+        let (Some(lo), Some(hi)) = (end(lo, -1.0), end(hi, 1.0)) else {
+            return none;
+        };
+        let (mut lo, mut hi) = (lo, hi);
+        let mut s = start.clamp(lo, hi);
+        for _ in 0..40 {
             let Some((_, g1, g2, _, _, _)) = gap_d(g, f, sigma, s) else {
-                break;
+                return none;
             };
-            let ds = if g2 > 0.0 {
-                (-g1 / g2).clamp(-0.25 * big_h, 0.25 * big_h)
+            if g1 < 0.0 {
+                lo = s;
             } else {
-                -g1.signum() * 0.1 * big_h
+                hi = s;
+            }
+            let newton = if g2 > 0.0 { s - g1 / g2 } else { f64::NAN };
+            let next = if newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
             };
-            s = (s + ds).clamp(lo, hi);
-            if ds.abs() < 5e-7 {
+            let done = (next - s).abs() < 5e-7 || hi - lo < 1e-6;
+            s = next;
+            if done {
                 break;
             }
         }
         let (gs, p, w, rz) = gap_at(g, f, sigma, s);
-        let (gs, s, p, w, rz) = if gs.is_finite() && gs <= g0 {
-            (gs, s, p, w, rz)
-        } else {
-            let (g1, p1, w1, r1) = gap_at(g, f, sigma, s_of(k));
-            (g1, s_of(k), p1, w1, r1)
-        };
-        if !gs.is_finite() {
-            continue;
+        (gs, s, p, w, rz)
+    };
+    for k in 0..n.saturating_sub(1) {
+        if nc == MAX_CAND {
+            break;
         }
-        cand_k[nc] = k;
-        cand[nc] = (gs, s, p, w, rz);
-        nc += 1;
+        let (ga, gb, da, db) = (gaps[k], gaps[k + 1], slopes[k], slopes[k + 1]);
+        let mut found: [Option<(f64, f64, f64)>; 2] = [None, None];
+        if ga.is_finite() && gb.is_finite() && da <= 0.0 && db > 0.0 {
+            let x = ((gb - ga - db * big_h) / (da - db)).clamp(0.0, big_h);
+            if !(ga + da * x > 1e-4 && ga.min(gb) > 0.0) {
+                // Newton may leave the cell by half a cell: the coarse slopes come from
+                // blended rail slopes and can put a minimum near a node in the wrong cell.
+                found[0] = Some((
+                    s_of(k) + x,
+                    s_of(k) - 0.5 * big_h,
+                    s_of(k + 1) + 0.5 * big_h,
+                ));
+            }
+        }
+        if k + 2 < n {
+            let gc = gaps[k + 2];
+            if gb.is_finite() && gb <= ga && gb < gc && gb < 5e-4 {
+                let den = ga - 2.0 * gb + gc;
+                let x = if den > 0.0 && gc.is_finite() && ga.is_finite() {
+                    (0.5 * (ga - gc) / den * big_h).clamp(-big_h, big_h)
+                } else {
+                    0.0
+                };
+                let sb = s_of(k + 1);
+                found[1] = Some((sb + x, sb - 1.5 * big_h, sb + 1.5 * big_h));
+            }
+        }
+        for (start, lo, hi) in found.into_iter().flatten() {
+            let c = refine(start, lo, hi);
+            if !c.0.is_finite() || nc == MAX_CAND {
+                continue;
+            }
+            if nc > 0 && (c.1 - cand[nc - 1].1).abs() < 1e-5 {
+                // Same minimum found again: keep the deeper evaluation.
+                if c.0 < cand[nc - 1].0 {
+                    cand[nc - 1] = c;
+                }
+                continue;
+            }
+            cand_k[nc] = k;
+            cand[nc] = c;
+            nc += 1;
+        }
     }
-    // Effective depth of each minimum = its topographic prominence, capped by its
-    // depth: a shallower minimum counts only below the saddle that separates it
-    // from the nearest deeper one. New minima then start from zero force and
-    // merging penetration regions hand over continuously — no force jumps.
+    // Effective depth of each minimum: its depth, faded in by its prominence p over
+    // the lower of the two saddles to its neighbouring minima (coarse-node maxima
+    // between them) as min(1, p/P0). A minimum born inside a penetration region
+    // thus starts from zero force; neighbours that swap depth order, or regions that
+    // merge, hand over continuously (the rule is symmetric). Minima with p ≥ P0 are
+    // independent Hertz patches (multi-Hertzian contact).
+    const P0: f64 = 5e-6;
+    // A shallow minimum (prominence below ~2·P1) closer than D0 to its saddle may
+    // escape both detections above; its weight is zero there and reaches one D1
+    // further, so such a minimum neither appears nor vanishes with force.
+    const D0: f64 = 1.2e-3;
+    const D1: f64 = 0.5e-3;
+    const P1: f64 = 2e-5;
+    // Saddle (value, position) between neighbouring minima at s_a < s_b: the highest
+    // coarse node strictly between them, refined to the true maximum by Newton on
+    // g′ = 0 when the nodal value leaves the weight in doubt — continuous in the
+    // pose whichever way the minima were found.
+    let s00 = s_of(0);
+    let saddle = |sa: f64, sb: f64, gi: f64| -> (f64, f64) {
+        let j0 = (((sa - s00) / big_h).floor() + 1.0).max(0.0) as usize;
+        let j1 = (((sb - s00) / big_h).ceil()).max(0.0) as usize; // exclusive
+        let (mut best, mut sm) = (f64::NEG_INFINITY, 0.5 * (sa + sb));
+        for (j, &gv) in gaps.iter().enumerate().take(j1.min(n)).skip(j0) {
+            if gv > best {
+                best = gv;
+                sm = s_of(j);
+            }
+        }
+        if best - gi >= 2.0 * P1 {
+            return (best, sm); // full weight whatever the refinement gives
+        }
+        let mut s = sm;
+        for _ in 0..12 {
+            let Some((_, g1, g2, _, _, _)) = gap_d(g, f, sigma, s) else {
+                break;
+            };
+            let ds = if g2 < 0.0 {
+                -g1 / g2
+            } else {
+                g1.signum() * 0.05 * (sb - sa)
+            };
+            s = (s + ds).clamp(sa, sb);
+            if ds.abs() < 5e-7 {
+                break;
+            }
+        }
+        let v = gap_at(g, f, sigma, s).0;
+        if v.is_finite() && v >= best {
+            (v, s)
+        } else {
+            (best, sm)
+        }
+    };
     let mut depth = [0.0f64; MAX_CAND];
     for i in 0..nc {
-        let gi = cand[i].0;
-        if !(gi < 0.0) {
+        let (gi, si) = (cand[i].0, cand[i].1);
+        if !(gi < 0.0) || -gi > max_pen {
+            // Open, or under/beside the head (not a surface contact).
             continue;
         }
-        let deeper = |j: usize| cand[j].0 < gi || (cand[j].0 == gi && j < i);
-        let mut key = f64::INFINITY;
-        // left
-        let mut run = f64::NEG_INFINITY;
-        for j in (0..i).rev() {
-            for &gv in &gaps[cand_k[j]..=cand_k[j + 1]] {
-                run = run.max(gv);
-            }
-            if deeper(j) {
-                key = key.min(run);
-                break;
-            }
+        let mut w = 1.0f64;
+        for (sa, sb, sp_side) in [
+            (i > 0).then(|| (cand[i - 1].1, si, -1.0)),
+            (i + 1 < nc).then(|| (si, cand[i + 1].1, 1.0)),
+        ]
+        .into_iter()
+        .flatten()
+        {
+            let (v, sp) = saddle(sa, sb, gi);
+            let p = v - gi;
+            let dist = (sp - si) * sp_side;
+            let wd = ((dist - D0) / D1)
+                .clamp(0.0, 1.0)
+                .max(((p - P1) / P1).clamp(0.0, 1.0));
+            w = w.min((p / P0).clamp(0.0, 1.0) * wd);
         }
-        let mut run = f64::NEG_INFINITY;
-        for j in i + 1..nc {
-            for &gv in &gaps[cand_k[j - 1]..=cand_k[j]] {
-                run = run.max(gv);
-            }
-            if deeper(j) {
-                key = key.min(run);
-                break;
-            }
-        }
-        depth[i] = (-gi).min((key - gi).max(0.0));
-        if -gi > max_pen {
-            depth[i] = 0.0; // under or beside the head, not a surface contact
-        }
+        depth[i] = -gi * w;
     }
     // Keep the MAX_PATCHES deepest, in profile order.
     let mut count = 0;
