@@ -10,10 +10,15 @@
 //! resulting curve ("contact locus", the wheel silhouette seen along x) is exact for
 //! any yaw, roll and lift, and the 3-D problem becomes a 2-D one in the y–z plane.
 //!
-//! Along the locus the vertical gap g(s) = p_z − z_rail(σ p_y) is scanned at 1 mm,
-//! local minima are refined by two parabolic fits (1 mm, then 0.1 mm), and every
-//! connected region with g < 0 gives one patch at its deepest point, where wheel and
-//! rail slopes agree; the normal approach is δ = −g·cos γ (γ the contact angle).
+//! Along the locus the vertical gap g(s) = p_z − z_rail(σ p_y) and its slope are
+//! scanned at 1 mm; every local minimum (found both from slope sign changes and
+//! from node values, so narrow basins are not lost) is refined by a safeguarded
+//! Newton iteration on g′(s) = 0, where wheel and rail slopes agree; each penetrating
+//! minimum is a Hertz patch (multi-Hertzian contact: tread and flange, two-point
+//! contact) with normal approach δ = −g·cos γ (γ the contact angle). A secondary
+//! minimum is faded in by its prominence over the saddle to its neighbour (first
+//! 5 µm) and, while shallow, by its distance to that saddle, so patches appear,
+//! merge and vanish without force jumps (checked by a bisection test down to 1 nm).
 //! Principal relative curvatures: along x, A = ½·cos φ_w/r (wheel parallel circle;
 //! the rail is straight); across, B = ½(κ_wheel + κ_rail) from the profile
 //! curvatures (convex positive). The small misalignment (yaw) of the wheel's and the
@@ -321,6 +326,13 @@ pub fn search_wheel(
             }
         }
         for (start, lo, hi) in found.into_iter().flatten() {
+            // A minimum already refined within 0.6 mm of this start is not refined
+            // again (the two detections usually flag the same minimum; a distinct one
+            // that close to its neighbour has zero weight anyway, see D0).
+            let _ = (lo, hi);
+            if nc > 0 && (cand[nc - 1].1 - start).abs() < 0.6 * big_h {
+                continue;
+            }
             let c = refine(start, lo, hi);
             if !c.0.is_finite() || nc == MAX_CAND {
                 continue;
@@ -359,10 +371,11 @@ pub fn search_wheel(
         let j0 = (((sa - s00) / big_h).floor() + 1.0).max(0.0) as usize;
         let j1 = (((sb - s00) / big_h).ceil()).max(0.0) as usize; // exclusive
         let (mut best, mut sm) = (f64::NEG_INFINITY, 0.5 * (sa + sb));
-        for (j, &gv) in gaps.iter().enumerate().take(j1.min(n)).skip(j0) {
+        let (j0, j1) = (j0.min(n), j1.min(n).max(j0.min(n)));
+        for (dj, &gv) in gaps[j0..j1].iter().enumerate() {
             if gv > best {
                 best = gv;
-                sm = s_of(j);
+                sm = s_of(j0 + dj);
             }
         }
         if best - gi >= 2.0 * P1 {
