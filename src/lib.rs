@@ -18,10 +18,19 @@
 //! - Errors: [`Error`] names the file, key path and reason; exit code 2 for bad
 //!   input, 1 for a failed run.
 
+pub mod analysis;
 pub mod cli;
+pub mod collision;
+pub mod criteria;
+pub mod dynamics;
 pub mod contact;
+pub mod elements;
 pub mod error;
+pub mod model;
+pub mod output;
 pub mod spec;
+pub mod state;
+pub mod support;
 pub mod util;
 
 pub use error::{Error, Result};
