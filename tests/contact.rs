@@ -601,3 +601,29 @@ fn contact_force_continuous_in_pose() {
     }
     println!("{bisected} steep intervals bisected");
 }
+
+/// Contract: the set-up stiffness estimate is Hertz's dN/dδ = 1.5·N/δ at the
+/// centred wheelset's main patch (80 kN per wheel), and it grows as N^(1/3)
+/// (100 kN vs 80 kN: ratio (100/80)^(1/3)).
+#[test]
+fn hertz_stiffness_estimate_is_consistent() {
+    let model = WheelRailModel::standard();
+    let e = solve(
+        &model,
+        &QuasiStaticInput {
+            lateral: 0.0,
+            yaw: 0.0,
+            load: 80e3,
+            speed: 0.0,
+            spin: 0.0,
+        },
+    )
+    .unwrap();
+    let p = main_patch(e.contact.wheels[0].patches()).unwrap();
+    let k = model.hertz_stiffness_estimate(80e3);
+    let secant = 1.5 * p.hertz.normal_force / p.geom.penetration;
+    // the main patch carries ~all of the load (a tiny secondary patch may share it)
+    assert!((k / secant - 1.0).abs() < 0.02, "{k} vs {secant}");
+    let k100 = model.hertz_stiffness_estimate(100e3);
+    assert!((k100 / k / (100.0f64 / 80.0).cbrt() - 1.0).abs() < 0.02);
+}
