@@ -100,6 +100,15 @@ fn patch_json(w: &WheelContact) -> Vec<serde_json::Value> {
 
 /// Run `derail contact`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    // Output is assembled first and written once: a closed pipe (`| head`) then ends
+    // the command quietly instead of panicking inside println!.
+    let mut buf = String::new();
+    macro_rules! outln {
+        ($($t:tt)*) => {{
+            use std::fmt::Write as _;
+            let _ = writeln!(buf, $($t)*);
+        }};
+    }
     let mut spec = match &args.track {
         Some(p) => crate::spec::load_toml::<WheelRailSpec>(p)?,
         None => WheelRailSpec::default(),
@@ -150,11 +159,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let n = ((to - from) / step + 1e-9).floor() as usize;
         let mut rows = Vec::new();
         if !args.json {
-            println!(
+            outln!(
                 "# {} on {}, load {load} N per wheel, yaw {} mrad",
-                wheel.name, rail.name, args.yaw_mrad
+                wheel.name,
+                rail.name,
+                args.yaw_mrad
             );
-            println!("# lateral_mm  roll_mrad  dr_mm(R-L)  dgamma_deg(R-L)  yL_mm  yR_mm  sL_mm  sR_mm  patches(L,R)");
+            outln!("# lateral_mm  roll_mrad  dr_mm(R-L)  dgamma_deg(R-L)  yL_mm  yR_mm  sL_mm  sR_mm  patches(L,R)");
         }
         for i in 0..=n {
             let y = from + step * i as f64;
@@ -182,7 +193,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     "wheels": {"left": patch_json(wl), "right": patch_json(wr)},
                 }));
             } else {
-                println!(
+                outln!(
                     "{y:10.3} {:10.4} {dr:11.4} {dg:16.3} {:8.2} {:8.2} {:6.2} {:6.2}  {},{}",
                     e.roll * 1e3,
                     pl.point.y * 1e3,
@@ -196,18 +207,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         let lambda = equivalent_conicity(&model, 3e-3, load)?;
         if args.json {
-            println!(
+            outln!(
                 "{}",
                 serde_json::to_string_pretty(
                     &json!({"sweep": rows, "equivalent_conicity_3mm": lambda})
                 )?
             );
         } else {
-            println!(
-                "# equivalent conicity at 3 mm amplitude (harmonic linearisation): {lambda:.4}"
-            );
+            outln!("# equivalent conicity at 3 mm amplitude (harmonic linearisation): {lambda:.4}");
         }
-        return Ok(());
+        return emit(&buf);
     }
 
     let y = args
@@ -236,24 +245,28 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "roll_mrad": e.roll * 1e3,
             "wheels": {"left": patch_json(wl), "right": patch_json(wr)},
         });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        outln!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        println!(
+        outln!(
             "{} on {}: lateral {y} mm, yaw {} mrad, load {load} N per wheel",
-            wheel.name, rail.name, args.yaw_mrad
+            wheel.name,
+            rail.name,
+            args.yaw_mrad
         );
-        println!(
+        outln!(
             "centre height {:.4} mm, roll {:.4} mrad",
             e.z * 1e3,
             e.roll * 1e3
         );
         for (name, w) in [("left", wl), ("right", wr)] {
-            println!(
+            outln!(
                 "{name} wheel: {} patch(es), P = {:.1} N, Q = {:.1} N",
-                w.n_patches, w.p_vertical, w.q_lateral
+                w.n_patches,
+                w.p_vertical,
+                w.q_lateral
             );
             for p in w.patches() {
-                println!(
+                outln!(
                     "  y {:9.3} mm  angle {:7.3} deg  N {:10.1} N  a {:6.3} mm  b {:6.3} mm  pmax {:7.1} MPa  r {:8.3} mm",
                     p.point.y * 1e3,
                     p.geom.contact_angle.abs().to_degrees(),
@@ -267,11 +280,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         let mu = model.friction;
         let t = model.geometry.max_flange_angle.tan();
-        println!(
+        outln!(
             "max flange angle {:.2} deg; Nadal L/V limit at mu = {mu}: {:.3}",
             model.geometry.max_flange_angle.to_degrees(),
             (t - mu) / (1.0 + mu * t)
         );
     }
-    Ok(())
+    emit(&buf)
+}
+
+/// Write the assembled output; a closed pipe is not an error.
+fn emit(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(Error::output(std::path::Path::new("<stdout>"), e).into()),
+        Ok(()) => Ok(()),
+    }
 }
