@@ -29,10 +29,13 @@ pub mod error;
 pub mod model;
 pub mod output;
 pub mod replay;
+pub mod planar;
+pub mod severity;
 pub mod spec;
 pub mod state;
 pub mod support;
 pub mod sweep;
 pub mod util;
+pub mod wheel_rail_forces;
 
 pub use error::{Error, Result};

@@ -11,6 +11,11 @@ pub mod merge;
 pub mod modes;
 pub mod replay;
 pub mod sweep;
+pub mod planar;
+pub mod run;
+pub mod severity;
+pub mod severity_fit;
+pub mod severity_tg;
 
 /// derail: rail-vehicle collision and derailment solver.
 #[derive(Debug, Parser)]
@@ -34,8 +39,18 @@ pub enum Command {
     Merge(merge::Args),
     /// Inspect an MCAP run log: topics, counts, time range, summary check, CSV, recovery.
     Replay(replay::Args),
+    /// One collision with the obstacle at an angle and speed: verdict, maxima, energy, MCAP.
+    Run(run::Args),
     /// Quasi-static wheelset on track: contact patches for a lateral shift and yaw.
     Contact(contact::Args),
+    /// Freight derailment severity: one residual-train ride-down.
+    Severity(severity::Args),
+    /// Calibrate the severity model's delay and blockage laws by simulated annealing.
+    SeverityFit(severity_fit::Args),
+    /// Fit the truncated geometric severity model by maximum likelihood.
+    SeverityTg(severity_tg::Args),
+    /// Planar pile-up after a derailment: cars in the plane, couplers, impacts, rollover.
+    Planar(planar::Args),
 }
 
 /// Run one subcommand.
@@ -46,6 +61,11 @@ pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
         Command::Sweep(a) => sweep::run(a),
         Command::Merge(a) => merge::run(a),
         Command::Replay(a) => replay::run(a),
+        Command::Run(a) => run::run(a),
         Command::Contact(a) => contact::run(a),
+        Command::Severity(a) => severity::run(a),
+        Command::SeverityFit(a) => severity_fit::run(a),
+        Command::SeverityTg(a) => severity_tg::run(a),
+        Command::Planar(a) => planar::run(a),
     }
 }
