@@ -72,15 +72,8 @@ fn runner(args: &Args) -> crate::Result<(String, Box<dyn CellRunner>)> {
             "no such file",
         ));
     }
-    // WIRING POINT: once the collision module compiles, add `pub mod collision;`
-    // to src/sweep/mod.rs and replace this error by
-    //     let r = crate::sweep::collision::collision_runner(path, !args.no_early_stop)?;
-    //     Ok((path.display().to_string(), Box::new(r)))
-    Err(Error::Run(
-        "this build has no collision runner yet (src/sweep/collision.rs is wired when the \
-         collision module is compiled in); use the testing aid --synthetic NAME"
-            .into(),
-    ))
+    let r = crate::sweep::collision::collision_runner(path, !args.no_early_stop)?;
+    Ok((path.display().to_string(), Box::new(r)))
 }
 
 /// Progress bar on stderr with ETA (hidden when stderr is not a terminal).

@@ -1,8 +1,3 @@
-//! NOT IN THE MODULE TREE YET: written against `collision::run` (RunSummary,
-//! RunOptions, McapObserver) on main, which is not compiled into the crate yet.
-//! Wire it with `pub mod collision;` in src/sweep/mod.rs and the WIRING POINT in
-//! src/cli/sweep.rs.
-//!
 //! The physical [`CellRunner`]: one collision run per cell on a scenario compiled
 //! once and shared by all threads (`Scenario: Sync`).
 //!

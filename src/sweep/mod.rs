@@ -8,17 +8,15 @@
 //! - [`store`]: manifest, journal, final files; [`plot`]/[`png`]: boundary.svg/png.
 //! - [`synthetic`]: closed-form outcome functions (testing aid).
 //!
-//! The physics enters through [`CellRunner`]. The collision adapter,
-//! `src/sweep/collision.rs`, is written against `collision::run` and is NOT yet in
-//! the module tree (the collision module is not compiled into the crate yet); to
-//! wire it: add `pub mod collision;` here and use
-//! `collision::collision_runner(path, early_stop)` in `cli/sweep.rs::runner`.
+//! The physics enters through [`CellRunner`]; [`collision::CollisionRunner`] is
+//! the collision run (`collision::run`) as a runner.
 //!
 //! Determinism: a run depends only on (angle, speed); rows are kept in grid order;
 //! the refinement of an angle depends only on that angle's grid row; so the
 //! result is the same for any thread count, any shard split and any resume point.
 
 pub mod boundary;
+pub mod collision;
 pub mod grid;
 pub mod outcome;
 pub mod plot;
