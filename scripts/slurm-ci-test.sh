@@ -10,10 +10,10 @@
 # Skips (exit 0, with a message) when not root or without apt-get. Run by .ci/run
 # after `cargo test --release`. Uses the release binary (built if missing).
 #
-# The sweep is the synthetic non-monotone outcome (hidden testing aid
-# `--synthetic`) over 10 angles x 21 speeds, until the collision runner is wired;
-# then switch SWEEP_ARGS to the real 2-angle x 3-speed sweep:
-#   --scenario scenarios/en15227-obstacle.toml --angles 0:15:15 --speeds 100:140:20
+# Two sweeps: the synthetic non-monotone outcome (hidden testing aid
+# `--synthetic`) over 10 angles x 21 speeds in 3 shards (exercises refinement and
+# non-monotone reports), then a real 2-angle x 3-speed sweep of the default
+# scenario in 2 shards.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 repo="$(pwd)"
@@ -22,8 +22,6 @@ skip() { echo "slurm-ci-test: SKIP: $*"; exit 0; }
 [[ "$(id -u)" == 0 ]] || skip "needs root to install and run Slurm"
 command -v apt-get >/dev/null || skip "apt-get not available"
 
-SWEEP_ARGS=(--synthetic non-monotone --angles 0:45:5 --speeds 50:250:10)
-SHARDS=3
 
 echo "slurm-ci-test: installing slurmctld slurmd munge"
 export DEBIAN_FRONTEND=noninteractive
@@ -49,7 +47,7 @@ cleanup() {
   done
   if [[ $rc -ne 0 ]]; then
     echo "slurm-ci-test: FAILED (rc $rc); logs in $work" >&2
-    for f in "$work"/*.log "$work"/out/logs/*.out; do [[ -f "$f" ]] && { echo "== $f"; tail -n 30 "$f"; }; done >&2
+    for f in "$work"/*.log "$work"/*/logs/*.out; do [[ -f "$f" ]] && { echo "== $f"; tail -n 30 "$f"; }; done >&2
   else
     rm -rf "$work" || true
   fi
@@ -116,22 +114,29 @@ for _ in $(seq 120); do
 done
 [[ "$state" == idle* || "$state" == mix* ]] || { echo "node state: '$state'" >&2; exit 1; }
 
-echo "slurm-ci-test: single-process reference run"
-"$derail" sweep "${SWEEP_ARGS[@]}" --threads 2 --out "$work/single" > /dev/null
+check_sweep() { # NAME SHARDS SWEEP ARGS...
+  local name="$1" shards="$2"; shift 2
+  echo "slurm-ci-test: [$name] single-process reference run"
+  "$derail" sweep "$@" --threads 2 --out "$work/$name-single" > /dev/null
+  echo "slurm-ci-test: [$name] submitting $shards shards and the merge job"
+  local ids array_id merge_id left=1
+  ids="$(scripts/slurm-sweep.sh --shards "$shards" --cpus 1 --out "$work/$name" --derail "$derail" -- "$@")"
+  read -r array_id merge_id <<< "$ids"
+  echo "slurm-ci-test: [$name] array job $array_id, merge job $merge_id"
+  for _ in $(seq 1200); do
+    left="$(squeue -h -j "$array_id,$merge_id" 2>/dev/null | wc -l)"
+    [[ "$left" == 0 ]] && break
+    sleep 0.5
+  done
+  [[ "$left" == 0 ]] || { echo "[$name] jobs still queued after 600 s" >&2; squeue >&2; exit 1; }
+  [[ -f "$work/$name/merged/boundary.csv" ]] || { echo "[$name] merge produced no boundary.csv" >&2; exit 1; }
+  for ((i = 0; i < shards; i++)); do
+    [[ -f "$work/$name/shard-$i/grid.csv" ]] || { echo "[$name] shard $i missing" >&2; exit 1; }
+  done
+  diff -r -x timing.csv "$work/$name-single" "$work/$name/merged"
+  echo "slurm-ci-test: [$name] OK: $shards shards merged equal the single-process run"
+}
 
-echo "slurm-ci-test: submitting $SHARDS shards and the merge job"
-read -r array_id merge_id < <(scripts/slurm-sweep.sh --shards "$SHARDS" --cpus 1 --out "$work/out" \
-  --derail "$derail" -- "${SWEEP_ARGS[@]}")
-echo "slurm-ci-test: array job $array_id, merge job $merge_id"
-for _ in $(seq 600); do
-  left="$(squeue -h -j "$array_id,$merge_id" 2>/dev/null | wc -l)"
-  [[ "$left" == 0 ]] && break
-  sleep 0.5
-done
-[[ "$left" == 0 ]] || { echo "jobs still queued after 300 s" >&2; squeue >&2; exit 1; }
-[[ -f "$work/out/merged/boundary.csv" ]] || { echo "merge produced no boundary.csv" >&2; exit 1; }
-for ((i = 0; i < SHARDS; i++)); do [[ -f "$work/out/shard-$i/grid.csv" ]] || { echo "shard $i missing" >&2; exit 1; }; done
-
-echo "slurm-ci-test: comparing merged result with the single-process run"
-diff -r -x timing.csv "$work/single" "$work/out/merged"
-echo "slurm-ci-test: OK ($SHARDS shards merged equal the single-process run)"
+check_sweep synthetic 3 --synthetic non-monotone --angles 0:45:5 --speeds 50:250:10
+check_sweep collision 2 --scenario "$repo/scenarios/en15227-obstacle.toml" --angles 0:15:15 --speeds 100:140:20
+echo "slurm-ci-test: OK"
