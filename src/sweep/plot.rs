@@ -1,6 +1,7 @@
 //! `boundary.svg` and `boundary.png`: grid cells coloured by outcome (safe,
 //! derailed by jumping, derailed by climbing), the critical-speed line joining
-//! the refined critical speeds with straight lines (ref:
+//! the refined critical speeds with straight lines, broken at angles that never
+//! derail (ref:
 //! shared/reference/hst-collision.md, "Derailment evaluation"), a marker for the
 //! mode at each critical speed, crosses at the top speed of angles that never
 //! derail, and diamonds on safe cells above a critical speed (non-monotone).
@@ -86,7 +87,11 @@ fn scene(r: &SweepResult) -> Scene {
                     _ => s.mode_jumping.push((b.angle_deg, v)),
                 }
             }
-            None => s.never.push((b.angle_deg, b.top_kmh)),
+            None => {
+                // A gap in the boundary line: no critical speed at this angle.
+                s.line.push((b.angle_deg, f64::NAN));
+                s.never.push((b.angle_deg, b.top_kmh));
+            }
         }
         s.odd
             .extend(b.safe_above_critical_kmh.iter().map(|&v| (b.angle_deg, v)));
@@ -187,14 +192,14 @@ pub fn png(r: &SweepResult) -> Canvas {
         let wd = label.len() as f64 * 8.0;
         cv.text(x - wd / 2.0, y0 + 10.0, &label, 2.0, 1);
     }
-    for v in nice_ticks(s.y.0, s.y.1, 8) {
+    for v in nice_ticks(s.y.0, s.y.1, 12) {
         let y = py(v);
         cv.line((x0 - 5.0, y), (x0, y), 1.0, 1);
         let label = format!("{v}");
         let wd = label.len() as f64 * 8.0;
         cv.text(x0 - 8.0 - wd, y - 5.0, &label, 2.0, 1);
     }
-    for pair in s.line.windows(2) {
+    for pair in s.line.windows(2).filter(|p| p[0].1.is_finite() && p[1].1.is_finite()) {
         cv.line(
             (px(pair[0].0), py(pair[0].1)),
             (px(pair[1].0), py(pair[1].1)),
