@@ -9,13 +9,13 @@ pub mod contact;
 pub mod equilibrium;
 pub mod merge;
 pub mod modes;
-pub mod replay;
-pub mod sweep;
 pub mod planar;
+pub mod replay;
 pub mod run;
 pub mod severity;
 pub mod severity_fit;
 pub mod severity_tg;
+pub mod sweep;
 
 /// derail: rail-vehicle collision and derailment solver.
 #[derive(Debug, Parser)]

@@ -39,7 +39,8 @@ pub fn collision_runner(scenario_path: &Path, early_stop: bool) -> Result<Collis
 /// The grid.csv view of a run summary: maxima over all wheels and wheelsets.
 pub fn outcome(s: &RunSummary) -> CellOutcome {
     let max_opt = |it: &mut dyn Iterator<Item = Option<f64>>| {
-        it.flatten().fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))))
+        it.flatten()
+            .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))))
     };
     CellOutcome {
         derailed: s.derailed,
@@ -47,7 +48,11 @@ pub fn outcome(s: &RunSummary) -> CellOutcome {
         max_dc: max_opt(&mut s.wheels.iter().map(|w| w.max_dc)),
         max_wlrr: max_opt(&mut s.wheelsets.iter().map(|w| w.max_wlrr)),
         max_lift_mm: s.wheels.iter().map(|w| w.max_lift_mm).fold(0.0, f64::max),
-        max_lateral_mm: s.wheels.iter().map(|w| w.max_lateral_mm).fold(0.0, f64::max),
+        max_lateral_mm: s
+            .wheels
+            .iter()
+            .map(|w| w.max_lateral_mm)
+            .fold(0.0, f64::max),
         absorbed_train_j: s.energy.absorbed_train_j,
         absorbed_obstacle_j: s.energy.absorbed_obstacle_j,
         friction_j: s.energy.friction_j,
@@ -63,7 +68,12 @@ pub fn outcome(s: &RunSummary) -> CellOutcome {
 
 impl CollisionRunner {
     /// The full run summary of one cell (with an MCAP log at `mcap` if given).
-    pub fn summary(&self, angle_deg: f64, speed_kmh: f64, mcap: Option<&Path>) -> Result<RunSummary> {
+    pub fn summary(
+        &self,
+        angle_deg: f64,
+        speed_kmh: f64,
+        mcap: Option<&Path>,
+    ) -> Result<RunSummary> {
         let opts = RunOptions {
             angle_deg,
             speed_kmh,
@@ -85,7 +95,8 @@ impl CollisionRunner {
 
 impl CellRunner for CollisionRunner {
     fn run_cell(&self, angle_deg: f64, speed_kmh: f64, mcap: Option<&Path>) -> Result<CellOutcome> {
-        self.summary(angle_deg, speed_kmh, mcap).map(|s| outcome(&s))
+        self.summary(angle_deg, speed_kmh, mcap)
+            .map(|s| outcome(&s))
     }
 }
 
@@ -93,20 +104,33 @@ impl CellRunner for CollisionRunner {
 mod tests {
     use super::*;
 
-    /// Contract: early stop never changes a verdict or mode: on the shipped
-    /// scenario, cells on both sides of the boundary (a low and a high speed at
-    /// 0° and 30°) give the same verdict and mode with and without early stop.
+    /// Contract: early stop never changes a verdict or mode against the
+    /// full-length run. Two cells of the default scenario where it does stop
+    /// early (from the default sweep's grid.csv): 45°/250 km/h derails (jumping,
+    /// stops at ≈ 0.09 s) and 0°/160 km/h stays safe (stops at ≈ 1.97 s of 3 s).
+    /// The full-length runs go in parallel to keep the test short.
     #[test]
     fn early_stop_keeps_the_verdict() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/en15227-obstacle.toml");
-        let mut r = collision_runner(&path, true).unwrap();
-        for (angle, speed) in [(0.0, 60.0), (0.0, 240.0), (30.0, 60.0), (30.0, 240.0)] {
-            r.early_stop = true;
-            let early = r.summary(angle, speed, None).unwrap();
-            r.early_stop = false;
-            let full = r.summary(angle, speed, None).unwrap();
-            assert_eq!((early.derailed, early.mode), (full.derailed, full.mode), "{angle}° {speed} km/h");
-            assert!(early.simulated_s <= full.simulated_s);
+        let early = collision_runner(&path, true).unwrap();
+        let full = CollisionRunner {
+            early_stop: false,
+            ..collision_runner(&path, false).unwrap()
+        };
+        let cells = [(45.0, 250.0), (0.0, 160.0)];
+        let (fa, fb) = rayon::join(
+            || full.summary(cells[0].0, cells[0].1, None).unwrap(),
+            || full.summary(cells[1].0, cells[1].1, None).unwrap(),
+        );
+        for ((angle, speed), f) in cells.into_iter().zip([fa, fb]) {
+            let e = early.summary(angle, speed, None).unwrap();
+            assert!(e.stopped_early && !f.stopped_early, "{angle}° {speed} km/h");
+            assert!(e.simulated_s < f.simulated_s);
+            assert_eq!(
+                (e.derailed, e.mode),
+                (f.derailed, f.mode),
+                "{angle}° {speed} km/h"
+            );
         }
     }
 }

@@ -199,7 +199,11 @@ pub fn png(r: &SweepResult) -> Canvas {
         let wd = label.len() as f64 * 8.0;
         cv.text(x0 - 8.0 - wd, y - 5.0, &label, 2.0, 1);
     }
-    for pair in s.line.windows(2).filter(|p| p[0].1.is_finite() && p[1].1.is_finite()) {
+    for pair in s
+        .line
+        .windows(2)
+        .filter(|p| p[0].1.is_finite() && p[1].1.is_finite())
+    {
         cv.line(
             (px(pair[0].0), py(pair[0].1)),
             (px(pair[1].0), py(pair[1].1)),
