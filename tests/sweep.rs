@@ -576,3 +576,26 @@ fn plots_are_well_formed() {
         assert!(svg.contains(name), "{name}");
     }
 }
+
+/// Contract: the collision run's own MCAP log (default scenario, 30°, 80 km/h,
+/// which derails by jumping in about 0.2 s and stops early) satisfies the replay
+/// contract: replay recomputes a derailed verdict from the logged wheel series
+/// and every field agrees with the summary the run stored.
+#[test]
+fn replay_agrees_with_a_real_collision_log() {
+    use derail::sweep::collision::collision_runner;
+    let dir = tmp("replay-real");
+    let path = dir.join("run.mcap");
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/en15227-obstacle.toml");
+    let mut runner = collision_runner(&scenario, true).unwrap();
+    runner.duration_s = Some(0.5);
+    let s = runner.summary(30.0, 80.0, Some(&path)).unwrap();
+    assert!(s.derailed && s.stopped_early);
+    let file = derail::output::McapFile::open(&path).unwrap();
+    let r = derail::replay::recompute(&file).unwrap().unwrap();
+    assert!(r.derailed);
+    assert_eq!(r.mode, s.mode);
+    let stored = file.metadata_json("summary").unwrap();
+    let mismatches = derail::replay::compare(&stored, &r);
+    assert!(mismatches.is_empty(), "{mismatches:?}");
+}
