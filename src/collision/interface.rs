@@ -19,6 +19,9 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::query;
 use parry3d_f64::shape::Cuboid;
 
+/// Time over which overlap beyond the elastic part is turned into crush, s.
+pub const DRIFT_TIME: f64 = 2e-3;
+
 /// Internal states of one interface pair, in order.
 pub const PAIR_STATES: usize = 4;
 /// Offsets inside a pair's state block.
@@ -201,7 +204,7 @@ pub fn evaluate_pair(
     let lim_t = limit(&law.train, x_t);
     let lim_o = limit(&law.obstacle, x_o);
     let fn_ = f_el.min(lim_t).min(lim_o);
-    if fn_ < f_el && approach > 0.0 {
+    if fn_ < f_el {
         // The weaker side is on its curve: while the overlap grows, it crushes.
         let (c, xp, idx, eidx) = if lim_t <= lim_o {
             (&law.train, x_t, S_TRAIN_SET, S_TRAIN_ENERGY)
@@ -214,7 +217,11 @@ pub fn evaluate_pair(
         // (s < 0) speeds the flow up, bounded by the elastic spring-back.
         let slope = c.curve.slope(xp + fn_ / c.k_unload).min(0.999 * c.k_unload);
         let denom = (1.0 + slope / (k_s * (1.0 - slope / c.k_unload))).max(0.05);
-        let rate = approach / denom;
+        // Rate-consistent flow while loading, plus a drift correction that turns
+        // any overlap beyond the elastic F/k_s into set within `DRIFT_TIME`, so
+        // the work done always equals absorbed plus elastic energy.
+        let excess = (overlap - fn_ / k_s).max(0.0);
+        let rate = approach.max(0.0) / denom + excess / DRIFT_TIME;
         dz[idx] = rate;
         dz[eidx] = fn_ * rate;
     }
@@ -364,9 +371,12 @@ mod tests {
         let r = evaluate_pair(&l, &nose, &tr, &obst, &ob, &z, &mut dz, &mut last);
         assert!(r.touching);
         assert!((r.normal_force - 2e6).abs() < 1.0, "{}", r.normal_force);
+        // On the plateau the set follows the approach (30 m/s) plus the drift term
+        // that turns the 10 mm overlap beyond F/k_s into crush.
+        let expect = 30.0 + (0.01 - 2e6 / l.k_series()) / DRIFT_TIME;
         assert!(
-            (dz[S_TRAIN_SET] - 30.0).abs() < 0.1 && dz[S_OBSTACLE_SET] == 0.0,
-            "{dz:?}"
+            (dz[S_TRAIN_SET] - expect).abs() < 1e-6 * expect && dz[S_OBSTACLE_SET] == 0.0,
+            "{dz:?} vs {expect}"
         );
         assert!((dz[S_TRAIN_ENERGY] - 2e6 * dz[S_TRAIN_SET]).abs() < 1e-6);
         // Obstacle barely crushed: its curve (6.43 MN/m initial slope) is weaker.

@@ -102,7 +102,7 @@ pub struct RunSummary {
     pub dc_exceedances: usize,
     /// WLRR > limit samples.
     pub wlrr_exceedances: usize,
-    /// Speed of the train's head car and of the obstacle at the end, m/s (x).
+    /// Train speed at the end (x momentum over mass), m/s.
     pub final_speed_train_m_s: f64,
     /// Obstacle x speed at the end, m/s.
     pub final_speed_obstacle_m_s: f64,
@@ -381,7 +381,18 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
             max_wlrr: *w,
         })
         .collect();
-    let head_v = state.bodies[sc.head].v.x;
+    // Train speed: its momentum over its mass (all bodies but the obstacle).
+    let (p_train, m_train) = sc
+        .model
+        .bodies
+        .iter()
+        .zip(&state.bodies)
+        .enumerate()
+        .filter(|(i, _)| *i != sc.obstacle)
+        .fold((0.0, 0.0), |(p, m), (_, (b, s))| {
+            (p + b.mass * s.v.x, m + b.mass)
+        });
+    let head_v = p_train / m_train;
     let _ = sc
         .model
         .bodies
