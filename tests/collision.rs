@@ -146,7 +146,7 @@ fn crush_energy_is_the_area_under_the_curves() {
         );
         let f = fin.normal_force;
         let xt = z[S_TRAIN_SET] + f / law.train.k_unload;
-        let xo = z[S_OBSTACLE_SET] + f / law.obstacle.k_unload;
+        let xo = derail::collision::interface::obstacle_crush(&z) + f / law.obstacle.k_unload;
         let area = law.train.curve.integral(0.0, xt) + law.obstacle.curve.integral(0.0, xo);
         assert!(
             (absorbed + elastic - area).abs() < 1e-2 * area,

@@ -23,15 +23,22 @@ use parry3d_f64::shape::Cuboid;
 pub const DRIFT_TIME: f64 = 2e-3;
 
 /// Internal states of one interface pair, in order.
-pub const PAIR_STATES: usize = 4;
-/// Offsets inside a pair's state block.
+pub const PAIR_STATES: usize = 6;
+/// Offsets inside a pair's state block: train permanent crush, m.
 pub const S_TRAIN_SET: usize = 0;
-/// Obstacle permanent crush, m.
+/// Obstacle permanent crush along its body x, y, z axes (three states from
+/// here), m: each face recedes by its own set, so the box stays consistent when
+/// the contact moves to another face.
 pub const S_OBSTACLE_SET: usize = 1;
 /// Energy absorbed by the train side, J.
-pub const S_TRAIN_ENERGY: usize = 2;
+pub const S_TRAIN_ENERGY: usize = 4;
 /// Energy absorbed by the obstacle side, J.
-pub const S_OBSTACLE_ENERGY: usize = 3;
+pub const S_OBSTACLE_ENERGY: usize = 5;
+
+/// Total obstacle crush of a pair's state block, m.
+pub fn obstacle_crush(z: &[f64]) -> f64 {
+    z[S_OBSTACLE_SET] + z[S_OBSTACLE_SET + 1] + z[S_OBSTACLE_SET + 2]
+}
 
 /// A box fixed in a body: centre and half extents in the body frame, m.
 #[derive(Debug, Clone, Copy)]
@@ -108,34 +115,45 @@ impl Pose {
 /// The nose part with its front face receded by the train's crush `set` (along
 /// the car's +x face).
 fn train_box(part: &BoxPart, set: f64) -> BoxPart {
-    let s = set.clamp(0.0, 2.0 * part.half.x * 0.95);
+    let s = set.clamp(0.0, 2.0 * part.half.x * RECEDE_LIMIT);
     BoxPart {
         centre: part.centre - Vector3::new(0.5 * s, 0.0, 0.0),
         half: part.half - Vector3::new(0.5 * s, 0.0, 0.0),
     }
 }
 
-/// The obstacle part with the face nearest `-normal_local` (the face the train
-/// pushes into) receded by `set`.
-fn obstacle_box(part: &BoxPart, set: f64, normal_local: &Vector3<f64>) -> BoxPart {
-    if set <= 0.0 {
-        return *part;
-    }
-    let axis = (0..3)
+/// Body axis most nearly along `v`.
+fn dominant_axis(v: &Vector3<f64>) -> usize {
+    (0..3)
         .max_by(|&a, &b| {
-            normal_local[a]
-                .abs()
-                .partial_cmp(&normal_local[b].abs())
-                .unwrap()
+            v[a].abs()
+                .partial_cmp(&v[b].abs())
+                .unwrap_or(std::cmp::Ordering::Equal)
         })
-        .unwrap_or(0);
-    // The train pushes along +normal into the obstacle: the impacted face is on
-    // the −normal side of the box.
-    let side = -normal_local[axis].signum();
-    let s = set.min(2.0 * part.half[axis] * 0.95);
+        .unwrap_or(0)
+}
+
+/// Fraction of a box's depth that can be crushed away.
+const RECEDE_LIMIT: f64 = 0.95;
+
+/// The obstacle part with each body axis's impacted face (the one on the −normal
+/// side, the face the train pushes into) receded by that axis's set.
+fn obstacle_box(part: &BoxPart, sets: &[f64], normal_local: &Vector3<f64>) -> BoxPart {
     let mut out = *part;
-    out.half[axis] -= 0.5 * s;
-    out.centre[axis] -= side * 0.5 * s;
+    for axis in 0..3 {
+        let set = sets[axis];
+        if set <= 0.0 {
+            continue;
+        }
+        let side = if normal_local[axis].abs() > 1e-3 {
+            -normal_local[axis].signum()
+        } else {
+            -1.0
+        };
+        let s = set.min(2.0 * part.half[axis] * RECEDE_LIMIT);
+        out.half[axis] -= 0.5 * s;
+        out.centre[axis] -= side * 0.5 * s;
+    }
     out
 }
 
@@ -165,7 +183,11 @@ pub fn evaluate_pair(
     } else {
         obstacle.q.inverse() * (train.q * Vector3::x())
     };
-    let ob = obstacle_box(obstacle_part, z[S_OBSTACLE_SET], &guess);
+    let ob = obstacle_box(
+        obstacle_part,
+        &z[S_OBSTACLE_SET..S_OBSTACLE_SET + 3],
+        &guess,
+    );
     let c = query::contact(
         &iso(train, &tb),
         &Cuboid::new(tb.half),
@@ -190,7 +212,7 @@ pub fn evaluate_pair(
     let k_s = law.k_series();
     let f_el = k_s * overlap;
     let x_t = z[S_TRAIN_SET].max(0.0);
-    let x_o = z[S_OBSTACLE_SET].max(0.0);
+    let x_o = obstacle_crush(z).max(0.0);
     // Each side's curve is a function of its total crush (set + elastic part):
     // F = curve(x_p + F/k_u). Fixed-point steps from F = curve(x_p) converge fast
     // because every curve slope is far below k_u; the elastic trial force caps it.
@@ -201,15 +223,34 @@ pub fn evaluate_pair(
         }
         f.min(f_el)
     };
-    let lim_t = limit(&law.train, x_t);
-    let lim_o = limit(&law.obstacle, x_o);
+    // A side crushed through its whole depth along the contact direction is a
+    // solid block: it cannot flow any more (its box cannot recede further), so
+    // only the other side or the elastic series spring can give.
+    let axis_o = dominant_axis(&(obstacle.q.inverse() * n));
+    let cap_t = RECEDE_LIMIT * 2.0 * train_part.half.x;
+    let cap_o = RECEDE_LIMIT * 2.0 * obstacle_part.half[axis_o];
+    let lim_t = if x_t >= cap_t {
+        f64::INFINITY
+    } else {
+        limit(&law.train, x_t)
+    };
+    let lim_o = if z[S_OBSTACLE_SET + axis_o] >= cap_o {
+        f64::INFINITY
+    } else {
+        limit(&law.obstacle, x_o)
+    };
     let fn_ = f_el.min(lim_t).min(lim_o);
     if fn_ < f_el {
         // The weaker side is on its curve: while the overlap grows, it crushes.
         let (c, xp, idx, eidx) = if lim_t <= lim_o {
             (&law.train, x_t, S_TRAIN_SET, S_TRAIN_ENERGY)
         } else {
-            (&law.obstacle, x_o, S_OBSTACLE_SET, S_OBSTACLE_ENERGY)
+            (
+                &law.obstacle,
+                x_o,
+                S_OBSTACLE_SET + axis_o,
+                S_OBSTACLE_ENERGY,
+            )
         };
         // On the curve F = curve(x_p + F/k_w): dF = s·dx_p/(1 − s/k_w), and the
         // approach splits into plastic flow and the elastic change of both sides,
@@ -329,7 +370,7 @@ mod tests {
             let th = deg.to_radians();
             let l = law(0.2);
             let (tr, ob, nose, obst) = poses(th, 0.05, 0.35, 0.01);
-            let z = [0.05, 0.35, 0.0, 0.0];
+            let z = [0.05, 0.35, 0.0, 0.0, 0.0, 0.0];
             let mut dz = [0.0; PAIR_STATES];
             let mut last = Vector3::zeros();
             let r = evaluate_pair(&l, &nose, &tr, &obst, &ob, &z, &mut dz, &mut last);
@@ -365,7 +406,7 @@ mod tests {
     fn weaker_side_crushes() {
         let l = law(0.0);
         let (tr, ob, nose, obst) = poses(0.0, 0.1, 0.5, 0.01);
-        let z = [0.1, 0.5, 0.0, 0.0];
+        let z = [0.1, 0.5, 0.0, 0.0, 0.0, 0.0];
         let mut dz = [0.0; PAIR_STATES];
         let mut last = Vector3::zeros();
         let r = evaluate_pair(&l, &nose, &tr, &obst, &ob, &z, &mut dz, &mut last);
@@ -381,7 +422,7 @@ mod tests {
         assert!((dz[S_TRAIN_ENERGY] - 2e6 * dz[S_TRAIN_SET]).abs() < 1e-6);
         // Obstacle barely crushed: its curve (6.43 MN/m initial slope) is weaker.
         let (tr, ob, nose, obst) = poses(0.0, 0.1, 0.1, 0.01);
-        let z = [0.1, 0.1, 0.0, 0.0];
+        let z = [0.1, 0.1, 0.0, 0.0, 0.0, 0.0];
         let r = evaluate_pair(&l, &nose, &tr, &obst, &ob, &z, &mut dz, &mut last);
         let expect = 4.5e6 / 0.7 * 0.1;
         assert!(

@@ -13,9 +13,7 @@
 //! - the run summary as file metadata `summary`.
 
 use super::forces::CollisionForces;
-use super::interface::{
-    PAIR_STATES, S_OBSTACLE_ENERGY, S_OBSTACLE_SET, S_TRAIN_ENERGY, S_TRAIN_SET,
-};
+use super::interface::{PAIR_STATES, S_OBSTACLE_ENERGY, S_TRAIN_ENERGY, S_TRAIN_SET};
 use super::run::{Observer, RunSummary};
 use super::scenario::Scenario;
 use crate::criteria::{Monitor, WheelSample};
@@ -291,7 +289,7 @@ impl Observer for McapObserver {
             for (k, ch) in self.crush.iter().enumerate() {
                 let s = base + k * PAIR_STATES;
                 let r = &forces.results[k];
-                log.write(*ch, t, &json!({"force_n": r.normal_force, "train_crush_m": state.z[s + S_TRAIN_SET], "obstacle_crush_m": state.z[s + S_OBSTACLE_SET], "train_energy_j": state.z[s + S_TRAIN_ENERGY], "obstacle_energy_j": state.z[s + S_OBSTACLE_ENERGY]}))?;
+                log.write(*ch, t, &json!({"force_n": r.normal_force, "train_crush_m": state.z[s + S_TRAIN_SET], "obstacle_crush_m": super::interface::obstacle_crush(&state.z[s..s + PAIR_STATES]), "train_energy_j": state.z[s + S_TRAIN_ENERGY], "obstacle_energy_j": state.z[s + S_OBSTACLE_ENERGY]}))?;
             }
             for (idx, ch) in &self.couplers {
                 let r = &ws.eval.reports[*idx];

@@ -61,6 +61,11 @@ pub struct EnergySummary {
     /// Largest |ledger total − initial total| over the run, relative to the initial
     /// kinetic energy.
     pub balance_error_rel: f64,
+    /// The same, up to the first derailment (the whole run if none). After a
+    /// derailment, wheels that fall and hit the rail head again at speed make
+    /// Hertz impacts the explicit step under-resolves, so the whole-run figure can
+    /// grow; the verdict itself is settled before that.
+    pub balance_error_rel_before_derailment: f64,
     /// Absorbed by the train's nose absorbers.
     pub absorbed_train_j: f64,
     /// Absorbed by the obstacle's crush.
@@ -298,6 +303,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
     let steps_total = (duration / dt).round() as usize;
     let out_every = ((sc.run.output_interval_s / dt).round() as usize).max(1);
     let mut worst_balance: f64 = 0.0;
+    let mut worst_before: f64 = 0.0;
     let mut quiet = 0.0;
     let mut stopped_early = false;
     let mut steps = 0;
@@ -314,6 +320,9 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
         monitor.update(state.t, &samples);
         let l = ledger(&sc.model, &state, &ws.eval);
         worst_balance = worst_balance.max((l.total() - total0).abs());
+        if !monitor.derailed {
+            worst_before = worst_balance;
+        }
         // Quiet time for the early-stop rule.
         let touching = forces.results.iter().any(|r| r.touching);
         let steady = samples
@@ -351,6 +360,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
     let mut energy = EnergySummary {
         initial_kinetic_j: e0.kinetic,
         balance_error_rel: worst_balance / e0.kinetic.max(1e-9),
+        balance_error_rel_before_derailment: worst_before / e0.kinetic.max(1e-9),
         ..Default::default()
     };
     for (k, _) in forces.pairs.iter().enumerate() {
