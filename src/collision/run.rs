@@ -61,6 +61,11 @@ pub struct EnergySummary {
     /// Largest |ledger total − initial total| over the run, relative to the initial
     /// kinetic energy.
     pub balance_error_rel: f64,
+    /// The same, up to the first derailment (the whole run if none). After a
+    /// derailment, wheels that fall and hit the rail head again at speed make
+    /// Hertz impacts the explicit step under-resolves, so the whole-run figure can
+    /// grow; the verdict itself is settled before that.
+    pub balance_error_rel_before_derailment: f64,
     /// Absorbed by the train's nose absorbers.
     pub absorbed_train_j: f64,
     /// Absorbed by the obstacle's crush.
@@ -102,7 +107,7 @@ pub struct RunSummary {
     pub dc_exceedances: usize,
     /// WLRR > limit samples.
     pub wlrr_exceedances: usize,
-    /// Speed of the train's head car and of the obstacle at the end, m/s (x).
+    /// Train speed at the end (x momentum over mass), m/s.
     pub final_speed_train_m_s: f64,
     /// Obstacle x speed at the end, m/s.
     pub final_speed_obstacle_m_s: f64,
@@ -298,6 +303,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
     let steps_total = (duration / dt).round() as usize;
     let out_every = ((sc.run.output_interval_s / dt).round() as usize).max(1);
     let mut worst_balance: f64 = 0.0;
+    let mut worst_before: f64 = 0.0;
     let mut quiet = 0.0;
     let mut stopped_early = false;
     let mut steps = 0;
@@ -314,6 +320,9 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
         monitor.update(state.t, &samples);
         let l = ledger(&sc.model, &state, &ws.eval);
         worst_balance = worst_balance.max((l.total() - total0).abs());
+        if !monitor.derailed {
+            worst_before = worst_balance;
+        }
         // Quiet time for the early-stop rule.
         let touching = forces.results.iter().any(|r| r.touching);
         let steady = samples
@@ -351,6 +360,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
     let mut energy = EnergySummary {
         initial_kinetic_j: e0.kinetic,
         balance_error_rel: worst_balance / e0.kinetic.max(1e-9),
+        balance_error_rel_before_derailment: worst_before / e0.kinetic.max(1e-9),
         ..Default::default()
     };
     for (k, _) in forces.pairs.iter().enumerate() {
@@ -381,7 +391,18 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
             max_wlrr: *w,
         })
         .collect();
-    let head_v = state.bodies[sc.head].v.x;
+    // Train speed: its momentum over its mass (all bodies but the obstacle).
+    let (p_train, m_train) = sc
+        .model
+        .bodies
+        .iter()
+        .zip(&state.bodies)
+        .enumerate()
+        .filter(|(i, _)| *i != sc.obstacle)
+        .fold((0.0, 0.0), |(p, m), (_, (b, s))| {
+            (p + b.mass * s.v.x, m + b.mass)
+        });
+    let head_v = p_train / m_train;
     let _ = sc
         .model
         .bodies
