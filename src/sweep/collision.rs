@@ -105,19 +105,18 @@ mod tests {
     use super::*;
 
     /// Contract: early stop never changes a verdict or mode against the
-    /// full-length run. Two cells of the default scenario where it does stop
-    /// early (from the default sweep's grid.csv): 45°/250 km/h derails (jumping,
-    /// stops at ≈ 0.09 s) and 0°/160 km/h stays safe (stops at ≈ 1.97 s of 3 s).
-    /// The full-length runs go in parallel to keep the test short.
+    /// full-length run. Two derailing cells of the default scenario where it
+    /// stops early (from the default sweep's grid.csv): 45°/250 km/h and
+    /// 30°/80 km/h (jumping, stop at ≈ 0.1–0.2 s of 3 s). No safe cell of the
+    /// default grid meets the quiet rule before the end, so the safe side of the
+    /// rule has no case to check on this scenario. The full-length runs go in
+    /// parallel to keep the test short.
     #[test]
     fn early_stop_keeps_the_verdict() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/en15227-obstacle.toml");
         let early = collision_runner(&path, true).unwrap();
-        let full = CollisionRunner {
-            early_stop: false,
-            ..collision_runner(&path, false).unwrap()
-        };
-        let cells = [(45.0, 250.0), (0.0, 160.0)];
+        let full = collision_runner(&path, false).unwrap();
+        let cells = [(45.0, 250.0), (30.0, 80.0)];
         let (fa, fb) = rayon::join(
             || full.summary(cells[0].0, cells[0].1, None).unwrap(),
             || full.summary(cells[1].0, cells[1].1, None).unwrap(),
@@ -131,6 +130,7 @@ mod tests {
                 (f.derailed, f.mode),
                 "{angle}° {speed} km/h"
             );
+            assert_eq!(e.derail_time_s, f.derail_time_s);
         }
     }
 }
