@@ -4,6 +4,7 @@
 pub mod equilibrium;
 pub mod linearise;
 pub mod modes;
+pub mod running;
 
 pub use equilibrium::{equilibrium, Equilibrium};
 pub use modes::{modes, Mode};

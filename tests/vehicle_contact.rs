@@ -1,0 +1,227 @@
+//! Wheel–rail contact in the vehicle model: running on straight track, hunting
+//! (critical speed), and the kinematic oscillation of a single wheelset.
+
+use derail::analysis::equilibrium;
+use derail::analysis::running::{run_straight, Disturbance, RunningSetup};
+use derail::contact::quasistatic::{self, QuasiStaticInput};
+use derail::contact::{WheelRailModel, WheelRailSpec};
+use derail::dynamics::{step_size, ExternalForces, ExternalPower, Integrator, Method};
+use derail::elements::Coupling;
+use derail::model::compile::{load_model, ModelBuilder};
+use derail::model::{Body, BodyKind, Model};
+use derail::state::{BodyKin, Loads, State, Workspace};
+use derail::wheel_rail_forces::WheelRailForces;
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use std::path::Path;
+
+fn hst_setup() -> RunningSetup {
+    let model = load_model(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("vehicles")
+            .join("hst-head.toml"),
+    )
+    .unwrap();
+    let mut spec = WheelRailSpec::default();
+    spec.wheel.nominal_radius_mm = 430.0;
+    let contact = WheelRailModel::from_spec(&spec, Path::new("."), "<test>").unwrap();
+    RunningSetup::new(model, contact).unwrap()
+}
+
+#[test]
+#[ignore]
+fn explore() {
+    let t = std::time::Instant::now();
+    let mut s = hst_setup();
+    if let Ok(dt) = std::env::var("DT") { s.dt = dt.parse().unwrap(); }
+    let kick: f64 = std::env::var("KICK").map(|k| k.parse().unwrap()).unwrap_or(0.05);
+    eprintln!("setup {:?} dt {}", t.elapsed(), s.dt);
+    let speeds: Vec<f64> = std::env::var("V").unwrap().split(',').map(|x| x.parse::<f64>().unwrap() / 3.6).collect();
+    for v in speeds {
+        let t = std::time::Instant::now();
+        let r = run_straight(&s, v, Disturbance { wheelset_lateral_speed_m_s: kick, body_lateral_speed_m_s: 0.0 }, 3.0, 2e-3).unwrap();
+        eprintln!("v {} wall {:?}", v * 3.6, t.elapsed());
+        for k in (0..r.lateral.len()).step_by(50) {
+            eprintln!("{:.3} {:?}", k as f64 * r.sample_dt, r.lateral[k].iter().map(|y| (y * 1e6).round() / 1e3).collect::<Vec<_>>());
+        }
+    }
+}
+
+/// Standard gravity, m/s² (as in the model).
+const G: f64 = 9.81;
+
+/// A single wheelset led by a frame moving at constant speed along x: soft
+/// springs from the frame hold it longitudinally (stiff, so the speed stays
+/// constant), laterally and in yaw (small stiffness), plus a vertical load that
+/// stands for the axle load of a vehicle. Wheel–rail contact does the rest.
+struct LedWheelset {
+    contact: WheelRailForces,
+    /// Frame speed, m/s.
+    speed: f64,
+    /// Lateral neutral position of the lateral spring, m.
+    y0: f64,
+    ky: f64,
+    kpsi: f64,
+    kx: f64,
+    cx: f64,
+    /// Extra vertical load on the axle, N (downward).
+    load: f64,
+}
+
+impl ExternalForces for LedWheelset {
+    fn apply(
+        &mut self,
+        model: &Model,
+        t: f64,
+        kin: &[BodyKin],
+        z: &[f64],
+        loads: &mut Loads,
+        dz: &mut [f64],
+    ) -> ExternalPower {
+        let p = self.contact.apply(model, t, kin, z, loads, dz);
+        let k = &kin[0];
+        // Axle direction (0, 1, 0) yawed by ψ is (−sin ψ, cos ψ, ·).
+        let psi = (-k.axle.x).atan2(k.axle.y);
+        loads.force[0] += Vector3::new(
+            -self.kx * (k.r.x - self.speed * t) - self.cx * (k.v.x - self.speed),
+            -self.ky * (k.r.y - self.y0),
+            -self.load,
+        );
+        loads.torque[0].z += -self.kpsi * psi;
+        p
+    }
+
+    fn couplings(&self, model: &Model) -> Vec<Coupling> {
+        self.contact.couplings(model)
+    }
+}
+
+/// One wheelset body (Manchester benchmark wheelset: 1813 kg; Ixx, Iyy, Izz =
+/// 1120, 112, 1120 kg·m², ref: shared/reference/wheel-rail.md) at height r0.
+fn wheelset_model(r0: f64) -> Model {
+    let mut b = ModelBuilder::new();
+    let inertia = Matrix3::from_diagonal(&Vector3::new(1120.0, 112.0, 1120.0));
+    b.add_body(Body {
+        name: "ws".into(),
+        kind: BodyKind::Wheelset,
+        mass: 1813.0,
+        inertia,
+        inertia_inv: inertia.try_inverse().unwrap(),
+        spins: true,
+        nominal_position: Vector3::new(0.0, 0.0, r0),
+    });
+    b.build()
+}
+
+/// Up-crossings of `y` through its mean, interpolated in `x`.
+fn up_crossings(x: &[f64], y: &[f64]) -> Vec<f64> {
+    let mean = y.iter().sum::<f64>() / y.len() as f64;
+    (1..y.len())
+        .filter(|&i| y[i - 1] < mean && y[i] >= mean)
+        .map(|i| {
+            let f = (mean - y[i - 1]) / (y[i] - y[i - 1]);
+            x[i - 1] + f * (x[i] - x[i - 1])
+        })
+        .collect()
+}
+
+/// Contract: a single S1002/60E1 wheelset (r0 = 430 mm) with small lateral
+/// (10 kN/m) and yaw (10 kN·m/rad) stiffness to a frame moving at 10 m/s,
+/// started on its kinematic path
+/// through the centre (yaw 2 mrad, lateral speed v·ψ), oscillates with the wavelength of Klingel's formula
+/// 2π√(r0·e/λ) within 5 %, where e is half the distance between the contact
+/// points of the centred wheelset and λ the equivalent conicity at the
+/// simulated amplitude, both computed by the contact module
+/// (`contact::quasistatic`). The wavelength is measured from the simulated
+/// lateral motion (mean distance travelled between up-crossings).
+#[test]
+fn single_wheelset_kinematic_oscillation_has_klingel_wavelength() {
+    let r0 = 0.43;
+    let mut spec = WheelRailSpec::default();
+    spec.wheel.nominal_radius_mm = r0 * 1e3;
+    let wr = WheelRailModel::from_spec(&spec, Path::new("."), "<test>").unwrap();
+    let model = wheelset_model(r0);
+    let speed = 10.0;
+    // 60 kN per wheel in all (a light high-speed axle), ref: chosen.
+    let wheel_load = 60e3;
+    let contact = WheelRailForces {
+        contact: wr.clone(),
+        wheelsets: vec![0],
+        results: vec![Default::default()],
+    };
+    let mut led = LedWheelset {
+        contact,
+        speed,
+        y0: 0.0,
+        ky: 1e4,
+        kpsi: 1e4,
+        kx: 1e7,
+        cx: 2e5,
+        load: 2.0 * wheel_load - 1813.0 * G,
+    };
+    // Settle centred, then start on the kinematic path through the centre: yaw
+    // ψ0 and lateral speed v·ψ0 (no creep), i.e. an amplitude of ψ0·L/2π ≈ 2.7 mm.
+    // The frame stands still while the wheelset settles.
+    led.speed = 0.0;
+    let mut state = equilibrium(&model, &mut led, &State::nominal(&model))
+        .unwrap()
+        .state;
+    led.speed = speed;
+    let psi0 = 2e-3;
+    let b = &mut state.bodies[0];
+    b.q = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), psi0) * b.q;
+    b.v = Vector3::new(speed, speed * psi0, 0.0);
+    b.w = Vector3::new(0.0, speed / r0, 0.0);
+    let dt = step_size::for_model(&model, &led.couplings(&model), Method::Rk4).dt;
+    let integ = Integrator {
+        method: Method::Rk4,
+        dt,
+    };
+    let mut ws = Workspace::new(&model);
+    let (mut xs, mut ys) = (Vec::new(), Vec::new());
+    let steps = (6.0 / dt).round() as usize;
+    for _ in 0..steps {
+        integ.step(&model, &mut led, &mut state, &mut ws).unwrap();
+        xs.push(state.bodies[0].r.x);
+        ys.push(state.bodies[0].r.y);
+    }
+    let ups = up_crossings(&xs, &ys);
+    assert!(ups.len() >= 5, "only {} up-crossings", ups.len());
+    // Contact module: half the contact-point spacing of the centred wheelset.
+    let centred = quasistatic::solve(
+        &wr,
+        &QuasiStaticInput {
+            lateral: 0.0,
+            yaw: 0.0,
+            load: wheel_load,
+            speed: 0.0,
+            spin: 0.0,
+        },
+    )
+    .unwrap();
+    let pl = quasistatic::main_patch(centred.contact.wheels[0].patches()).unwrap();
+    let pr = quasistatic::main_patch(centred.contact.wheels[1].patches()).unwrap();
+    let e = 0.5 * (pl.point.y - pr.point.y);
+    assert!((e - 0.75).abs() < 0.01, "e = {e}");
+    // S1002/60E1 is strongly nonlinear (λ 0.36 at 1 mm, 0.18 at 3 mm), and the
+    // amplitude drifts, so compare cycle by cycle: λ at that cycle's amplitude.
+    for w in ups.windows(2) {
+        let i0 = xs.iter().position(|&x| x >= w[0]).unwrap();
+        let i1 = xs.iter().position(|&x| x >= w[1]).unwrap();
+        let amp = ys[i0..i1].iter().fold(0.0_f64, |m, y| m.max(y.abs()));
+        let lambda = quasistatic::equivalent_conicity(&wr, amp, wheel_load).unwrap();
+        let klingel = 2.0 * std::f64::consts::PI * (r0 * e / lambda).sqrt();
+        let measured = w[1] - w[0];
+        eprintln!(
+            "cycle at x = {:.1} m: amplitude {:.2} mm, λ {:.4}, Klingel {:.3} m, measured {:.3} m",
+            w[0],
+            amp * 1e3,
+            lambda,
+            klingel,
+            measured
+        );
+        assert!(
+            (measured / klingel - 1.0).abs() < 0.05,
+            "measured {measured} m vs Klingel {klingel} m at amplitude {amp} m"
+        );
+    }
+}
