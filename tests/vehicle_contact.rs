@@ -2,7 +2,9 @@
 //! (critical speed), and the kinematic oscillation of a single wheelset.
 
 use derail::analysis::equilibrium;
-use derail::analysis::running::{run_straight, Disturbance, RunningSetup};
+use derail::analysis::running::{
+    critical_speed, run_straight, CriticalSpeedOptions, Disturbance, RunningSetup,
+};
 use derail::contact::quasistatic::{self, QuasiStaticInput};
 use derail::contact::{WheelRailModel, WheelRailSpec};
 use derail::dynamics::{step_size, ExternalForces, ExternalPower, Integrator, Method};
@@ -27,21 +29,80 @@ fn hst_setup() -> RunningSetup {
     RunningSetup::new(model, contact).unwrap()
 }
 
+/// Contract: the HST head car (S1002/60E1, r0 = 430 mm) settled on perfect
+/// straight track and run undisturbed at 250 km/h for 3 s keeps every wheelset and
+/// the car body within 1 µm of the centre line: settling and the left/right
+/// contact evaluation create no spurious lateral force (an asymmetry of either
+/// would be amplified by the vehicle, which hunts at this speed — see below).
 #[test]
-#[ignore]
-fn explore() {
-    let t = std::time::Instant::now();
-    let mut s = hst_setup();
-    if let Ok(dt) = std::env::var("DT") { s.dt = dt.parse().unwrap(); }
-    let kick: f64 = std::env::var("KICK").map(|k| k.parse().unwrap()).unwrap_or(0.05);
-    eprintln!("setup {:?} dt {}", t.elapsed(), s.dt);
-    let speeds: Vec<f64> = std::env::var("V").unwrap().split(',').map(|x| x.parse::<f64>().unwrap() / 3.6).collect();
-    for v in speeds {
-        let t = std::time::Instant::now();
-        let r = run_straight(&s, v, Disturbance { wheelset_lateral_speed_m_s: kick, body_lateral_speed_m_s: 0.0 }, 3.0, 2e-3).unwrap();
-        eprintln!("v {} wall {:?}", v * 3.6, t.elapsed());
-        for k in (0..r.lateral.len()).step_by(50) {
-            eprintln!("{:.3} {:?}", k as f64 * r.sample_dt, r.lateral[k].iter().map(|y| (y * 1e6).round() / 1e3).collect::<Vec<_>>());
+fn hst_on_perfect_track_at_250_kmh_stays_centred() {
+    let s = hst_setup();
+    let r = run_straight(&s, 250.0 / 3.6, Disturbance::default(), 3.0, 2e-3).unwrap();
+    let amp = r.amplitude(0.0, r.duration());
+    eprintln!(
+        "250 km/h undisturbed: wheelsets {:.3e} m, car body {:.3e} m",
+        amp, r.max_body_lateral
+    );
+    assert!(amp < 1e-6, "wheelset lateral {amp} m");
+    assert!(r.max_body_lateral < 1e-6, "car body lateral {} m", r.max_body_lateral);
+}
+
+/// Contract: a lateral kick of 0.05 m/s to every wheelset of the HST head car
+/// (≈ 0.1 mm of wheelset amplitude) decays below its critical speed: at 50 km/h
+/// the peak |y| in the last second of a 3 s run is below half the peak in
+/// 0.3–1.3 s. Above it the car hunts: at 250 km/h the same kick grows into a
+/// sustained flange-to-flange limit cycle whose amplitude in the last second is
+/// at least 80 % of the early one and lies between 4 mm and 12 mm (the S1002 /
+/// 60E1 flange clearance is about (1435 − 1360 − 2·32.5)/2 = 5 mm; 12 mm would be
+/// flange climbing). With the default data the vehicle does NOT run stably at
+/// 250 km/h; the README states so.
+#[test]
+fn lateral_disturbance_decays_at_50_kmh_and_hunts_at_250_kmh() {
+    let s = hst_setup();
+    let kick = Disturbance {
+        wheelset_lateral_speed_m_s: 0.05,
+        body_lateral_speed_m_s: 0.0,
+    };
+    let slow = run_straight(&s, 50.0 / 3.6, kick, 3.0, 2e-3).unwrap();
+    let (e, l) = (slow.amplitude(0.3, 1.3), slow.amplitude(2.0, 3.0));
+    eprintln!("50 km/h: early {:.3} mm, late {:.3} mm", e * 1e3, l * 1e3);
+    assert!(e > 2e-5, "the kick must move the wheelsets: {e} m");
+    assert!(l < 0.5 * e, "no decay at 50 km/h: early {e} m, late {l} m");
+    let fast = run_straight(&s, 250.0 / 3.6, kick, 3.0, 2e-3).unwrap();
+    let (e, l) = (fast.amplitude(0.3, 1.3), fast.amplitude(2.0, 3.0));
+    eprintln!("250 km/h: early {:.3} mm, late {:.3} mm", e * 1e3, l * 1e3);
+    assert!(l > 0.8 * e, "hunting expected at 250 km/h: early {e} m, late {l} m");
+    assert!(l > 4e-3 && l < 12e-3, "limit cycle amplitude {l} m");
+}
+
+/// Contract: `critical_speed` on the HST head car (0.05 m/s kick, 3 s runs,
+/// bracket 36–360 km/h, tolerance 2 m/s) closes its bracket to the tolerance, and
+/// its verdicts are consistent with a single boundary: every trial at or below the
+/// highest decaying speed decays, every trial at or above the lowest sustained
+/// speed does not. The critical speed found is printed (and stated in the README).
+#[test]
+fn critical_speed_bisection_finds_a_single_boundary() {
+    let s = hst_setup();
+    let opts = CriticalSpeedOptions {
+        tolerance_m_s: 2.0,
+        ..Default::default()
+    };
+    let res = critical_speed(&s, &opts).unwrap();
+    let (a, b) = (res.stable_m_s.unwrap(), res.unstable_m_s.unwrap());
+    eprintln!(
+        "critical speed {:.1} km/h (decays at {:.1}, sustained at {:.1} km/h), {} trials",
+        res.estimate_m_s().unwrap() * 3.6,
+        a * 3.6,
+        b * 3.6,
+        res.trials.len()
+    );
+    assert!(b > a && b - a <= opts.tolerance_m_s + 1e-9);
+    for t in &res.trials {
+        if t.speed <= a {
+            assert!(t.decays, "{} m/s below the boundary did not decay", t.speed);
+        }
+        if t.speed >= b {
+            assert!(!t.decays, "{} m/s above the boundary decayed", t.speed);
         }
     }
 }

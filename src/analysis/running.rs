@@ -155,13 +155,19 @@ pub struct CriticalSpeedOptions {
     pub bracket_m_s: (f64, f64),
     /// Stop bisecting when the bracket is narrower than this, m/s.
     pub tolerance_m_s: f64,
+    /// A run decays when late peak < `decay_ratio` × early peak. Below 1 so that a
+    /// saturated limit cycle (flange to flange, peaks that wander by a few %)
+    /// counts as sustained; 0.8 over the 1.7 s between window centres demands a
+    /// decay rate of at least 0.13 /s (a damping ratio of ~1.4 % at 1.5 Hz), which
+    /// biases the boundary slightly low.
+    pub decay_ratio: f64,
 }
 
 impl Default for CriticalSpeedOptions {
     /// Defaults (chosen, not from data): a 0.05 m/s lateral kick to every wheelset
     /// (about 1 mm of wheelset amplitude at 8 Hz), 3 s runs judged on the peak
-    /// |y| in 0.3–1.3 s against the last second, bracket 30–150 m/s
-    /// (108–540 km/h), resolved to 1 m/s (3.6 km/h).
+    /// |y| in 0.3–1.3 s against the last second, bracket 10–100 m/s
+    /// (36–360 km/h), resolved to 1 m/s (3.6 km/h), decay ratio 0.8.
     fn default() -> Self {
         CriticalSpeedOptions {
             disturbance: Disturbance {
@@ -171,8 +177,9 @@ impl Default for CriticalSpeedOptions {
             duration_s: 3.0,
             window_s: 1.0,
             settle_s: 0.3,
-            bracket_m_s: (30.0, 150.0),
+            bracket_m_s: (10.0, 100.0),
             tolerance_m_s: 1.0,
+            decay_ratio: 0.8,
         }
     }
 }
@@ -186,12 +193,13 @@ pub struct SpeedTrial {
     pub early_amplitude: f64,
     /// Peak |y| in the late window, m.
     pub late_amplitude: f64,
-    /// True if the late amplitude is below the early one: the disturbance decays.
+    /// True if the late amplitude is below `decay_ratio` × the early one: the
+    /// disturbance decays.
     pub decays: bool,
 }
 
-/// Judge one run: a disturbance decays when the late window's peak is below the
-/// early window's. A growing or sustained oscillation (hunting, a limit cycle on
+/// Judge one run: a disturbance decays when the late window's peak is clearly
+/// below the early window's (`decay_ratio`). A growing or sustained oscillation (hunting, a limit cycle on
 /// the flanges) does not.
 pub fn trial(setup: &RunningSetup, speed: f64, opts: &CriticalSpeedOptions) -> Result<SpeedTrial> {
     let r = run_straight(setup, speed, opts.disturbance, opts.duration_s, 2e-3)?;
@@ -201,7 +209,7 @@ pub fn trial(setup: &RunningSetup, speed: f64, opts: &CriticalSpeedOptions) -> R
         speed,
         early_amplitude: early,
         late_amplitude: late,
-        decays: late < early,
+        decays: late < opts.decay_ratio * early,
     })
 }
 

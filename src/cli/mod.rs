@@ -6,6 +6,7 @@
 use clap::{Parser, Subcommand};
 
 pub mod contact;
+pub mod critical_speed;
 pub mod equilibrium;
 pub mod modes;
 pub mod planar;
@@ -34,6 +35,8 @@ pub enum Command {
     Run(run::Args),
     /// Quasi-static wheelset on track: contact patches for a lateral shift and yaw.
     Contact(contact::Args),
+    /// Hunting (critical) speed on straight, perfect track by simulation and bisection.
+    CriticalSpeed(critical_speed::Args),
     /// Freight derailment severity: one residual-train ride-down.
     Severity(severity::Args),
     /// Calibrate the severity model's delay and blockage laws by simulated annealing.
@@ -51,6 +54,7 @@ pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
         Command::Modes(a) => modes::run(a),
         Command::Run(a) => run::run(a),
         Command::Contact(a) => contact::run(a),
+        Command::CriticalSpeed(a) => critical_speed::run(a),
         Command::Severity(a) => severity::run(a),
         Command::SeverityFit(a) => severity_fit::run(a),
         Command::SeverityTg(a) => severity_tg::run(a),
