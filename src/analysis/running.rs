@@ -64,26 +64,37 @@ pub struct Response {
     /// Wheelset body indices (columns of `lateral`).
     pub wheelsets: Vec<usize>,
     /// Lateral displacement of each wheelset's centre from the track centre line,
-    /// m: `lateral[sample][wheelset]` (sample 0 at t = 0).
-    pub lateral: Vec<Vec<f64>>,
+    /// m, row-major: `lateral[sample * wheelsets.len() + k]` (sample 0 at t = 0).
+    pub lateral: Vec<f64>,
     /// Largest |lateral displacement| of any car body from the track centre, m.
     pub max_body_lateral: f64,
 }
 
 impl Response {
+    /// Number of samples.
+    pub fn samples(&self) -> usize {
+        self.lateral.len() / self.wheelsets.len().max(1)
+    }
+
+    /// Lateral displacements of all wheelsets at sample `i`, m.
+    pub fn sample(&self, i: usize) -> &[f64] {
+        let n = self.wheelsets.len();
+        &self.lateral[i * n..(i + 1) * n]
+    }
+
     /// Largest |y| of any wheelset over samples with t in [t0, t1], m.
     pub fn amplitude(&self, t0: f64, t1: f64) -> f64 {
+        let n = self.wheelsets.len();
         let i0 = (t0 / self.sample_dt).round().max(0.0) as usize;
-        let i1 = ((t1 / self.sample_dt).round() as usize).min(self.lateral.len() - 1);
-        self.lateral[i0..=i1]
+        let i1 = ((t1 / self.sample_dt).round() as usize).min(self.samples() - 1);
+        self.lateral[i0 * n..(i1 + 1) * n]
             .iter()
-            .flat_map(|r| r.iter())
             .fold(0.0, |m, y| m.max(y.abs()))
     }
 
     /// Simulated duration, s.
     pub fn duration(&self) -> f64 {
-        (self.lateral.len() - 1) as f64 * self.sample_dt
+        (self.samples() - 1) as f64 * self.sample_dt
     }
 }
 
@@ -116,15 +127,15 @@ pub fn run_straight(
     let steps = (duration / setup.dt).round() as usize;
     let wheelsets = forces.wheelsets.clone();
     let carbodies: Vec<usize> = model.vehicles.iter().map(|v| v.carbody).collect();
-    let mut lateral = Vec::with_capacity(steps / every + 1);
-    let sample = |s: &State| -> Vec<f64> { wheelsets.iter().map(|&w| s.bodies[w].r.y).collect() };
-    lateral.push(sample(&state));
+    // Sized once: the step loop below allocates nothing.
+    let mut lateral = Vec::with_capacity((steps / every + 1) * wheelsets.len());
+    lateral.extend(wheelsets.iter().map(|&w| state.bodies[w].r.y));
     let mut max_body: f64 = 0.0;
     let mut ws = Workspace::new(model);
     for i in 1..=steps {
         integ.step(model, &mut forces, &mut state, &mut ws)?;
         if i % every == 0 {
-            lateral.push(sample(&state));
+            lateral.extend(wheelsets.iter().map(|&w| state.bodies[w].r.y));
             for &c in &carbodies {
                 max_body = max_body.max(state.bodies[c].r.y.abs());
             }
