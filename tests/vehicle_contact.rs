@@ -44,7 +44,11 @@ fn hst_on_perfect_track_at_250_kmh_stays_centred() {
         amp, r.max_body_lateral
     );
     assert!(amp < 1e-6, "wheelset lateral {amp} m");
-    assert!(r.max_body_lateral < 1e-6, "car body lateral {} m", r.max_body_lateral);
+    assert!(
+        r.max_body_lateral < 1e-6,
+        "car body lateral {} m",
+        r.max_body_lateral
+    );
 }
 
 /// Contract: a lateral kick of 0.05 m/s to every wheelset of the HST head car
@@ -71,7 +75,10 @@ fn lateral_disturbance_decays_at_50_kmh_and_hunts_at_250_kmh() {
     let fast = run_straight(&s, 250.0 / 3.6, kick, 3.0, 2e-3).unwrap();
     let (e, l) = (fast.amplitude(0.3, 1.3), fast.amplitude(2.0, 3.0));
     eprintln!("250 km/h: early {:.3} mm, late {:.3} mm", e * 1e3, l * 1e3);
-    assert!(l > 0.8 * e, "hunting expected at 250 km/h: early {e} m, late {l} m");
+    assert!(
+        l > 0.8 * e,
+        "hunting expected at 250 km/h: early {e} m, late {l} m"
+    );
     assert!(l > 4e-3 && l < 12e-3, "limit cycle amplitude {l} m");
 }
 
@@ -284,5 +291,55 @@ fn single_wheelset_kinematic_oscillation_has_klingel_wavelength() {
             (measured / klingel - 1.0).abs() < 0.05,
             "measured {measured} m vs Klingel {klingel} m at amplitude {amp} m"
         );
+    }
+}
+
+/// Contract: `derail critical-speed` rejects bad input with exit code 2 and a
+/// one-line message naming the file (or command line), the key and the reason: a
+/// negative kick, an inverted bracket, and a scenario whose wheel radius does not
+/// match the vehicle's.
+#[test]
+fn critical_speed_cli_rejects_bad_input_with_exit_code_2() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let hst = root.join("vehicles/hst-head.toml");
+    let cases: [(Vec<String>, &str); 3] = [
+        (
+            vec!["--kick-m-s=-1".into()],
+            "command line: --kick-m-s: must be in (0, 2]",
+        ),
+        (
+            vec![
+                "--min-kmh".into(),
+                "200".into(),
+                "--max-kmh".into(),
+                "100".into(),
+            ],
+            "command line: --max-kmh: must exceed --min-kmh",
+        ),
+        (
+            vec![
+                "--scenario".into(),
+                root.join("scenarios/en15227-obstacle.toml")
+                    .display()
+                    .to_string(),
+                "--vehicle".into(),
+                root.join("vehicles/manchester-1.toml")
+                    .display()
+                    .to_string(),
+            ],
+            "wheel_rail.wheel.nominal_radius_mm: 430 mm does not match",
+        ),
+    ];
+    for (extra, expect) in cases {
+        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_derail"));
+        cmd.arg("critical-speed");
+        if !extra.iter().any(|a| a == "--vehicle") {
+            cmd.arg("--vehicle").arg(&hst);
+        }
+        let out = cmd.args(&extra).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(err.contains(expect), "{extra:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
     }
 }

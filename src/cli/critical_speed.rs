@@ -89,7 +89,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ("--tol-kmh", args.tol_kmh),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(input_err(key, format!("must be a positive number, got {v}")));
+            return Err(input_err(
+                key,
+                format!("must be a positive number, got {v}"),
+            ));
         }
     }
     if args.max_kmh <= args.min_kmh || args.max_kmh > 600.0 {
@@ -110,7 +113,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.duration_s < 1.0 {
         return Err(input_err(
             "--duration-s",
-            format!("must be at least 1 s (two 0.5 s windows after the transient), got {}", args.duration_s),
+            format!(
+                "must be at least 1 s (two 0.5 s windows after the transient), got {}",
+                args.duration_s
+            ),
         ));
     }
     if !(args.decay_ratio > 0.0 && args.decay_ratio <= 1.0) {
@@ -176,7 +182,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         args.duration_s,
         setup.dt
     );
-    println!("  {:>9}  {:>10}  {:>10}  verdict", "km/h", "early mm", "late mm");
+    println!(
+        "  {:>9}  {:>10}  {:>10}  verdict",
+        "km/h", "early mm", "late mm"
+    );
     for t in &res.trials {
         println!(
             "  {:>9.1}  {:>10.3}  {:>10.3}  {}",
