@@ -87,6 +87,9 @@ impl Response {
         let n = self.wheelsets.len();
         let i0 = (t0 / self.sample_dt).round().max(0.0) as usize;
         let i1 = ((t1 / self.sample_dt).round() as usize).min(self.samples() - 1);
+        if i0 > i1 {
+            return 0.0;
+        }
         self.lateral[i0 * n..(i1 + 1) * n]
             .iter()
             .fold(0.0, |m, y| m.max(y.abs()))
@@ -251,6 +254,16 @@ pub fn critical_speed(setup: &RunningSetup, opts: &CriticalSpeedOptions) -> Resu
         return Err(Error::Run(format!(
             "critical speed: bad bracket {lo}..{hi} m/s or tolerance {} m/s",
             opts.tolerance_m_s
+        )));
+    }
+    if !(opts.window_s > 0.0
+        && opts.settle_s >= 0.0
+        && opts.settle_s + 2.0 * opts.window_s <= opts.duration_s
+        && opts.decay_ratio > 0.0)
+    {
+        return Err(Error::Run(format!(
+            "critical speed: windows ({} s after {} s) do not fit twice in {} s, or decay ratio {} not positive",
+            opts.window_s, opts.settle_s, opts.duration_s, opts.decay_ratio
         )));
     }
     let mut trials = Vec::new();
