@@ -1,10 +1,10 @@
 //! Wheel–rail contact in the vehicle model: running on straight track, hunting
 //! (critical speed), and the kinematic oscillation of a single wheelset.
 
-use derail::analysis::equilibrium;
 use derail::analysis::running::{
     critical_speed, run_straight, CriticalSpeedOptions, Disturbance, RunningSetup,
 };
+use derail::analysis::{equilibrium, modes};
 use derail::contact::quasistatic::{self, QuasiStaticInput};
 use derail::contact::{WheelRailModel, WheelRailSpec};
 use derail::dynamics::{step_size, ExternalForces, ExternalPower, Integrator, Method};
@@ -87,6 +87,11 @@ fn lateral_disturbance_decays_at_50_kmh_and_hunts_at_250_kmh() {
 /// its verdicts are consistent with a single boundary: every trial at or below the
 /// highest decaying speed decays, every trial at or above the lowest sustained
 /// speed does not. The critical speed found is printed (and stated in the README).
+/// Cross-check by an independent path (linearisation about the rolling state and
+/// the damped eigenproblem, `analysis::modes`): every mode below 20 Hz is damped at
+/// 0.8 × the simulated critical speed, and some mode is unstable at 1.4 × it (the
+/// eigenvalue boundary, ≈ 80 km/h, sits above the simulated one because the
+/// linearisation sees µm amplitudes and the simulation demands a clear decay).
 #[test]
 fn critical_speed_bisection_finds_a_single_boundary() {
     let s = hst_setup();
@@ -112,6 +117,24 @@ fn critical_speed_bisection_finds_a_single_boundary() {
             assert!(!t.decays, "{} m/s above the boundary decayed", t.speed);
         }
     }
+    let v = res.estimate_m_s().unwrap();
+    let least_damping = |speed: f64| {
+        let mut st = s.settled.clone();
+        st.set_forward_speed(&s.model, speed);
+        let mut f = s.forces.clone();
+        modes(&s.model, &mut f, &st)
+            .unwrap()
+            .iter()
+            .filter(|m| m.freq_hz < 20.0 && !m.label.contains("longitudinal"))
+            .map(|m| m.damping_ratio)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (below, above) = (least_damping(0.8 * v), least_damping(1.4 * v));
+    eprintln!("least damping ratio: {below:.4} at 0.8 v_crit, {above:.4} at 1.4 v_crit");
+    assert!(
+        below > 0.0 && above < 0.0,
+        "eigenvalues: ζ {below} below, {above} above"
+    );
 }
 
 /// Standard gravity, m/s² (as in the model).
