@@ -1,5 +1,7 @@
 //! Static and linear analyses of a model: static equilibrium (Newton on the
-//! positions) and modes (linearisation and the damped eigenproblem, with faer).
+//! positions) and modes (linearisation and the damped eigenproblem, with faer);
+//! running behaviour on straight track and the hunting (critical) speed by
+//! simulation (`running`).
 
 pub mod equilibrium;
 pub mod linearise;
