@@ -366,3 +366,27 @@ fn critical_speed_cli_rejects_bad_input_with_exit_code_2() {
         assert_eq!(err.trim().lines().count(), 1, "{err}");
     }
 }
+
+/// Contract: the running simulation is converged in the step: halving the RK4 step
+/// of the step rule (1 ms → 0.5 ms) changes the wheelset lateral history of the
+/// HST car kicked at 50 km/h (3 s, every 2 ms sample) by less than 2 % of its peak.
+#[test]
+fn halving_the_step_leaves_the_running_response_unchanged() {
+    let mut s = hst_setup();
+    let kick = Disturbance {
+        wheelset_lateral_speed_m_s: 0.05,
+        body_lateral_speed_m_s: 0.0,
+    };
+    let a = run_straight(&s, 50.0 / 3.6, kick, 3.0, 2e-3).unwrap();
+    s.dt *= 0.5;
+    let b = run_straight(&s, 50.0 / 3.6, kick, 3.0, 2e-3).unwrap();
+    assert_eq!(a.lateral.len(), b.lateral.len());
+    let peak = a.amplitude(0.0, a.duration());
+    let diff = a
+        .lateral
+        .iter()
+        .zip(&b.lateral)
+        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+    eprintln!("peak {peak:.3e} m, largest difference {diff:.3e} m");
+    assert!(diff < 0.02 * peak, "difference {diff} m vs peak {peak} m");
+}
