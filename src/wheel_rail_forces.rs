@@ -14,7 +14,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 /// Contact angle above which a patch counts as flange contact, rad (30°: the
 /// S1002 tread stays below 10°, its flange root and flank run 30–70°).
-pub const FLANGE_ANGLE: f64 = 0.5236;
+pub const FLANGE_ANGLE: f64 = std::f64::consts::FRAC_PI_6;
 
 /// Contact of every wheelset with the rails.
 #[derive(Debug, Clone)]

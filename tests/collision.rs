@@ -4,8 +4,7 @@
 
 use derail::collision::forces::CollisionForces;
 use derail::collision::interface::{
-    evaluate_pair, BoxPart, Pose, PAIR_STATES, S_OBSTACLE_ENERGY, S_OBSTACLE_SET, S_TRAIN_ENERGY,
-    S_TRAIN_SET,
+    evaluate_pair, BoxPart, Pose, PAIR_STATES, S_OBSTACLE_ENERGY, S_TRAIN_ENERGY, S_TRAIN_SET,
 };
 use derail::collision::mcap_log::McapObserver;
 use derail::collision::run::{NoObserver, RunOptions};

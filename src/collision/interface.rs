@@ -166,6 +166,7 @@ fn iso(pose: &Pose, part: &BoxPart) -> Isometry3<f64> {
 /// train part gets the opposite) and the rates of the pair's states.
 /// `last_normal_obstacle` is the previous normal in the obstacle frame (used to
 /// pick the receding face; zero before first contact).
+#[allow(clippy::too_many_arguments)]
 pub fn evaluate_pair(
     law: &PairLaw,
     train_part: &BoxPart,

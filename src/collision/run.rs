@@ -127,6 +127,7 @@ pub struct RunSummary {
 pub trait Observer {
     /// Called at t = 0 and after every step with a freshly evaluated workspace
     /// for `state`; `output_due` marks the output interval (and the last sample).
+    #[allow(clippy::too_many_arguments)]
     fn sample(
         &mut self,
         sc: &Scenario,
@@ -172,7 +173,7 @@ pub fn initial_state(
             format!("angle must be within ±90°, got {angle_deg}"),
         ));
     }
-    if !speed_kmh.is_finite() || speed_kmh < 0.0 || speed_kmh > 500.0 {
+    if !speed_kmh.is_finite() || !(0.0..=500.0).contains(&speed_kmh) {
         return Err(Error::input(
             "--speed-kmh",
             "-",
