@@ -10,7 +10,7 @@ use std::path::Path;
 pub enum Error {
     /// Bad input: a file that cannot be read or parsed, an unknown or missing key,
     /// a value out of range, inconsistent geometry.
-    #[error("{file}: {key}: {reason}")]
+    #[error("{}", input_message(file, key, reason))]
     Input {
         /// The file (or command-line option, written `--option`) the value came from.
         file: String,
@@ -40,6 +40,16 @@ pub enum Error {
     /// Any other failure during a run (solver did not converge, …).
     #[error("{0}")]
     Run(String),
+}
+
+/// `file: key: reason`, or `file: reason` when the error concerns the whole file
+/// or a command-line option (key `-`).
+fn input_message(file: &str, key: &str, reason: &str) -> String {
+    if key == "-" || key.is_empty() {
+        format!("{file}: {reason}")
+    } else {
+        format!("{file}: {key}: {reason}")
+    }
 }
 
 /// Library result type.

@@ -161,7 +161,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             run_collision(&sc, &opts, &mut p)?
         }
     };
-    eprint!("\r");
+    // Clear the progress line before the summary.
+    eprint!("\r{:60}\r", "");
     if args.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
