@@ -29,6 +29,26 @@ use crate::state::{State, Workspace};
 use serde_json::json;
 use std::path::Path;
 
+/// Per-wheel message, written every step (a struct, not a JSON tree: no
+/// allocation per message).
+#[derive(serde::Serialize)]
+struct WheelMsg {
+    p_n: f64,
+    q_n: f64,
+    normal_n: f64,
+    dc: Option<f64>,
+    lift_m: f64,
+    lateral_m: f64,
+    rail_contact: bool,
+    flange_contact: bool,
+}
+
+/// Per-wheelset message, written every step.
+#[derive(serde::Serialize)]
+struct WheelsetMsg {
+    wlrr: Option<f64>,
+}
+
 /// Observer writing one run's MCAP file.
 pub struct McapObserver {
     log: Option<McapLog>,
@@ -264,13 +284,25 @@ impl Observer for McapObserver {
         for (k, (s, ch)) in wheels.iter().zip(&self.wheels).enumerate() {
             let res = &forces.wheel_rail.results[k / 2].wheels[k % 2];
             let normal: f64 = res.patches().iter().map(|p| p.normal_force).sum();
-            log.write(*ch, t, &json!({"p_n": s.p, "q_n": s.q, "normal_n": normal, "dc": Monitor::dc(s), "lift_m": s.lift, "lateral_m": s.lateral, "rail_contact": s.rail_contact, "flange_contact": s.flange_contact}))?;
+            let msg = WheelMsg {
+                p_n: s.p,
+                q_n: s.q,
+                normal_n: normal,
+                dc: Monitor::dc(s),
+                lift_m: s.lift,
+                lateral_m: s.lateral,
+                rail_contact: s.rail_contact,
+                flange_contact: s.flange_contact,
+            };
+            log.write(*ch, t, &msg)?;
         }
         for (k, ch) in self.wheelsets.iter().enumerate() {
             log.write(
                 *ch,
                 t,
-                &json!({"wlrr": Monitor::wlrr(&wheels[2 * k], &wheels[2 * k + 1])}),
+                &WheelsetMsg {
+                    wlrr: Monitor::wlrr(&wheels[2 * k], &wheels[2 * k + 1]),
+                },
             )?;
         }
         if output_due {
