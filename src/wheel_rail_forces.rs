@@ -25,33 +25,49 @@ pub struct WheelRailForces {
     pub wheelsets: Vec<usize>,
     /// Last evaluated contact per wheelset.
     pub results: Vec<WheelsetContact>,
+    /// Per wheelset: contact half spacing and wheel radius of its vehicle, m.
+    wheel_geometry: Vec<(f64, f64)>,
 }
 
 impl WheelRailForces {
     /// Contact for every wheelset of `model`.
     pub fn new(model: &Model, contact: WheelRailModel) -> Self {
         let wheelsets: Vec<usize> = model.vehicles.iter().flat_map(|v| v.wheelsets).collect();
+        let wheel_geometry = model
+            .vehicles
+            .iter()
+            .flat_map(|v| {
+                v.wheelsets
+                    .map(|_| (v.contact_half_spacing, v.wheel_radius))
+            })
+            .collect();
         let n = wheelsets.len();
         WheelRailForces {
             contact,
             wheelsets,
             results: vec![WheelsetContact::default(); n],
+            wheel_geometry,
+        }
+    }
+
+    /// Contact for explicitly listed wheelsets `(body, contact half spacing m,
+    /// wheel radius m)`, for models without vehicles (a lone wheelset in a test).
+    pub fn for_wheelsets(contact: WheelRailModel, wheelsets: &[(usize, f64, f64)]) -> Self {
+        WheelRailForces {
+            contact,
+            wheelsets: wheelsets.iter().map(|w| w.0).collect(),
+            results: vec![WheelsetContact::default(); wheelsets.len()],
+            wheel_geometry: wheelsets.iter().map(|w| (w.1, w.2)).collect(),
         }
     }
 
     /// Per-wheel samples for the derailment monitor: P, Q from the last
     /// evaluation; lift and lateral of the wheel's nominal contact point relative
     /// to `reference` (its position at the start of the run: left, right per
-    /// wheelset). `half_spacing` and `radius` locate that point on the axle.
-    pub fn samples(
-        &self,
-        model: &Model,
-        kin: &[BodyKin],
-        reference: &[Vector3<f64>],
-        out: &mut [WheelSample],
-    ) {
+    /// wheelset). The point sits at the vehicle's contact half spacing and wheel radius.
+    pub fn samples(&self, kin: &[BodyKin], reference: &[Vector3<f64>], out: &mut [WheelSample]) {
         for (k, (&ws, res)) in self.wheelsets.iter().zip(&self.results).enumerate() {
-            let (e, r0) = wheel_geometry(model, ws);
+            let (e, r0) = self.wheel_geometry[k];
             for (s, sign) in [1.0, -1.0].into_iter().enumerate() {
                 let p = kin[ws].r + kin[ws].frame * Vector3::new(0.0, sign * e, -r0);
                 let w = &res.wheels[s];
@@ -72,26 +88,15 @@ impl WheelRailForces {
 
     /// World positions of every wheel's nominal contact point (left, right per
     /// wheelset), the reference for lift and lateral displacement.
-    pub fn wheel_points(&self, model: &Model, kin: &[BodyKin]) -> Vec<Vector3<f64>> {
+    pub fn wheel_points(&self, kin: &[BodyKin]) -> Vec<Vector3<f64>> {
         let mut out = Vec::with_capacity(2 * self.wheelsets.len());
-        for &ws in &self.wheelsets {
-            let (e, r0) = wheel_geometry(model, ws);
+        for (&ws, &(e, r0)) in self.wheelsets.iter().zip(&self.wheel_geometry) {
             for sign in [1.0, -1.0] {
                 out.push(kin[ws].r + kin[ws].frame * Vector3::new(0.0, sign * e, -r0));
             }
         }
         out
     }
-}
-
-/// Contact half spacing and wheel radius of the vehicle that owns wheelset `ws`.
-fn wheel_geometry(model: &Model, ws: usize) -> (f64, f64) {
-    model
-        .vehicles
-        .iter()
-        .find(|v| v.wheelsets.contains(&ws))
-        .map(|v| (v.contact_half_spacing, v.wheel_radius))
-        .unwrap_or((0.75, 0.46))
 }
 
 impl ExternalForces for WheelRailForces {
@@ -128,7 +133,7 @@ impl ExternalForces for WheelRailForces {
         out
     }
 
-    fn couplings(&self, model: &Model) -> Vec<Coupling> {
+    fn couplings(&self, _model: &Model) -> Vec<Coupling> {
         // Hertz contact stiffness dN/dδ at 100 kN, for the stiffest geometry met in
         // service: the rolling radius along x against the rail's 13 mm gauge-corner
         // radius across (flange contact), so the step rule covers flanging.
@@ -139,8 +144,8 @@ impl ExternalForces for WheelRailForces {
             .stiffness;
         self.wheelsets
             .iter()
-            .flat_map(|&ws| {
-                let (e, r0) = wheel_geometry(model, ws);
+            .zip(&self.wheel_geometry)
+            .flat_map(|(&ws, &(e, r0))| {
                 [1.0, -1.0].map(|s| Coupling {
                     a: Attachment {
                         body: None,

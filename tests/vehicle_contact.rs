@@ -234,11 +234,7 @@ fn single_wheelset_kinematic_oscillation_has_klingel_wavelength() {
     let speed = 10.0;
     // 60 kN per wheel in all (a light high-speed axle), ref: chosen.
     let wheel_load = 60e3;
-    let contact = WheelRailForces {
-        contact: wr.clone(),
-        wheelsets: vec![0],
-        results: vec![Default::default()],
-    };
+    let contact = WheelRailForces::for_wheelsets(wr.clone(), &[(0, 0.75, r0)]);
     let mut led = LedWheelset {
         contact,
         speed,

@@ -27,19 +27,15 @@ pub fn settle(path: &std::path::Path) -> anyhow::Result<(Model, TestSupport, Sta
     let model = load_model(path)?;
     let mut support = TestSupport::default_for(&model);
     let eq = equilibrium(&model, &mut support, &State::nominal(&model))?;
-    // Evaluate once more so the support forces belong to the settled state.
-    let mut ws = crate::state::Workspace::new(&model);
-    let mut rate = crate::state::Rate::zeros(&model);
-    crate::dynamics::forward::derivative(&model, &mut support, &eq.state, &mut ws.eval, &mut rate);
     Ok((model, support, eq.state))
 }
 
 /// Run the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let (model, support, state) = settle(&args.vehicle)?;
+    let (model, mut sup, state) = settle(&args.vehicle)?;
+    // Evaluate at the settled state so reports and support forces belong to it.
     let mut ws = crate::state::Workspace::new(&model);
     let mut rate = crate::state::Rate::zeros(&model);
-    let mut sup = support.clone();
     crate::dynamics::forward::derivative(&model, &mut sup, &state, &mut ws.eval, &mut rate);
     let rule = step_size::for_model(&model, &sup.couplings(&model), Method::Rk4);
     let names = &model.elements.names;

@@ -19,7 +19,6 @@ use super::scenario::Scenario;
 use crate::criteria::{Monitor, WheelSample};
 use crate::dynamics::energy::ledger;
 use crate::error::Result;
-use crate::model::BodyKind;
 use crate::output::foxglove::{
     Color, FrameTransform, FrameTransforms, Log, LogLevel, Pose, Quaternion, SceneEntity,
     SceneUpdate,
@@ -353,7 +352,6 @@ impl Observer for McapObserver {
             )?;
         }
         self.events_written = monitor.events.len();
-        let _ = BodyKind::Carbody;
         Ok(())
     }
 }

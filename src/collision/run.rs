@@ -13,7 +13,7 @@ use crate::dynamics::energy::ledger;
 use crate::dynamics::forward::derivative;
 use crate::dynamics::{step_size, ExternalForces, Integrator, Method};
 use crate::error::{Error, Result};
-use crate::model::{BodyKind, Z_DAMPING_ENERGY};
+use crate::model::Z_DAMPING_ENERGY;
 use crate::state::{Rate, State, Workspace};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use serde::Serialize;
@@ -226,11 +226,7 @@ pub fn initial_state(
         .iter()
         .map(|n| head.r.x + n.part.centre.x + n.part.half.x)
         .fold(f64::MIN, f64::max);
-    let extent = sc
-        .obstacle_parts
-        .iter()
-        .map(|p| p.centre.norm() + p.half.norm())
-        .fold(0.0, f64::max);
+    let extent = sc.obstacle_extent();
     r.x = front + extent + 1.0;
     for _ in 0..60 {
         let d = dist(&r);
@@ -257,6 +253,9 @@ pub fn initial_state(
 pub fn settled_rule(derailed: bool, quiet_s: f64) -> bool {
     derailed || quiet_s >= 0.3
 }
+
+/// Half width of the train's swept path for the early-stop rule, m.
+const TRAIN_HALF_WIDTH: f64 = 2.0;
 
 /// Run one collision. Deterministic: the same inputs give bit-identical results.
 pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Result<RunSummary> {
@@ -287,7 +286,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
     derivative(&sc.model, &mut forces, &state, &mut ws.eval, &mut rate);
     let e0 = ledger(&sc.model, &state, &ws.eval);
     let total0 = e0.total();
-    let reference = forces.wheel_rail.wheel_points(&sc.model, &ws.eval.kin);
+    let reference = forces.wheel_rail.wheel_points(&ws.eval.kin);
     let ws_ids: Vec<String> = forces
         .wheel_rail
         .wheelsets
@@ -298,7 +297,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
     let mut samples = vec![WheelSample::default(); reference.len()];
     forces
         .wheel_rail
-        .samples(&sc.model, &ws.eval.kin, &reference, &mut samples);
+        .samples(&ws.eval.kin, &reference, &mut samples);
     monitor.update(0.0, &samples);
     observer.sample(sc, &state, &ws, &forces, &samples, &monitor, true)?;
     let steps_total = (duration / dt).round() as usize;
@@ -309,6 +308,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
     let mut stopped_early = false;
     let mut steps = 0;
     let acc = sc.model.n_internal + forces.acc_offset();
+    let extent = sc.obstacle_extent();
     for k in 1..=steps_total {
         integ.step(&sc.model, &mut forces, &mut state, &mut ws)?;
         steps = k;
@@ -317,7 +317,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
         derivative(&sc.model, &mut forces, &state, &mut ws.eval, &mut rate);
         forces
             .wheel_rail
-            .samples(&sc.model, &ws.eval.kin, &reference, &mut samples);
+            .samples(&ws.eval.kin, &reference, &mut samples);
         monitor.update(state.t, &samples);
         let l = ledger(&sc.model, &state, &ws.eval);
         worst_balance = worst_balance.max((l.total() - total0).abs());
@@ -330,13 +330,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
             .iter()
             .all(|s| s.rail_contact && s.lift.abs() < 0.003 && s.lateral.abs() < 0.010);
         let ob = &state.bodies[sc.obstacle];
-        let half_width = 2.0;
-        let extent = sc
-            .obstacle_parts
-            .iter()
-            .map(|p| p.centre.norm() + p.half.norm())
-            .fold(0.0, f64::max);
-        let clear = (ob.r.y.abs() - extent > half_width)
+        let clear = (ob.r.y.abs() - extent > TRAIN_HALF_WIDTH)
             || ob.r.x + extent < state.bodies[sc.head].r.x - 30.0;
         quiet = if !touching && steady && clear {
             quiet + dt
@@ -404,12 +398,6 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
             (p + b.mass * s.v.x, m + b.mass)
         });
     let head_v = p_train / m_train;
-    let _ = sc
-        .model
-        .bodies
-        .iter()
-        .filter(|b| b.kind == BodyKind::Carbody)
-        .count();
     Ok(RunSummary {
         scenario: sc.name.clone(),
         angle_deg: opts.angle_deg,

@@ -11,12 +11,11 @@ use crate::criteria::CriteriaSpec;
 use crate::dynamics::kinematics::Attachment;
 use crate::elements::{Coupler, CouplerLaw, CrushLaw};
 use crate::error::{Error, Result};
-use crate::model::compile::{add_vehicle, ModelBuilder};
+use crate::model::compile::{add_train, ModelBuilder};
 use crate::model::{Body, BodyKind, Model};
+use crate::spec::load_toml;
 use crate::spec::scenario::{BoxSpec, RunSpec, ScenarioSpec};
 use crate::spec::validate::Ctx;
-use crate::spec::vehicle::{ConsistSpec, VehicleSpec};
-use crate::spec::{load_toml, parse_toml};
 use crate::state::State;
 use crate::util::table::Extrapolation;
 use crate::util::PiecewiseLinear;
@@ -129,35 +128,7 @@ impl Scenario {
         }
         // Train: consist or single vehicle, then couplers between neighbouring cars.
         let mut b = ModelBuilder::new();
-        let train_text = std::fs::read_to_string(&train_path).map_err(|e| {
-            ctx.err(
-                "scenario.train",
-                format!("cannot read {}: {e}", train_path.display()),
-            )
-        })?;
-        let tfile = train_path.display().to_string();
-        let value: toml::Value = parse_toml(&train_text, &tfile)?;
-        let mut cars: Vec<(VehicleSpec, String)> = Vec::new();
-        let mut gap = 1.0;
-        if value.get("train").is_some() {
-            let consist: ConsistSpec = parse_toml(&train_text, &tfile)?;
-            gap = consist.gap_m;
-            let tdir = train_path.parent().unwrap_or(Path::new("."));
-            for car in &consist.cars {
-                let vp = tdir.join(&car.vehicle);
-                cars.push((load_toml(&vp)?, car.name.clone()));
-            }
-        } else {
-            cars.push((parse_toml(&train_text, &tfile)?, "car1".into()));
-        }
-        let mut x_front = 0.0;
-        let mut ends = Vec::new();
-        for (v, name) in &cars {
-            let len = v.geometry.carbody_length_m;
-            add_vehicle(&mut b, v, &Ctx::new(&tfile), name, x_front - 0.5 * len)?;
-            ends.push((x_front, x_front - len, v.geometry.carbody_cg_height_m));
-            x_front -= len + gap;
-        }
+        let ends = add_train(&mut b, &train_path)?;
         let c = &spec.couplers;
         let law = CouplerLaw {
             tension_force: ctx.positive("couplers.tension_force_n", c.tension_force_n)?,
@@ -192,11 +163,11 @@ impl Scenario {
             )?,
         };
         ctx.finite("couplers.height_m", c.height_m)?;
-        for i in 1..cars.len() {
+        for i in 1..ends.len() {
             let (va, vb) = (&b.vehicles[i - 1], &b.vehicles[i]);
             let (ca, cb) = (va.carbody, vb.carbody);
-            let pa = Vector3::new(ends[i - 1].1, 0.0, c.height_m);
-            let pb = Vector3::new(ends[i].0, 0.0, c.height_m);
+            let pa = Vector3::new(ends[i - 1].rear_x, 0.0, c.height_m);
+            let pb = Vector3::new(ends[i].front_x, 0.0, c.height_m);
             let a = Attachment {
                 body: Some(ca),
                 point: pa - b.bodies[ca].nominal_position,
@@ -217,7 +188,7 @@ impl Scenario {
             );
         }
         let head = b.vehicles[0].carbody;
-        let head_front = Vector3::new(ends[0].0, 0.0, 0.0);
+        let head_front = Vector3::new(ends[0].front_x, 0.0, 0.0);
         let head_cg = b.bodies[head].nominal_position;
 
         // Obstacle.
@@ -370,11 +341,10 @@ impl Scenario {
         let mut start = State::nominal(&model);
         let ob_height = cg.z; // resting on the ground; its support is not in this solve
         start.bodies[obstacle].r.z = ob_height;
-        let train_only = TrainOnly {
+        let mut train_only = TrainOnly {
             inner: &mut wr,
             obstacle,
         };
-        let mut train_only = train_only;
         let settled = equilibrium(&model, &mut train_only, &start)
             .map_err(|e| {
                 Error::Run(format!(
@@ -403,6 +373,14 @@ impl Scenario {
             lateral_offset: ctx.finite("obstacle.lateral_offset_m", o.lateral_offset_m)?,
             settled,
         })
+    }
+
+    /// Radius of a sphere about the obstacle CG that holds all its boxes, m.
+    pub fn obstacle_extent(&self) -> f64 {
+        self.obstacle_parts
+            .iter()
+            .map(|p| p.centre.norm() + p.half.norm())
+            .fold(0.0, f64::max)
     }
 
     /// Interface law between nose part `i` and the obstacle.

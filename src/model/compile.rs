@@ -103,13 +103,32 @@ struct Names {
     couplers: Vec<String>,
 }
 
+/// Front and rear car-body end of one placed car, x in the track frame, m.
+#[derive(Debug, Clone, Copy)]
+pub struct CarEnds {
+    /// Front end.
+    pub front_x: f64,
+    /// Rear end.
+    pub rear_x: f64,
+}
+
 /// Load a vehicle file or a consist file (a file with a `[train]` table).
 pub fn load_model(path: &Path) -> Result<Model> {
+    let mut builder = ModelBuilder::new();
+    add_train(&mut builder, path)?;
+    Ok(builder.build())
+}
+
+/// Add the cars of a vehicle or consist file to `builder`, front first: a lone
+/// vehicle centred at x = 0; a consist with the first car's front end at x = 0
+/// and each next car `gap_m` behind the one ahead.
+/// Returns where each car's ends are.
+pub fn add_train(builder: &mut ModelBuilder, path: &Path) -> Result<Vec<CarEnds>> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| Error::input(&file, "-", format!("cannot read file: {e}")))?;
     let value: toml::Value = parse_toml(&text, &file)?;
-    let mut builder = ModelBuilder::new();
+    let mut ends = Vec::new();
     if value.get("train").is_some() {
         let consist: ConsistSpec = parse_toml(&text, &file)?;
         let ctx = Ctx::new(&file);
@@ -136,19 +155,28 @@ pub fn load_model(path: &Path) -> Result<Model> {
             let spec: VehicleSpec = load_toml(&vpath)?;
             let len = spec.geometry.carbody_length_m;
             add_vehicle(
-                &mut builder,
+                builder,
                 &spec,
                 &Ctx::new(vpath.display().to_string()),
                 &car.name,
                 x_front - 0.5 * len,
             )?;
+            ends.push(CarEnds {
+                front_x: x_front,
+                rear_x: x_front - len,
+            });
             x_front -= len + consist.gap_m;
         }
     } else {
         let spec: VehicleSpec = parse_toml(&text, &file)?;
-        add_vehicle(&mut builder, &spec, &Ctx::new(&file), "car1", 0.0)?;
+        let len = spec.geometry.carbody_length_m;
+        add_vehicle(builder, &spec, &Ctx::new(&file), "car1", 0.0)?;
+        ends.push(CarEnds {
+            front_x: 0.5 * len,
+            rear_x: -0.5 * len,
+        });
     }
-    Ok(builder.build())
+    Ok(ends)
 }
 
 /// Inertia tensor from principal moments and products, checked to be symmetric
