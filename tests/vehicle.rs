@@ -509,3 +509,52 @@ fn modes_json_has_the_named_modes() {
         assert!((-1e-6..1.0).contains(&z));
     }
 }
+
+/// Contract: the axle-box positioning node (`[primary_positioning]`) acts in
+/// parallel with the primary spring: removing it from the HST head car lowers the
+/// linearised stiffness of the first wheelset by exactly the closed-form values of
+/// two nodes — longitudinal 2·kx, lateral 2·ky, yaw 2·kx·b² (b the primary half
+/// spacing, 1.0 m) — within 0.1 %, and leaves its vertical stiffness unchanged
+/// (the node carries no vertical load). A negative node stiffness is an input
+/// error naming the key.
+#[test]
+fn positioning_node_adds_its_stiffness_in_parallel() {
+    use derail::analysis::linearise::stiffness_damping;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles/hst-head.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let start = text.find("[primary_positioning]").unwrap();
+    let end = start + text[start..].find("\n\n").unwrap();
+    let without = format!("{}{}", &text[..start], &text[end..]);
+    let p = write_tmp("no-node.toml", &without);
+    let with_node = load_model(&path).unwrap();
+    let no_node = load_model(&p).unwrap();
+    let k = |m: &Model| stiffness_damping(m, &mut NoExternal, &State::nominal(m)).0;
+    let (kw, kn) = (k(&with_node), k(&no_node));
+    // Body 2 is the first wheelset (car body, bogie 1, wheelsets 1 and 2, ...).
+    let d = |i: usize| kw[(12 + i, 12 + i)] - kn[(12 + i, 12 + i)];
+    let (kx, ky, b) = (84.31e6, 14.31e6, 1.0);
+    for (name, got, want) in [
+        ("longitudinal", d(0), 2.0 * kx),
+        ("lateral", d(1), 2.0 * ky),
+        ("yaw", d(5), 2.0 * kx * b * b),
+    ] {
+        assert!(
+            (got - want).abs() < 1e-3 * want,
+            "{name}: node adds {got:.4e}, closed form {want:.4e}"
+        );
+    }
+    assert!(
+        d(2).abs() < 1e-6 * kw[(14, 14)],
+        "vertical changed by {}",
+        d(2)
+    );
+    let bad = write_tmp(
+        "bad-node.toml",
+        &text.replace("kx_n_per_m = 84.31e6", "kx_n_per_m = -84.31e6"),
+    );
+    let msg = load_model(&bad).expect_err("negative node").to_string();
+    assert!(
+        msg.contains("primary_positioning.kx_n_per_m"),
+        "expected the key in: {msg}"
+    );
+}

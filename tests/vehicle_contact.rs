@@ -32,8 +32,7 @@ fn hst_setup() -> RunningSetup {
 /// Contract: the HST head car (S1002/60E1, r0 = 430 mm) settled on perfect
 /// straight track and run undisturbed at 250 km/h for 3 s keeps every wheelset and
 /// the car body within 1 µm of the centre line: settling and the left/right
-/// contact evaluation create no spurious lateral force (an asymmetry of either
-/// would be amplified by the vehicle, which hunts at this speed — see below).
+/// contact evaluation create no spurious lateral force.
 #[test]
 fn hst_on_perfect_track_at_250_kmh_stays_centred() {
     let s = hst_setup();
@@ -52,34 +51,41 @@ fn hst_on_perfect_track_at_250_kmh_stays_centred() {
 }
 
 /// Contract: a lateral kick of 0.05 m/s to every wheelset of the HST head car
-/// (≈ 0.1 mm of wheelset amplitude) decays below its critical speed: at 50 km/h
-/// the peak |y| in the last second of a 3 s run is below half the peak in
-/// 0.3–1.3 s. Above it the car hunts: at 250 km/h the same kick grows into a
-/// sustained flange-to-flange limit cycle whose amplitude in the last second is
-/// at least 80 % of the early one and lies between 4 mm and 12 mm (the S1002 /
-/// 60E1 flange clearance is about (1435 − 1360 − 2·32.5)/2 = 5 mm; 12 mm would be
-/// flange climbing). With the default data the vehicle does NOT run stably at
-/// 250 km/h; the README states so.
+/// (≈ 0.1 mm of wheelset amplitude) decays at 50 km/h and at the 250 km/h design
+/// speed: the peak |y| in the last second of a 3 s run is below half the peak in
+/// 0.3–1.3 s. Above the critical speed (≈ 265 km/h, README) the car hunts: at
+/// 300 km/h the same kick does not decay (last-second peak at least 80 % of the
+/// early one) and stays below 12 mm (flange climbing would exceed it; the S1002 /
+/// 60E1 flange clearance is about (1435 − 1360 − 2·32.5)/2 = 5 mm).
 #[test]
-fn lateral_disturbance_decays_at_50_kmh_and_hunts_at_250_kmh() {
+fn lateral_disturbance_decays_at_250_kmh_and_hunts_at_300_kmh() {
     let s = hst_setup();
     let kick = Disturbance {
         wheelset_lateral_speed_m_s: 0.05,
         body_lateral_speed_m_s: 0.0,
     };
-    let slow = run_straight(&s, 50.0 / 3.6, kick, 3.0, 2e-3).unwrap();
-    let (e, l) = (slow.amplitude(0.3, 1.3), slow.amplitude(2.0, 3.0));
-    eprintln!("50 km/h: early {:.3} mm, late {:.3} mm", e * 1e3, l * 1e3);
-    assert!(e > 2e-5, "the kick must move the wheelsets: {e} m");
-    assert!(l < 0.5 * e, "no decay at 50 km/h: early {e} m, late {l} m");
-    let fast = run_straight(&s, 250.0 / 3.6, kick, 3.0, 2e-3).unwrap();
+    for kmh in [50.0, 250.0] {
+        let r = run_straight(&s, kmh / 3.6, kick, 3.0, 2e-3).unwrap();
+        let (e, l) = (r.amplitude(0.3, 1.3), r.amplitude(2.0, 3.0));
+        eprintln!(
+            "{kmh} km/h: early {:.4} mm, late {:.4} mm",
+            e * 1e3,
+            l * 1e3
+        );
+        assert!(e > 2e-5, "the kick must move the wheelsets: {e} m");
+        assert!(
+            l < 0.5 * e,
+            "no decay at {kmh} km/h: early {e} m, late {l} m"
+        );
+    }
+    let fast = run_straight(&s, 300.0 / 3.6, kick, 3.0, 2e-3).unwrap();
     let (e, l) = (fast.amplitude(0.3, 1.3), fast.amplitude(2.0, 3.0));
-    eprintln!("250 km/h: early {:.3} mm, late {:.3} mm", e * 1e3, l * 1e3);
+    eprintln!("300 km/h: early {:.3} mm, late {:.3} mm", e * 1e3, l * 1e3);
     assert!(
         l > 0.8 * e,
-        "hunting expected at 250 km/h: early {e} m, late {l} m"
+        "hunting expected at 300 km/h: early {e} m, late {l} m"
     );
-    assert!(l > 4e-3 && l < 12e-3, "limit cycle amplitude {l} m");
+    assert!(l < 12e-3, "limit cycle amplitude {l} m");
 }
 
 /// Contract: `critical_speed` on the HST head car (0.05 m/s kick, 3 s runs,
@@ -90,7 +96,7 @@ fn lateral_disturbance_decays_at_50_kmh_and_hunts_at_250_kmh() {
 /// Cross-check by an independent path (linearisation about the rolling state and
 /// the damped eigenproblem, `analysis::modes`): every mode below 20 Hz is damped at
 /// 0.8 × the simulated critical speed, and some mode is unstable at 1.4 × it (the
-/// eigenvalue boundary, ≈ 80 km/h, sits above the simulated one because the
+/// eigenvalue boundary sits above the simulated one because the
 /// linearisation sees µm amplitudes and the simulation demands a clear decay).
 #[test]
 fn critical_speed_bisection_finds_a_single_boundary() {

@@ -11,7 +11,8 @@ use crate::error::{Error, Result};
 use crate::model::{Body, BodyKind, Model, VehicleIndex, N_ACCUMULATORS};
 use crate::spec::validate::Ctx;
 use crate::spec::vehicle::{
-    BodySpec, BumpAxisSpec, BumpStopsSpec, ConsistSpec, LinkSpec, StageSpec, VehicleSpec,
+    BodySpec, BumpAxisSpec, BumpStopsSpec, ConsistSpec, LinkSpec, PositioningSpec, StageSpec,
+    VehicleSpec,
 };
 use crate::spec::{load_toml, parse_toml};
 use crate::util::table::Extrapolation;
@@ -326,6 +327,35 @@ fn add_stage(
     }
 }
 
+/// Axle-box positioning nodes of one wheelset: a spring–damper per axle box at the
+/// primary spring's point, in parallel with it and without preload (the coil
+/// spring carries the static load).
+fn add_positioning(
+    b: &mut ModelBuilder,
+    n: &PositioningSpec,
+    primary: &StageSpec,
+    bogie: usize,
+    ws: usize,
+    centre: Vector3<f64>,
+    prefix: &str,
+) {
+    for (side, sign) in [("left", 1.0), ("right", -1.0)] {
+        let p = Vector3::new(centre.x, sign * primary.half_spacing_m, primary.height_m);
+        let a = attach(&b.bodies[bogie], bogie, p);
+        let bb = attach(&b.bodies[ws], ws, p);
+        b.elements.spring_dampers.push(SpringDamper {
+            a,
+            b: bb,
+            axes: Matrix3::identity(),
+            d0: Vector3::zeros(),
+            k: Vector3::new(n.kx_n_per_m, n.ky_n_per_m, n.kz_n_per_m),
+            c: Vector3::new(n.cx_n_s_per_m, n.cy_n_s_per_m, 0.0),
+            preload: Vector3::zeros(),
+        });
+        b.names.spring_dampers.push(format!("{prefix}.{side}"));
+    }
+}
+
 /// Axial links of one kind between `lower` and `upper`, with points given relative
 /// to `centre` (x, y) and absolute heights.
 #[allow(clippy::too_many_arguments)]
@@ -471,6 +501,17 @@ pub fn add_vehicle(
     let (i_w, i_w_inv) = inertia(ctx, "wheelset", &spec.wheelset)?;
     check_stage(ctx, "primary", &spec.primary)?;
     check_stage(ctx, "secondary", &spec.secondary)?;
+    if let Some(n) = &spec.primary_positioning {
+        for (k, v) in [
+            ("kx_n_per_m", n.kx_n_per_m),
+            ("ky_n_per_m", n.ky_n_per_m),
+            ("kz_n_per_m", n.kz_n_per_m),
+            ("cx_n_s_per_m", n.cx_n_s_per_m),
+            ("cy_n_s_per_m", n.cy_n_s_per_m),
+        ] {
+            ctx.non_negative(&format!("primary_positioning.{k}"), v)?;
+        }
+    }
     if spec.secondary.height_m <= spec.primary.height_m {
         return Err(ctx.err(
             "secondary.height_m",
@@ -548,6 +589,17 @@ pub fn add_vehicle(
                 primary_load,
                 &format!("{car}.primary.ws{}", 2 * j + i + 1),
             );
+            if let Some(node) = &spec.primary_positioning {
+                add_positioning(
+                    b,
+                    node,
+                    &spec.primary,
+                    bogie,
+                    ws,
+                    c,
+                    &format!("{car}.primary_positioning.ws{}", 2 * j + i + 1),
+                );
+            }
             for (n, l) in spec.primary_links.iter().enumerate() {
                 add_link(
                     b,

@@ -21,6 +21,10 @@ pub struct VehicleSpec {
     pub wheelset: BodySpec,
     /// Primary suspension, per axle box.
     pub primary: StageSpec,
+    /// Axle-box positioning node, per axle box, in parallel with the primary spring
+    /// (absent: the primary spring alone guides the wheelset).
+    #[serde(default)]
+    pub primary_positioning: Option<PositioningSpec>,
     /// Secondary suspension, per side of each bogie.
     pub secondary: StageSpec,
     /// Anti-roll torsion bar per bogie (between bogie and car body).
@@ -130,6 +134,29 @@ pub struct StageSpec {
     /// Bump stops per axis (free play, then a characteristic).
     #[serde(default)]
     pub bump_stops: BumpStopsSpec,
+}
+
+/// Axle-box positioning node (rotary-arm bushing, guide arm or axle-box guide):
+/// a 3-D spring–damper per axle box at the primary spring's point, in parallel with
+/// it, without preload. It carries the longitudinal and lateral wheelset guidance
+/// that coil-spring data leave out; it is what keeps a high-speed bogie's wheelsets
+/// from hunting at low speed.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PositioningSpec {
+    /// Longitudinal stiffness, N/m.
+    pub kx_n_per_m: f64,
+    /// Lateral stiffness, N/m.
+    pub ky_n_per_m: f64,
+    /// Vertical stiffness, N/m (default 0: the coil spring carries the load).
+    #[serde(default)]
+    pub kz_n_per_m: f64,
+    /// Longitudinal damping, N·s/m.
+    #[serde(default)]
+    pub cx_n_s_per_m: f64,
+    /// Lateral damping, N·s/m.
+    #[serde(default)]
+    pub cy_n_s_per_m: f64,
 }
 
 fn yes() -> bool {
