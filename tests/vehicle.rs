@@ -558,3 +558,27 @@ fn positioning_node_adds_its_stiffness_in_parallel() {
         "expected the key in: {msg}"
     );
 }
+
+/// Contract: `modes` on a 1000 kg body held at its centre by springs of widely
+/// separated stiffness (1e10, 1e4, 1e6 N/m in x, y, z; undamped) returns the three
+/// closed-form frequencies √(k/m)/2π = 503.29, 0.50329, 5.0329 Hz within 1e-6
+/// relative and zero damping within 1e-6: the balanced state matrix (scaled
+/// displacement block) leaves the eigenvalues exact across six decades of
+/// stiffness. (The hang the balancing cures needs the full rolling contact
+/// state; `vehicle_contact.rs` solves such states at 0.8 and 1.4 × v_crit.)
+#[test]
+fn modes_are_exact_across_widely_separated_stiffnesses() {
+    let mut m = spring_mass(0.0);
+    m.elements.spring_dampers[0].k = Vector3::new(1e10, 1e4, 1e6);
+    let found = modes(&m, &mut NoExternal, &State::nominal(&m)).unwrap();
+    let want = [1e4f64, 1e6, 1e10].map(|k| (k / 1000.0).sqrt() / (2.0 * std::f64::consts::PI));
+    assert_eq!(found.len(), 3, "{found:?}");
+    for (f, w) in found.iter().zip(want) {
+        assert!(
+            (f.freq_hz - w).abs() < 1e-6 * w,
+            "{} Hz, want {w} Hz",
+            f.freq_hz
+        );
+        assert!(f.damping_ratio.abs() < 1e-6, "ζ {}", f.damping_ratio);
+    }
+}

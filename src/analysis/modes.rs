@@ -114,15 +114,24 @@ pub fn modes<E: ExternalForces + ?Sized>(
     let lu = m.partial_piv_lu();
     let mk = lu.solve(&k);
     let mc = lu.solve(&c);
+    // State matrix of x = (σ·q, v): the similarity D·A·D⁻¹ with D = diag(σI, I) of
+    // the usual [[0, I], [−M⁻¹K, −M⁻¹C]]. Same eigenvalues; σ = √max|M⁻¹K|ᵢᵢ balances
+    // the blocks — unscaled, wheel–rail contact stiffness (≈1e9 N/m against ≈1 Hz
+    // car-body modes) left faer's QR iteration cycling for minutes on some rolling
+    // states (HST car at 300 km/h), and each solve took seconds instead of ms.
+    let sigma = (0..n)
+        .map(|i| mk[(i, i)].abs())
+        .fold(1.0f64, f64::max)
+        .sqrt();
     let a = Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| {
         if i < n {
             if j == i + n {
-                1.0
+                sigma
             } else {
                 0.0
             }
         } else if j < n {
-            -mk[(i - n, j)]
+            -mk[(i - n, j)] / sigma
         } else {
             -mc[(i - n, j - n)]
         }
