@@ -25,6 +25,7 @@
 //! rail's principal directions is neglected. B is floored at 1e-3·A (conformal
 //! contact lies outside Hertz theory).
 
+use super::sampled::Sampled;
 use super::track::{Side, TrackGeometry};
 use nalgebra::{Matrix3, Vector3};
 
@@ -110,8 +111,9 @@ fn locus(f: &PoseFrame, sigma: f64, d: f64, s: f64, r: f64, r1: f64) -> LocusPoi
     }
 }
 
-/// Coarse stride over the wheel table (1 mm).
-const STRIDE: usize = 10;
+/// Coarse stride over the wheel table (1 mm): the scan reads
+/// [`TrackGeometry::wheel_scan`], every `SCAN_STRIDE`-th node of the wheel table.
+pub const SCAN_STRIDE: usize = 10;
 const MAX_NODES: usize = 160;
 
 /// Vertical gap along the locus at `s` (+∞ off the wheel or the rail) and the point.
@@ -172,6 +174,20 @@ pub fn search_wheel(
     max_pen: f64,
     out: &mut [GeomPatch; MAX_PATCHES],
 ) -> usize {
+    search_on_grid::<MAX_NODES>(g, &g.wheel_scan, side, f, max_pen, out)
+}
+
+/// The search with the coarse scan on `grid` (every `grid.stride`-th node of the
+/// wheel table), at most `N` nodes. Production uses the 1 mm grid; the tests
+/// compare it with the same search on the 0.1 mm table itself.
+pub(crate) fn search_on_grid<const N: usize>(
+    g: &TrackGeometry,
+    grid: &ScanTable,
+    side: Side,
+    f: &PoseFrame,
+    max_pen: f64,
+    out: &mut [GeomPatch; MAX_PATCHES],
+) -> usize {
     let sigma = side.sign();
     let d = g.taping_half;
     // Quick reject: every wheel point is at least this high.
@@ -192,47 +208,33 @@ pub fn search_wheel(
         }
     }
     let hs = g.wheel.h;
+    let stride = grid.stride;
     let i0 = ((s_lo - w0) / hs).floor().max(0.0) as usize;
     let i1 = (((s_hi - w0) / hs).ceil() as usize).min(g.wheel.nodes.len() - 1);
-    // Coarse scan, written out in scalars with per-pose constants: this loop is most
-    // of the search's cost. Per node: the gap and its slope dg/ds along the locus
-    // (rail read by linear blends; candidates are refined on the C¹ interpolant).
-    let mut gaps = [f64::INFINITY; MAX_NODES];
-    let mut slopes = [0.0f64; MAX_NODES];
-    let kx = sigma * f.a.x / f.q;
-    let (cy, cz) = (f.c.y + sigma * d * f.a.y, f.c.z + sigma * d * f.a.z);
-    let (ay, az) = (sigma * f.a.y, sigma * f.a.z);
-    let (e1y, e1z, e2y, e2z) = (f.e1.y, f.e1.z, f.e2.y, f.e2.z);
-    let rail = &g.rail;
-    let (ru0, rinv, rn) = (rail.u0, rail.inv_h, rail.nodes.len());
-    let mut n = 0;
-    let mut i = i0;
-    while i <= i1 && n < MAX_NODES {
-        let w = g.wheel.nodes[i];
-        let s = w0 + hs * i as f64;
-        let alpha = (kx * w[1]).clamp(-0.999, 0.999);
-        let beta = (1.0 - alpha * alpha).sqrt();
-        let (uy, uz) = (alpha * e1y + beta * e2y, alpha * e1z + beta * e2z);
-        let py = cy + ay * s + w[0] * uy;
-        let pz = cz + az * s + w[0] * uz;
-        // d(locus)/ds = σa + r′u + r·(du/dα)·dα/ds, du/dα = e1 − (α/β)e2.
-        let da = w[0] * kx * w[2];
-        let ab = alpha / beta;
-        let p1y = ay + w[1] * uy + da * (e1y - ab * e2y);
-        let p1z = az + w[1] * uz + da * (e1z - ab * e2z);
-        let t = (sigma * py - ru0) * rinv;
-        if t >= 0.0 && (t as usize) + 1 < rn {
-            let j = t as usize;
-            let wt = t - j as f64;
-            let (za, zb) = (rail.nodes[j], rail.nodes[j + 1]);
-            gaps[n] = pz - (za[0] + wt * (zb[0] - za[0]));
-            slopes[n] = p1z - (za[1] + wt * (zb[1] - za[1])) * sigma * p1y;
-        }
-        n += 1;
-        i += STRIDE;
+    if i0 > i1 {
+        return 0;
     }
-    let big_h = hs * STRIDE as f64;
-    let s_of = |k: usize| w0 + hs * (i0 + k * STRIDE) as f64;
+    // Scan nodes: fine nodes i0, i0 + stride, … ≤ i1, i.e. nodes k0.. of one phase.
+    let n = ((i1 - i0) / stride + 1).min(N);
+    let (phase, k0) = (&grid.phases[i0 % stride], i0 / stride);
+    let big_h = hs * stride as f64;
+    let s_of = |k: usize| w0 + hs * (i0 + k * stride) as f64;
+    let mut gaps = [f64::INFINITY; N];
+    let mut slopes = [0.0f64; N];
+    let mut k = 0;
+    while k < n {
+        let m = (n - k).min(SCAN_CHUNK);
+        scan(
+            g,
+            f,
+            sigma,
+            phase,
+            k0 + k,
+            &mut gaps[k..k + m],
+            &mut slopes[k..k + m],
+        );
+        k += m;
+    }
 
     // Candidates, found two ways so that a minimum is lost only when both fail:
     // (a) every 1 mm cell [k, k+1] across which the gap slope turns from ≤ 0 to > 0
@@ -299,6 +301,10 @@ pub fn search_wheel(
             break;
         }
         let (ga, gb, da, db) = (gaps[k], gaps[k + 1], slopes[k], slopes[k + 1]);
+        // Cheap pre-test, implied by the two detections below (most cells fail it).
+        if !(da <= 0.0 && db > 0.0) && !(gb < 5e-4) {
+            continue;
+        }
         let mut found: [Option<(f64, f64, f64)>; 2] = [None, None];
         if ga.is_finite() && gb.is_finite() && da <= 0.0 && db > 0.0 {
             let x = ((gb - ga - db * big_h) / (da - db)).clamp(0.0, big_h);
@@ -472,6 +478,121 @@ pub fn search_wheel(
         m += 1;
     }
     count
+}
+
+/// The wheel table at the coarse scan step in structure-of-arrays form, so the
+/// first scan pass reads contiguous memory and vectorises. The scan grid starts at
+/// the first fine node of the pose's s-range, so there is one table per phase:
+/// `phases[p]` holds the fine nodes p, p + stride, p + 2·stride, … .
+#[derive(Debug, Clone)]
+pub struct ScanTable {
+    /// Fine nodes per scan step.
+    pub stride: usize,
+    /// One table per phase (start node modulo `stride`).
+    pub phases: Vec<ScanPhase>,
+}
+
+/// The coarse nodes of one phase of a [`ScanTable`].
+#[derive(Debug, Clone, Default)]
+pub struct ScanPhase {
+    /// s of each node, m.
+    pub s: Vec<f64>,
+    /// Wheel radius r, m.
+    pub r: Vec<f64>,
+    /// dr/ds.
+    pub r1: Vec<f64>,
+    /// d²r/ds², 1/m.
+    pub r2: Vec<f64>,
+}
+
+impl ScanTable {
+    /// Every `stride`-th node of the wheel table, for each of the `stride` phases.
+    pub fn new(wheel: &Sampled, stride: usize) -> ScanTable {
+        let phases = (0..stride)
+            .map(|p| {
+                let idx: Vec<usize> = (p..wheel.nodes.len()).step_by(stride).collect();
+                ScanPhase {
+                    // Same expression as the search's node abscissa (bit-identical).
+                    s: idx.iter().map(|&i| wheel.u0 + wheel.h * i as f64).collect(),
+                    r: idx.iter().map(|&i| wheel.nodes[i][0]).collect(),
+                    r1: idx.iter().map(|&i| wheel.nodes[i][1]).collect(),
+                    r2: idx.iter().map(|&i| wheel.nodes[i][2]).collect(),
+                }
+            })
+            .collect();
+        ScanTable { stride, phases }
+    }
+}
+
+/// Most nodes one [`scan`] call handles (its stack buffers).
+const SCAN_CHUNK: usize = 64;
+
+/// Coarse scan of nodes `k0 .. k0 + gaps.len()` of `t`: the gap g(s) along the locus
+/// and its slope dg/ds into `gaps`/`slopes` (+∞ off the rail). This is most of the
+/// search's cost, so it runs in two passes: the locus point and its s-derivative
+/// for every node (no branches, no table lookups: the compiler vectorises it), then
+/// the rail height and slope under each point (linear blends; candidates are
+/// refined on the C¹ interpolant).
+#[inline]
+fn scan(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    t: &ScanPhase,
+    k0: usize,
+    gaps: &mut [f64],
+    slopes: &mut [f64],
+) {
+    let n = gaps.len().min(slopes.len()).min(SCAN_CHUNK);
+    let (ss, rs, r1s, r2s) = (
+        &t.s[k0..k0 + n],
+        &t.r[k0..k0 + n],
+        &t.r1[k0..k0 + n],
+        &t.r2[k0..k0 + n],
+    );
+    let d = g.taping_half;
+    let kx = sigma * f.a.x / f.q;
+    let (cy, cz) = (f.c.y + sigma * d * f.a.y, f.c.z + sigma * d * f.a.z);
+    let (ay, az) = (sigma * f.a.y, sigma * f.a.z);
+    let (e1y, e1z, e2y, e2z) = (f.e1.y, f.e1.z, f.e2.y, f.e2.z);
+    // Pass 1: locus point p and dp/ds (lateral and vertical components).
+    let mut py = [0.0f64; SCAN_CHUNK];
+    let mut pz = [0.0f64; SCAN_CHUNK];
+    let mut p1y = [0.0f64; SCAN_CHUNK];
+    let mut p1z = [0.0f64; SCAN_CHUNK];
+    let (py, pz, p1y, p1z) = (&mut py[..n], &mut pz[..n], &mut p1y[..n], &mut p1z[..n]);
+    for k in 0..n {
+        let (s, r, r1) = (ss[k], rs[k], r1s[k]);
+        // max/min rather than clamp: same values for finite input, and vectorisable.
+        let alpha = (kx * r1).max(-0.999).min(0.999);
+        let beta = (1.0 - alpha * alpha).sqrt();
+        let (uy, uz) = (alpha * e1y + beta * e2y, alpha * e1z + beta * e2z);
+        py[k] = cy + ay * s + r * uy;
+        pz[k] = cz + az * s + r * uz;
+        // d(locus)/ds = σa + r′u + r·(du/dα)·dα/ds, du/dα = e1 − (α/β)e2.
+        let da = r * kx * r2s[k];
+        let ab = alpha / beta;
+        p1y[k] = ay + r1 * uy + da * (e1y - ab * e2y);
+        p1z[k] = az + r1 * uz + da * (e1z - ab * e2z);
+    }
+    // Pass 2: rail under each point.
+    let rail = &g.rail.nodes[..];
+    let (ru0, rinv) = (g.rail.u0, g.rail.inv_h);
+    // t < t_max ⇔ the blend's right node j + 1 exists (t ≥ 0 ⇒ j = ⌊t⌋ ≤ len − 2).
+    let t_max = (rail.len() - 1) as f64;
+    for k in 0..n {
+        let tr = (sigma * py[k] - ru0) * rinv;
+        if tr >= 0.0 && tr < t_max {
+            let j = tr as usize;
+            let wt = tr - j as f64;
+            let (za, zb) = (rail[j], rail[j + 1]);
+            gaps[k] = pz[k] - (za[0] + wt * (zb[0] - za[0]));
+            slopes[k] = p1z[k] - (za[1] + wt * (zb[1] - za[1])) * sigma * p1y[k];
+        } else {
+            gaps[k] = f64::INFINITY;
+            slopes[k] = 0.0;
+        }
+    }
 }
 
 /// Smallest vertical gap between the wheel locus and the rail (m; +∞ when no part
