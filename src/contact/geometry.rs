@@ -134,34 +134,31 @@ fn gap_at(
     }
 }
 
-/// Gap along the locus at `s` with its first two derivatives in s (the second
+/// First two derivatives in s of the gap along the locus at `s` (the second
 /// neglects the variation of the locus direction u beyond first order — exact for
-/// zero yaw), plus the point and the table values; `None` off wheel or rail.
+/// zero yaw); `None` off wheel or rail. Only the lateral and vertical components
+/// of the locus are formed (the Newton iterations need nothing else).
 #[inline]
-#[allow(clippy::type_complexity)]
-fn gap_d(
-    g: &TrackGeometry,
-    f: &PoseFrame,
-    sigma: f64,
-    s: f64,
-) -> Option<(f64, f64, f64, Vector3<f64>, [f64; 3], [f64; 3])> {
+fn gap_d(g: &TrackGeometry, f: &PoseFrame, sigma: f64, s: f64) -> Option<(f64, f64)> {
     let w = g.wheel.eval_hermite(s)?;
     let (r, r1, r2) = (w[0], w[1], w[2]);
     let alpha = (sigma * r1 * f.a.x / f.q).clamp(-0.999, 0.999);
     let beta = (1.0 - alpha * alpha).sqrt();
-    let u = f.e1 * alpha + f.e2 * beta;
-    let du = f.e1 - f.e2 * (alpha / beta); // du/dα
+    let (uy, uz) = (f.e1.y * alpha + f.e2.y * beta, f.e1.z * alpha + f.e2.z * beta);
+    let ab = alpha / beta;
+    let (duy, duz) = (f.e1.y - f.e2.y * ab, f.e1.z - f.e2.z * ab); // du/dα
     let da = sigma * r2 * f.a.x / f.q; // dα/ds
-    let p = f.c + f.a * (sigma * (g.taping_half + s)) + u * r;
-    let p1 = f.a * sigma + u * r1 + du * (r * da);
-    let p2 = u * r2 + du * (2.0 * r1 * da);
-    let l = sigma * p.y;
-    let z = g.rail.eval_hermite(l)?;
-    let (l1, l2) = (sigma * p1.y, sigma * p2.y);
-    let gap = p.z - z[0];
-    let g1 = p1.z - z[1] * l1;
-    let g2 = p2.z - z[2] * l1 * l1 - z[1] * l2;
-    Some((gap, g1, g2, p, w, z))
+    let py = f.c.y + f.a.y * (sigma * (g.taping_half + s)) + uy * r;
+    let rda = r * da;
+    let p1y = f.a.y * sigma + uy * r1 + duy * rda;
+    let p1z = f.a.z * sigma + uz * r1 + duz * rda;
+    let c2 = 2.0 * r1 * da;
+    let (p2y, p2z) = (uy * r2 + duy * c2, uz * r2 + duz * c2);
+    let z = g.rail.eval_hermite(sigma * py)?;
+    let (l1, l2) = (sigma * p1y, sigma * p2y);
+    let g1 = p1z - z[1] * l1;
+    let g2 = p2z - z[2] * l1 * l1 - z[1] * l2;
+    Some((g1, g2))
 }
 
 /// Search the contact patches of the wheel on `side`; writes up to `MAX_PATCHES`
@@ -209,18 +206,33 @@ pub(crate) fn search_on_grid<const N: usize>(
     }
     let hs = g.wheel.h;
     let stride = grid.stride;
-    let i0 = ((s_lo - w0) / hs).floor().max(0.0) as usize;
+    let mut i0 = ((s_lo - w0) / hs).floor().max(0.0) as usize;
     let i1 = (((s_hi - w0) / hs).ceil() as usize).min(g.wheel.nodes.len() - 1);
     if i0 > i1 {
         return 0;
     }
-    // Scan nodes: fine nodes i0, i0 + stride, … ≤ i1, i.e. nodes k0.. of one phase.
-    let n = ((i1 - i0) / stride + 1).min(N);
-    let (phase, k0) = (&grid.phases[i0 % stride], i0 / stride);
+    // Scan nodes: fine nodes i0, i0 + stride, … ≤ i1 (this grid, fixed by the
+    // range above, decides the nodal values the fade-in below uses).
     let big_h = hs * stride as f64;
-    let s_of = |k: usize| w0 + hs * (i0 + k * stride) as f64;
+    let mut n = (i1 - i0) / stride + 1;
+    // The margin above is generous; nodes whose locus lies off the rail have an
+    // infinite gap and only matter as the first such neighbour of an on-rail node.
+    // So drop whole nodes outside the rigorous range and keep one beyond each end.
+    if f.a.y > 0.2 {
+        let (t_lo, t_hi) = on_rail_range(g, grid, f, sigma);
+        let first = ((t_lo - s_lo_node(w0, hs, i0)) / big_h).ceil() - 1.0;
+        let last = ((t_hi - s_lo_node(w0, hs, i0)) / big_h).floor() + 1.0;
+        let first = first.clamp(0.0, (n - 1) as f64) as usize;
+        let last = last.clamp(first as f64, (n - 1) as f64) as usize;
+        n = last - first + 1;
+        i0 += first * stride;
+    }
+    let n = n.min(N);
+    let (phase, k0) = (&grid.phases[i0 % stride], i0 / stride);
+    let s_of = |k: usize| s_lo_node(w0, hs, i0 + k * stride);
     let mut gaps = [f64::INFINITY; N];
     let mut slopes = [0.0f64; N];
+    let mut scratch = ([0.0f64; SCAN_CHUNK], [0.0f64; SCAN_CHUNK]);
     let mut k = 0;
     while k < n {
         let m = (n - k).min(SCAN_CHUNK);
@@ -232,6 +244,7 @@ pub(crate) fn search_on_grid<const N: usize>(
             k0 + k,
             &mut gaps[k..k + m],
             &mut slopes[k..k + m],
+            &mut scratch,
         );
         k += m;
     }
@@ -259,7 +272,7 @@ pub(crate) fn search_on_grid<const N: usize>(
         let end = |mut e: f64, sign: f64| {
             for _ in 0..10 {
                 if let Some(v) = gap_d(g, f, sigma, e) {
-                    if v.1 * sign > 0.0 {
+                    if v.0 * sign > 0.0 {
                         return Some(e);
                     }
                 }
@@ -273,7 +286,7 @@ pub(crate) fn search_on_grid<const N: usize>(
         let (mut lo, mut hi) = (lo, hi);
         let mut s = start.clamp(lo, hi);
         for _ in 0..40 {
-            let Some((_, g1, g2, _, _, _)) = gap_d(g, f, sigma, s) else {
+            let Some((g1, g2)) = gap_d(g, f, sigma, s) else {
                 return none;
             };
             if g1 < 0.0 {
@@ -389,7 +402,7 @@ pub(crate) fn search_on_grid<const N: usize>(
         }
         let mut s = sm;
         for _ in 0..12 {
-            let Some((_, g1, g2, _, _, _)) = gap_d(g, f, sigma, s) else {
+            let Some((g1, g2)) = gap_d(g, f, sigma, s) else {
                 break;
             };
             let ds = if g2 < 0.0 {
@@ -480,6 +493,35 @@ pub(crate) fn search_on_grid<const N: usize>(
     count
 }
 
+/// Abscissa of fine wheel node `i` (the one expression every node position uses).
+#[inline]
+fn s_lo_node(w0: f64, hs: f64, i: usize) -> f64 {
+    w0 + hs * i as f64
+}
+
+/// A range of s (m) outside which the locus is certainly off the rail table
+/// (`a_y > 0.2` assumed). Side-local lateral of the locus:
+/// ℓ(s) = σc_y + (d + s)a_y + σr(αe1_y + βe2_y) = L0(s) + δ(s) with the linear
+/// L0 = σ(c_y + r0 e2_y) + (d + s)a_y and the bound
+/// |δ| ≤ r_max·α_max·|e1_y| + max(r_max − r0, r0 − r_min·β_min)·|e2_y|,
+/// α_max = min(0.999, |k_x|·max|r′|), β_min = √(1 − α_max²), over the whole wheel
+/// table (plus 10 µm for Hermite overshoot between nodes and rounding).
+#[inline]
+fn on_rail_range(g: &TrackGeometry, t: &ScanTable, f: &PoseFrame, sigma: f64) -> (f64, f64) {
+    let kx = f.a.x / f.q;
+    let a_max = (kx.abs() * t.r1_abs_max).min(0.999);
+    let b_min = (1.0 - a_max * a_max).sqrt();
+    let m = t.r_max * a_max * f.e1.y.abs()
+        + (t.r_max - g.r0).max(g.r0 - t.r_min * b_min) * f.e2.y.abs()
+        + 1e-5;
+    let base = sigma * (f.c.y + g.r0 * f.e2.y);
+    let d = g.taping_half;
+    (
+        (g.rail.u0 - m - base) / f.a.y - d,
+        (g.rail.u1() + m - base) / f.a.y - d,
+    )
+}
+
 /// The wheel table at the coarse scan step in structure-of-arrays form, so the
 /// first scan pass reads contiguous memory and vectorises. The scan grid starts at
 /// the first fine node of the pose's s-range, so there is one table per phase:
@@ -490,6 +532,12 @@ pub struct ScanTable {
     pub stride: usize,
     /// One table per phase (start node modulo `stride`).
     pub phases: Vec<ScanPhase>,
+    /// Smallest and largest wheel radius of the table, m.
+    pub r_min: f64,
+    /// Largest wheel radius, m.
+    pub r_max: f64,
+    /// Largest |dr/ds| of the table.
+    pub r1_abs_max: f64,
 }
 
 /// The coarse nodes of one phase of a [`ScanTable`].
@@ -513,14 +561,23 @@ impl ScanTable {
                 let idx: Vec<usize> = (p..wheel.nodes.len()).step_by(stride).collect();
                 ScanPhase {
                     // Same expression as the search's node abscissa (bit-identical).
-                    s: idx.iter().map(|&i| wheel.u0 + wheel.h * i as f64).collect(),
+                    s: idx.iter().map(|&i| s_lo_node(wheel.u0, wheel.h, i)).collect(),
                     r: idx.iter().map(|&i| wheel.nodes[i][0]).collect(),
                     r1: idx.iter().map(|&i| wheel.nodes[i][1]).collect(),
                     r2: idx.iter().map(|&i| wheel.nodes[i][2]).collect(),
                 }
             })
             .collect();
-        ScanTable { stride, phases }
+        let r_min = wheel.nodes.iter().map(|w| w[0]).fold(f64::INFINITY, f64::min);
+        let r_max = wheel.nodes.iter().map(|w| w[0]).fold(f64::NEG_INFINITY, f64::max);
+        let r1_abs_max = wheel.nodes.iter().map(|w| w[1].abs()).fold(0.0, f64::max);
+        ScanTable {
+            stride,
+            phases,
+            r_min,
+            r_max,
+            r1_abs_max,
+        }
     }
 }
 
@@ -534,6 +591,7 @@ const SCAN_CHUNK: usize = 64;
 /// the rail height and slope under each point (linear blends; candidates are
 /// refined on the C¹ interpolant).
 #[inline]
+#[allow(clippy::too_many_arguments)]
 fn scan(
     g: &TrackGeometry,
     f: &PoseFrame,
@@ -542,6 +600,7 @@ fn scan(
     k0: usize,
     gaps: &mut [f64],
     slopes: &mut [f64],
+    scratch: &mut ([f64; SCAN_CHUNK], [f64; SCAN_CHUNK]),
 ) {
     let n = gaps.len().min(slopes.len()).min(SCAN_CHUNK);
     let (ss, rs, r1s, r2s) = (
@@ -555,12 +614,11 @@ fn scan(
     let (cy, cz) = (f.c.y + sigma * d * f.a.y, f.c.z + sigma * d * f.a.z);
     let (ay, az) = (sigma * f.a.y, sigma * f.a.z);
     let (e1y, e1z, e2y, e2z) = (f.e1.y, f.e1.z, f.e2.y, f.e2.z);
-    // Pass 1: locus point p and dp/ds (lateral and vertical components).
-    let mut py = [0.0f64; SCAN_CHUNK];
-    let mut pz = [0.0f64; SCAN_CHUNK];
-    let mut p1y = [0.0f64; SCAN_CHUNK];
-    let mut p1z = [0.0f64; SCAN_CHUNK];
-    let (py, pz, p1y, p1z) = (&mut py[..n], &mut pz[..n], &mut p1y[..n], &mut p1z[..n]);
+    // Pass 1: locus point p and dp/ds (lateral and vertical components); p_y and
+    // p_z are parked in `gaps`/`slopes` (overwritten in pass 2, so no buffers to
+    // initialise for them).
+    let (py, pz) = (&mut gaps[..n], &mut slopes[..n]);
+    let (p1y, p1z) = (&mut scratch.0[..n], &mut scratch.1[..n]);
     for k in 0..n {
         let (s, r, r1) = (ss[k], rs[k], r1s[k]);
         // max/min rather than clamp: same values for finite input, and vectorisable.
@@ -580,13 +638,15 @@ fn scan(
     let (ru0, rinv) = (g.rail.u0, g.rail.inv_h);
     // t < t_max ⇔ the blend's right node j + 1 exists (t ≥ 0 ⇒ j = ⌊t⌋ ≤ len − 2).
     let t_max = (rail.len() - 1) as f64;
+    let (gaps, slopes) = (&mut gaps[..n], &mut slopes[..n]);
     for k in 0..n {
-        let tr = (sigma * py[k] - ru0) * rinv;
+        let (py, pz) = (gaps[k], slopes[k]);
+        let tr = (sigma * py - ru0) * rinv;
         if tr >= 0.0 && tr < t_max {
             let j = tr as usize;
             let wt = tr - j as f64;
             let (za, zb) = (rail[j], rail[j + 1]);
-            gaps[k] = pz[k] - (za[0] + wt * (zb[0] - za[0]));
+            gaps[k] = pz - (za[0] + wt * (zb[0] - za[0]));
             slopes[k] = p1z[k] - (za[1] + wt * (zb[1] - za[1])) * sigma * p1y[k];
         } else {
             gaps[k] = f64::INFINITY;
