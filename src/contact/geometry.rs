@@ -144,7 +144,10 @@ fn gap_d(g: &TrackGeometry, f: &PoseFrame, sigma: f64, s: f64) -> Option<(f64, f
     let (r, r1, r2) = (w[0], w[1], w[2]);
     let alpha = (sigma * r1 * f.a.x / f.q).clamp(-0.999, 0.999);
     let beta = (1.0 - alpha * alpha).sqrt();
-    let (uy, uz) = (f.e1.y * alpha + f.e2.y * beta, f.e1.z * alpha + f.e2.z * beta);
+    let (uy, uz) = (
+        f.e1.y * alpha + f.e2.y * beta,
+        f.e1.z * alpha + f.e2.z * beta,
+    );
     let ab = alpha / beta;
     let (duy, duz) = (f.e1.y - f.e2.y * ab, f.e1.z - f.e2.z * ab); // du/dα
     let da = sigma * r2 * f.a.x / f.q; // dα/ds
@@ -561,15 +564,26 @@ impl ScanTable {
                 let idx: Vec<usize> = (p..wheel.nodes.len()).step_by(stride).collect();
                 ScanPhase {
                     // Same expression as the search's node abscissa (bit-identical).
-                    s: idx.iter().map(|&i| s_lo_node(wheel.u0, wheel.h, i)).collect(),
+                    s: idx
+                        .iter()
+                        .map(|&i| s_lo_node(wheel.u0, wheel.h, i))
+                        .collect(),
                     r: idx.iter().map(|&i| wheel.nodes[i][0]).collect(),
                     r1: idx.iter().map(|&i| wheel.nodes[i][1]).collect(),
                     r2: idx.iter().map(|&i| wheel.nodes[i][2]).collect(),
                 }
             })
             .collect();
-        let r_min = wheel.nodes.iter().map(|w| w[0]).fold(f64::INFINITY, f64::min);
-        let r_max = wheel.nodes.iter().map(|w| w[0]).fold(f64::NEG_INFINITY, f64::max);
+        let r_min = wheel
+            .nodes
+            .iter()
+            .map(|w| w[0])
+            .fold(f64::INFINITY, f64::min);
+        let r_max = wheel
+            .nodes
+            .iter()
+            .map(|w| w[0])
+            .fold(f64::NEG_INFINITY, f64::max);
         let r1_abs_max = wheel.nodes.iter().map(|w| w[1].abs()).fold(0.0, f64::max);
         ScanTable {
             stride,
@@ -667,3 +681,6 @@ pub fn min_gap(g: &TrackGeometry, side: Side, f: &PoseFrame) -> f64 {
     }
     best
 }
+
+#[cfg(test)]
+mod search_tests;

@@ -1,0 +1,191 @@
+//! The production search (1 mm scan over the per-phase structure-of-arrays table,
+//! on-rail node range) against a brute-force reference: the same detection, refine
+//! and fade-in on a scan ten times finer (every 0.1 mm node of the wheel table, the
+//! whole profile, no range trimming).
+
+use super::*;
+use crate::contact::WheelRailModel;
+use crate::util::rng::Rng;
+use nalgebra::UnitQuaternion;
+
+/// Reference search: every fine wheel node is a scan node (0.1 mm).
+fn search_reference(
+    g: &TrackGeometry,
+    fine: &ScanTable,
+    side: Side,
+    f: &PoseFrame,
+    out: &mut [GeomPatch; MAX_PATCHES],
+) -> usize {
+    search_on_grid::<4096>(g, fine, side, f, 0.01, out)
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Kind {
+    Centred,
+    Flange,
+    TwoPoint,
+    LargeYaw,
+    Roll,
+    Lifted,
+    Beside,
+}
+
+fn sign(rng: &mut Rng) -> f64 {
+    if rng.uniform() < 0.5 {
+        -1.0
+    } else {
+        1.0
+    }
+}
+
+/// A seeded pose of the given kind: (centre, roll, yaw). In-contact kinds are set
+/// to a height where the deeper wheel's vertical overlap is 0–0.5 mm (the gap is
+/// linear in a vertical shift, so one `min_gap` evaluation places it).
+fn pose(g: &TrackGeometry, rng: &mut Rng, kind: Kind) -> (Vector3<f64>, f64, f64) {
+    let (y, roll, yaw) = match kind {
+        Kind::Centred => (
+            rng.range(-1e-3, 1e-3),
+            rng.range(-5e-4, 5e-4),
+            rng.range(-2e-3, 2e-3),
+        ),
+        Kind::Flange => (
+            rng.range(6e-3, 9e-3) * sign(rng),
+            rng.range(-2e-3, 2e-3),
+            rng.range(-5e-3, 5e-3),
+        ),
+        Kind::TwoPoint => (
+            rng.range(4.5e-3, 5.5e-3) * sign(rng),
+            0.0,
+            rng.range(-1e-3, 1e-3),
+        ),
+        Kind::LargeYaw => (
+            rng.range(-7e-3, 7e-3),
+            rng.range(-1e-3, 1e-3),
+            rng.range(20e-3, 30e-3) * sign(rng),
+        ),
+        Kind::Roll => (
+            rng.range(-3e-3, 3e-3),
+            rng.range(-5e-3, 5e-3),
+            rng.range(-3e-3, 3e-3),
+        ),
+        Kind::Lifted => {
+            let z = g.r0 + rng.range(0.1, 0.5);
+            let c = Vector3::new(0.0, rng.range(-5e-3, 5e-3), z);
+            return (c, rng.range(-0.05, 0.05), rng.range(-0.05, 0.05));
+        }
+        Kind::Beside => {
+            // Wheel dropped beside the rail head, down toward the ground.
+            let c = Vector3::new(
+                0.0,
+                rng.range(0.1, 0.2) * sign(rng),
+                g.r0 - rng.range(0.05, 0.17),
+            );
+            return (c, rng.range(-0.02, 0.02), rng.range(-0.03, 0.03));
+        }
+    };
+    let q = UnitQuaternion::from_euler_angles(roll, 0.0, yaw);
+    let c = Vector3::new(0.0, y, g.r0);
+    let f = PoseFrame::new(c, &q.to_rotation_matrix().into_inner());
+    let gmin = min_gap(g, Side::Left, &f).min(min_gap(g, Side::Right, &f));
+    let depth = rng.range(0.0, 5e-4);
+    (Vector3::new(0.0, y, g.r0 - gmin - depth), roll, yaw)
+}
+
+/// Contract: over 2100 seeded poses (300 each: centred, flange contact, two-point
+/// contact, large yaw 20–30 mrad, roll ±5 mrad, lifted 100–500 mm, dropped beside
+/// the rail), the production search returns the patches of the 0.1 mm brute-force
+/// reference scan with the same refine: the same count; per patch the vertical gap
+/// at the refined minimum within 1e-9 m and the profile abscissa within 2 µm (the
+/// Newton refine stops at 0.5 µm steps); quantities first order in s within what
+/// that allows at the gauge corner (angle and normal 5e-4, radius 5 µm, curvature A
+/// 1e-5 and B 1e-3 relative); penetration within 1e-9 m + 1e-5 relative. The
+/// fade-in weight of a secondary minimum uses each scan's own nodal saddle values,
+/// so where it is partial the two scans may differ: by less than 0.1 (seen: 0.06);
+/// where it is full in both, penetrations agree as above. Lifted and
+/// beside-the-rail poses give no patch; every in-contact class yields patches and
+/// two-patch (tread + flange or two tread) results occur.
+#[test]
+fn fast_search_matches_fine_reference_scan() {
+    let model = WheelRailModel::standard();
+    let g = &model.geometry;
+    let fine = ScanTable::new(&g.wheel, 1);
+    let mut rng = Rng::new(20261213);
+    let (mut a, mut b) = (
+        [GeomPatch::default(); MAX_PATCHES],
+        [GeomPatch::default(); MAX_PATCHES],
+    );
+    let kinds = [
+        Kind::Centred,
+        Kind::Flange,
+        Kind::TwoPoint,
+        Kind::LargeYaw,
+        Kind::Roll,
+        Kind::Lifted,
+        Kind::Beside,
+    ];
+    let mut two_patch = 0;
+    let (mut partial, mut max_dw) = (0, 0.0f64);
+    for kind in kinds {
+        let mut patches = 0;
+        for _ in 0..300 {
+            let (c, roll, yaw) = pose(g, &mut rng, kind);
+            let q = UnitQuaternion::from_euler_angles(roll, 0.0, yaw);
+            let f = PoseFrame::new(c, &q.to_rotation_matrix().into_inner());
+            for side in [Side::Left, Side::Right] {
+                let n = search_wheel(g, side, &f, 0.01, &mut a);
+                let m = search_reference(g, &fine, side, &f, &mut b);
+                let ctx = format!(
+                    "{kind:?} {side:?} c {c:?} roll {roll} yaw {yaw}: {:?} vs {:?}",
+                    &a[..n],
+                    &b[..m]
+                );
+                assert_eq!(n, m, "patch count, {ctx}");
+                for (p, r) in a[..n].iter().zip(&b[..m]) {
+                    assert!((p.s_wheel - r.s_wheel).abs() < 2e-6, "s, {ctx}");
+                    // The refined minimum itself (vertical gap at the contact point).
+                    let (gp, gr) = (
+                        p.wheel_point.z - p.rail_point.z,
+                        r.wheel_point.z - r.rail_point.z,
+                    );
+                    assert!((gp - gr).abs() < 1e-9, "gap at the minimum, {ctx}");
+                    // Fade-in weight = penetration / (−gap·cos γ).
+                    let (wp, wr) = (
+                        p.penetration / (-gp * p.normal.z),
+                        r.penetration / (-gr * r.normal.z),
+                    );
+                    if (wp - wr).abs() > 1e-9 {
+                        partial += 1;
+                        max_dw = max_dw.max((wp - wr).abs());
+                    } else {
+                        // δ = −g·cos γ: γ is first order in s (see above).
+                        let tol = 1e-9 + 1e-5 * r.penetration;
+                        assert!(
+                            (p.penetration - r.penetration).abs() < tol,
+                            "penetration, {ctx}"
+                        );
+                    }
+                    assert!(
+                        (p.contact_angle - r.contact_angle).abs() < 5e-4,
+                        "angle, {ctx}"
+                    );
+                    assert!((p.normal - r.normal).amax() < 5e-4, "normal, {ctx}");
+                    assert!(
+                        (p.rolling_radius - r.rolling_radius).abs() < 5e-6,
+                        "radius, {ctx}"
+                    );
+                    assert!((p.curv_a / r.curv_a - 1.0).abs() < 1e-5, "A, {ctx}");
+                    assert!((p.curv_b / r.curv_b - 1.0).abs() < 1e-3, "B, {ctx}");
+                }
+                patches += n;
+                two_patch += usize::from(n >= 2);
+            }
+        }
+        match kind {
+            Kind::Lifted | Kind::Beside => assert_eq!(patches, 0, "{kind:?}"),
+            _ => assert!(patches > 300, "{kind:?}: only {patches} patches"),
+        }
+    }
+    println!("{partial} patches with a different fade-in weight, largest difference {max_dw:.3}");
+    assert!(max_dw < 0.1, "fade-in weights differ by {max_dw}");
+    assert!(two_patch > 50, "two-patch results: {two_patch}");
+}
