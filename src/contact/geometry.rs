@@ -73,6 +73,8 @@ pub struct PoseFrame {
     pub e2: Vector3<f64>,
     /// |x − a_x a| = √(1 − a_x²).
     pub q: f64,
+    /// a_x / q (precomputed: the locus angle α = σ r′ a_x/q is formed per point).
+    pub kx: f64,
 }
 
 impl PoseFrame {
@@ -91,7 +93,14 @@ impl PoseFrame {
             e1 /= q;
         }
         let e2 = a.cross(&e1);
-        PoseFrame { c, a, e1, e2, q }
+        PoseFrame {
+            c,
+            a,
+            e1,
+            e2,
+            q,
+            kx: a.x / q,
+        }
     }
 }
 
@@ -103,7 +112,7 @@ struct LocusPoint {
 
 #[inline]
 fn locus(f: &PoseFrame, sigma: f64, d: f64, s: f64, r: f64, r1: f64) -> LocusPoint {
-    let alpha = (sigma * r1 * f.a.x / f.q).clamp(-0.999, 0.999);
+    let alpha = (sigma * r1 * f.kx).clamp(-0.999, 0.999);
     let beta = (1.0 - alpha * alpha).sqrt();
     let u = f.e1 * alpha + f.e2 * beta;
     LocusPoint {
@@ -142,7 +151,7 @@ fn gap_at(
 fn gap_d(g: &TrackGeometry, f: &PoseFrame, sigma: f64, s: f64) -> Option<(f64, f64)> {
     let w = g.wheel.eval_hermite(s)?;
     let (r, r1, r2) = (w[0], w[1], w[2]);
-    let alpha = (sigma * r1 * f.a.x / f.q).clamp(-0.999, 0.999);
+    let alpha = (sigma * r1 * f.kx).clamp(-0.999, 0.999);
     let beta = (1.0 - alpha * alpha).sqrt();
     let (uy, uz) = (
         f.e1.y * alpha + f.e2.y * beta,
@@ -150,7 +159,7 @@ fn gap_d(g: &TrackGeometry, f: &PoseFrame, sigma: f64, s: f64) -> Option<(f64, f
     );
     let ab = alpha / beta;
     let (duy, duz) = (f.e1.y - f.e2.y * ab, f.e1.z - f.e2.z * ab); // du/dα
-    let da = sigma * r2 * f.a.x / f.q; // dα/ds
+    let da = sigma * r2 * f.kx; // dα/ds
     let py = f.c.y + f.a.y * (sigma * (g.taping_half + s)) + uy * r;
     let rda = r * da;
     let p1y = f.a.y * sigma + uy * r1 + duy * rda;
@@ -511,7 +520,7 @@ fn s_lo_node(w0: f64, hs: f64, i: usize) -> f64 {
 /// table (plus 10 µm for Hermite overshoot between nodes and rounding).
 #[inline]
 fn on_rail_range(g: &TrackGeometry, t: &ScanTable, f: &PoseFrame, sigma: f64) -> (f64, f64) {
-    let kx = f.a.x / f.q;
+    let kx = f.kx;
     let a_max = (kx.abs() * t.r1_abs_max).min(0.999);
     let b_min = (1.0 - a_max * a_max).sqrt();
     let m = t.r_max * a_max * f.e1.y.abs()
@@ -624,7 +633,7 @@ fn scan(
         &t.r2[k0..k0 + n],
     );
     let d = g.taping_half;
-    let kx = sigma * f.a.x / f.q;
+    let kx = sigma * f.kx;
     let (cy, cz) = (f.c.y + sigma * d * f.a.y, f.c.z + sigma * d * f.a.z);
     let (ay, az) = (sigma * f.a.y, sigma * f.a.z);
     let (e1y, e1z, e2y, e2z) = (f.e1.y, f.e1.z, f.e2.y, f.e2.z);
