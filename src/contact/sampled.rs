@@ -62,8 +62,10 @@ impl Sampled {
 
     /// `[f, f′, f″]` at `u` with f and f′ from the cubic Hermite interpolant of the
     /// node values and slopes (C¹, so gap functions built on it have no kinks at
-    /// nodes) and f″ blended linearly; `None` outside the grid.
-    #[inline]
+    /// nodes) and f″ blended linearly; `None` outside the grid. Always inlined: the
+    /// contact refine calls it in its Newton loop, and callers that use only some
+    /// of the three values then skip the rest.
+    #[inline(always)]
     pub fn eval_hermite(&self, u: f64) -> Option<[f64; 3]> {
         let t = (u - self.u0) * self.inv_h;
         if !(t >= 0.0) {
