@@ -666,7 +666,8 @@ fn scan(
         let (py, pz) = (gaps[k], slopes[k]);
         let tr = (sigma * py - ru0) * rinv;
         if tr >= 0.0 && tr < t_max {
-            let j = tr as usize;
+            // Via i64: the same ⌊tr⌋ here, with a shorter conversion than to usize.
+            let j = tr as i64 as usize;
             let wt = tr - j as f64;
             let (za, zb) = (rail[j], rail[j + 1]);
             gaps[k] = pz - (za[0] + wt * (zb[0] - za[0]));

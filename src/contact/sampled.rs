@@ -71,7 +71,7 @@ impl Sampled {
         if !(t >= 0.0) {
             return None;
         }
-        let i = t as usize;
+        let i = t as i64 as usize; // t ≥ 0 here; the i64 conversion is the shorter one
         if i + 1 >= self.nodes.len() {
             return None;
         }
