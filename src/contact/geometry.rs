@@ -327,7 +327,8 @@ pub(crate) fn search_on_grid<const N: usize>(
         }
         let (ga, gb, da, db) = (gaps[k], gaps[k + 1], slopes[k], slopes[k + 1]);
         // Cheap pre-test, implied by the two detections below (most cells fail it).
-        if !(da <= 0.0 && db > 0.0) && !(gb < 5e-4) {
+        let sign_change = da <= 0.0 && db > 0.0;
+        if !sign_change && !(gb < 5e-4) {
             continue;
         }
         let mut found: [Option<(f64, f64, f64)>; 2] = [None, None];
@@ -645,6 +646,7 @@ fn scan(
     for k in 0..n {
         let (s, r, r1) = (ss[k], rs[k], r1s[k]);
         // max/min rather than clamp: same values for finite input, and vectorisable.
+        #[allow(clippy::manual_clamp)]
         let alpha = (kx * r1).max(-0.999).min(0.999);
         let beta = (1.0 - alpha * alpha).sqrt();
         let (uy, uz) = (alpha * e1y + beta * e2y, alpha * e1z + beta * e2z);
