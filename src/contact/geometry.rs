@@ -25,6 +25,7 @@
 //! rail's principal directions is neglected. B is floored at 1e-3·A (conformal
 //! contact lies outside Hertz theory).
 
+use super::sampled::Sampled;
 use super::track::{Side, TrackGeometry};
 use nalgebra::{Matrix3, Vector3};
 
@@ -72,6 +73,8 @@ pub struct PoseFrame {
     pub e2: Vector3<f64>,
     /// |x − a_x a| = √(1 − a_x²).
     pub q: f64,
+    /// a_x / q (precomputed: the locus angle α = σ r′ a_x/q is formed per point).
+    pub kx: f64,
 }
 
 impl PoseFrame {
@@ -90,7 +93,14 @@ impl PoseFrame {
             e1 /= q;
         }
         let e2 = a.cross(&e1);
-        PoseFrame { c, a, e1, e2, q }
+        PoseFrame {
+            c,
+            a,
+            e1,
+            e2,
+            q,
+            kx: a.x / q,
+        }
     }
 }
 
@@ -102,7 +112,7 @@ struct LocusPoint {
 
 #[inline]
 fn locus(f: &PoseFrame, sigma: f64, d: f64, s: f64, r: f64, r1: f64) -> LocusPoint {
-    let alpha = (sigma * r1 * f.a.x / f.q).clamp(-0.999, 0.999);
+    let alpha = (sigma * r1 * f.kx).clamp(-0.999, 0.999);
     let beta = (1.0 - alpha * alpha).sqrt();
     let u = f.e1 * alpha + f.e2 * beta;
     LocusPoint {
@@ -110,8 +120,9 @@ fn locus(f: &PoseFrame, sigma: f64, d: f64, s: f64, r: f64, r1: f64) -> LocusPoi
     }
 }
 
-/// Coarse stride over the wheel table (1 mm).
-const STRIDE: usize = 10;
+/// Coarse stride over the wheel table (1 mm): the scan reads
+/// [`TrackGeometry::wheel_scan`], every `SCAN_STRIDE`-th node of the wheel table.
+pub const SCAN_STRIDE: usize = 10;
 const MAX_NODES: usize = 160;
 
 /// Vertical gap along the locus at `s` (+∞ off the wheel or the rail) and the point.
@@ -132,34 +143,34 @@ fn gap_at(
     }
 }
 
-/// Gap along the locus at `s` with its first two derivatives in s (the second
+/// First two derivatives in s of the gap along the locus at `s` (the second
 /// neglects the variation of the locus direction u beyond first order — exact for
-/// zero yaw), plus the point and the table values; `None` off wheel or rail.
+/// zero yaw); `None` off wheel or rail. Only the lateral and vertical components
+/// of the locus are formed (the Newton iterations need nothing else).
 #[inline]
-#[allow(clippy::type_complexity)]
-fn gap_d(
-    g: &TrackGeometry,
-    f: &PoseFrame,
-    sigma: f64,
-    s: f64,
-) -> Option<(f64, f64, f64, Vector3<f64>, [f64; 3], [f64; 3])> {
+fn gap_d(g: &TrackGeometry, f: &PoseFrame, sigma: f64, s: f64) -> Option<(f64, f64)> {
     let w = g.wheel.eval_hermite(s)?;
     let (r, r1, r2) = (w[0], w[1], w[2]);
-    let alpha = (sigma * r1 * f.a.x / f.q).clamp(-0.999, 0.999);
+    let alpha = (sigma * r1 * f.kx).clamp(-0.999, 0.999);
     let beta = (1.0 - alpha * alpha).sqrt();
-    let u = f.e1 * alpha + f.e2 * beta;
-    let du = f.e1 - f.e2 * (alpha / beta); // du/dα
-    let da = sigma * r2 * f.a.x / f.q; // dα/ds
-    let p = f.c + f.a * (sigma * (g.taping_half + s)) + u * r;
-    let p1 = f.a * sigma + u * r1 + du * (r * da);
-    let p2 = u * r2 + du * (2.0 * r1 * da);
-    let l = sigma * p.y;
-    let z = g.rail.eval_hermite(l)?;
-    let (l1, l2) = (sigma * p1.y, sigma * p2.y);
-    let gap = p.z - z[0];
-    let g1 = p1.z - z[1] * l1;
-    let g2 = p2.z - z[2] * l1 * l1 - z[1] * l2;
-    Some((gap, g1, g2, p, w, z))
+    let (uy, uz) = (
+        f.e1.y * alpha + f.e2.y * beta,
+        f.e1.z * alpha + f.e2.z * beta,
+    );
+    let ab = alpha / beta;
+    let (duy, duz) = (f.e1.y - f.e2.y * ab, f.e1.z - f.e2.z * ab); // du/dα
+    let da = sigma * r2 * f.kx; // dα/ds
+    let py = f.c.y + f.a.y * (sigma * (g.taping_half + s)) + uy * r;
+    let rda = r * da;
+    let p1y = f.a.y * sigma + uy * r1 + duy * rda;
+    let p1z = f.a.z * sigma + uz * r1 + duz * rda;
+    let c2 = 2.0 * r1 * da;
+    let (p2y, p2z) = (uy * r2 + duy * c2, uz * r2 + duz * c2);
+    let z = g.rail.eval_hermite(sigma * py)?;
+    let (l1, l2) = (sigma * p1y, sigma * p2y);
+    let g1 = p1z - z[1] * l1;
+    let g2 = p2z - z[2] * l1 * l1 - z[1] * l2;
+    Some((g1, g2))
 }
 
 /// Search the contact patches of the wheel on `side`; writes up to `MAX_PATCHES`
@@ -167,6 +178,20 @@ fn gap_d(
 /// Allocation-free.
 pub fn search_wheel(
     g: &TrackGeometry,
+    side: Side,
+    f: &PoseFrame,
+    max_pen: f64,
+    out: &mut [GeomPatch; MAX_PATCHES],
+) -> usize {
+    search_on_grid::<MAX_NODES>(g, &g.wheel_scan, side, f, max_pen, out)
+}
+
+/// The search with the coarse scan on `grid` (every `grid.stride`-th node of the
+/// wheel table), at most `N` nodes. Production uses the 1 mm grid; the tests
+/// compare it with the same search on the 0.1 mm table itself.
+pub(crate) fn search_on_grid<const N: usize>(
+    g: &TrackGeometry,
+    grid: &ScanTable,
     side: Side,
     f: &PoseFrame,
     max_pen: f64,
@@ -192,47 +217,49 @@ pub fn search_wheel(
         }
     }
     let hs = g.wheel.h;
-    let i0 = ((s_lo - w0) / hs).floor().max(0.0) as usize;
+    let stride = grid.stride;
+    let mut i0 = ((s_lo - w0) / hs).floor().max(0.0) as usize;
     let i1 = (((s_hi - w0) / hs).ceil() as usize).min(g.wheel.nodes.len() - 1);
-    // Coarse scan, written out in scalars with per-pose constants: this loop is most
-    // of the search's cost. Per node: the gap and its slope dg/ds along the locus
-    // (rail read by linear blends; candidates are refined on the C¹ interpolant).
-    let mut gaps = [f64::INFINITY; MAX_NODES];
-    let mut slopes = [0.0f64; MAX_NODES];
-    let kx = sigma * f.a.x / f.q;
-    let (cy, cz) = (f.c.y + sigma * d * f.a.y, f.c.z + sigma * d * f.a.z);
-    let (ay, az) = (sigma * f.a.y, sigma * f.a.z);
-    let (e1y, e1z, e2y, e2z) = (f.e1.y, f.e1.z, f.e2.y, f.e2.z);
-    let rail = &g.rail;
-    let (ru0, rinv, rn) = (rail.u0, rail.inv_h, rail.nodes.len());
-    let mut n = 0;
-    let mut i = i0;
-    while i <= i1 && n < MAX_NODES {
-        let w = g.wheel.nodes[i];
-        let s = w0 + hs * i as f64;
-        let alpha = (kx * w[1]).clamp(-0.999, 0.999);
-        let beta = (1.0 - alpha * alpha).sqrt();
-        let (uy, uz) = (alpha * e1y + beta * e2y, alpha * e1z + beta * e2z);
-        let py = cy + ay * s + w[0] * uy;
-        let pz = cz + az * s + w[0] * uz;
-        // d(locus)/ds = σa + r′u + r·(du/dα)·dα/ds, du/dα = e1 − (α/β)e2.
-        let da = w[0] * kx * w[2];
-        let ab = alpha / beta;
-        let p1y = ay + w[1] * uy + da * (e1y - ab * e2y);
-        let p1z = az + w[1] * uz + da * (e1z - ab * e2z);
-        let t = (sigma * py - ru0) * rinv;
-        if t >= 0.0 && (t as usize) + 1 < rn {
-            let j = t as usize;
-            let wt = t - j as f64;
-            let (za, zb) = (rail.nodes[j], rail.nodes[j + 1]);
-            gaps[n] = pz - (za[0] + wt * (zb[0] - za[0]));
-            slopes[n] = p1z - (za[1] + wt * (zb[1] - za[1])) * sigma * p1y;
-        }
-        n += 1;
-        i += STRIDE;
+    if i0 > i1 {
+        return 0;
     }
-    let big_h = hs * STRIDE as f64;
-    let s_of = |k: usize| w0 + hs * (i0 + k * STRIDE) as f64;
+    // Scan nodes: fine nodes i0, i0 + stride, … ≤ i1 (this grid, fixed by the
+    // range above, decides the nodal values the fade-in below uses).
+    let big_h = hs * stride as f64;
+    let mut n = (i1 - i0) / stride + 1;
+    // The margin above is generous; nodes whose locus lies off the rail have an
+    // infinite gap and only matter as the first such neighbour of an on-rail node.
+    // So drop whole nodes outside the rigorous range and keep one beyond each end.
+    if f.a.y > 0.2 {
+        let (t_lo, t_hi) = on_rail_range(g, grid, f, sigma);
+        let first = ((t_lo - s_lo_node(w0, hs, i0)) / big_h).ceil() - 1.0;
+        let last = ((t_hi - s_lo_node(w0, hs, i0)) / big_h).floor() + 1.0;
+        let first = first.clamp(0.0, (n - 1) as f64) as usize;
+        let last = last.clamp(first as f64, (n - 1) as f64) as usize;
+        n = last - first + 1;
+        i0 += first * stride;
+    }
+    let n = n.min(N);
+    let (phase, k0) = (&grid.phases[i0 % stride], i0 / stride);
+    let s_of = |k: usize| s_lo_node(w0, hs, i0 + k * stride);
+    let mut gaps = [f64::INFINITY; N];
+    let mut slopes = [0.0f64; N];
+    let mut scratch = ([0.0f64; SCAN_CHUNK], [0.0f64; SCAN_CHUNK]);
+    let mut k = 0;
+    while k < n {
+        let m = (n - k).min(SCAN_CHUNK);
+        scan(
+            g,
+            f,
+            sigma,
+            phase,
+            k0 + k,
+            &mut gaps[k..k + m],
+            &mut slopes[k..k + m],
+            &mut scratch,
+        );
+        k += m;
+    }
 
     // Candidates, found two ways so that a minimum is lost only when both fail:
     // (a) every 1 mm cell [k, k+1] across which the gap slope turns from ≤ 0 to > 0
@@ -257,7 +284,7 @@ pub fn search_wheel(
         let end = |mut e: f64, sign: f64| {
             for _ in 0..10 {
                 if let Some(v) = gap_d(g, f, sigma, e) {
-                    if v.1 * sign > 0.0 {
+                    if v.0 * sign > 0.0 {
                         return Some(e);
                     }
                 }
@@ -271,7 +298,7 @@ pub fn search_wheel(
         let (mut lo, mut hi) = (lo, hi);
         let mut s = start.clamp(lo, hi);
         for _ in 0..40 {
-            let Some((_, g1, g2, _, _, _)) = gap_d(g, f, sigma, s) else {
+            let Some((g1, g2)) = gap_d(g, f, sigma, s) else {
                 return none;
             };
             if g1 < 0.0 {
@@ -299,6 +326,11 @@ pub fn search_wheel(
             break;
         }
         let (ga, gb, da, db) = (gaps[k], gaps[k + 1], slopes[k], slopes[k + 1]);
+        // Cheap pre-test, implied by the two detections below (most cells fail it).
+        let sign_change = da <= 0.0 && db > 0.0;
+        if !sign_change && !(gb < 5e-4) {
+            continue;
+        }
         let mut found: [Option<(f64, f64, f64)>; 2] = [None, None];
         if ga.is_finite() && gb.is_finite() && da <= 0.0 && db > 0.0 {
             let x = ((gb - ga - db * big_h) / (da - db)).clamp(0.0, big_h);
@@ -383,7 +415,7 @@ pub fn search_wheel(
         }
         let mut s = sm;
         for _ in 0..12 {
-            let Some((_, g1, g2, _, _, _)) = gap_d(g, f, sigma, s) else {
+            let Some((g1, g2)) = gap_d(g, f, sigma, s) else {
                 break;
             };
             let ds = if g2 < 0.0 {
@@ -474,6 +506,181 @@ pub fn search_wheel(
     count
 }
 
+/// Abscissa of fine wheel node `i` (the one expression every node position uses).
+#[inline]
+fn s_lo_node(w0: f64, hs: f64, i: usize) -> f64 {
+    w0 + hs * i as f64
+}
+
+/// A range of s (m) outside which the locus is certainly off the rail table
+/// (`a_y > 0.2` assumed). Side-local lateral of the locus:
+/// ℓ(s) = σc_y + (d + s)a_y + σr(αe1_y + βe2_y) = L0(s) + δ(s) with the linear
+/// L0 = σ(c_y + r0 e2_y) + (d + s)a_y and the bound
+/// |δ| ≤ r_max·α_max·|e1_y| + max(r_max − r0, r0 − r_min·β_min)·|e2_y|,
+/// α_max = min(0.999, |k_x|·max|r′|), β_min = √(1 − α_max²), over the whole wheel
+/// table (plus 10 µm for Hermite overshoot between nodes and rounding).
+#[inline]
+fn on_rail_range(g: &TrackGeometry, t: &ScanTable, f: &PoseFrame, sigma: f64) -> (f64, f64) {
+    let kx = f.kx;
+    let a_max = (kx.abs() * t.r1_abs_max).min(0.999);
+    let b_min = (1.0 - a_max * a_max).sqrt();
+    let m = t.r_max * a_max * f.e1.y.abs()
+        + (t.r_max - g.r0).max(g.r0 - t.r_min * b_min) * f.e2.y.abs()
+        + 1e-5;
+    let base = sigma * (f.c.y + g.r0 * f.e2.y);
+    let d = g.taping_half;
+    (
+        (g.rail.u0 - m - base) / f.a.y - d,
+        (g.rail.u1() + m - base) / f.a.y - d,
+    )
+}
+
+/// The wheel table at the coarse scan step in structure-of-arrays form, so the
+/// first scan pass reads contiguous memory and vectorises. The scan grid starts at
+/// the first fine node of the pose's s-range, so there is one table per phase:
+/// `phases[p]` holds the fine nodes p, p + stride, p + 2·stride, … .
+#[derive(Debug, Clone)]
+pub struct ScanTable {
+    /// Fine nodes per scan step.
+    pub stride: usize,
+    /// One table per phase (start node modulo `stride`).
+    pub phases: Vec<ScanPhase>,
+    /// Smallest and largest wheel radius of the table, m.
+    pub r_min: f64,
+    /// Largest wheel radius, m.
+    pub r_max: f64,
+    /// Largest |dr/ds| of the table.
+    pub r1_abs_max: f64,
+}
+
+/// The coarse nodes of one phase of a [`ScanTable`].
+#[derive(Debug, Clone, Default)]
+pub struct ScanPhase {
+    /// s of each node, m.
+    pub s: Vec<f64>,
+    /// Wheel radius r, m.
+    pub r: Vec<f64>,
+    /// dr/ds.
+    pub r1: Vec<f64>,
+    /// d²r/ds², 1/m.
+    pub r2: Vec<f64>,
+}
+
+impl ScanTable {
+    /// Every `stride`-th node of the wheel table, for each of the `stride` phases.
+    pub fn new(wheel: &Sampled, stride: usize) -> ScanTable {
+        let phases = (0..stride)
+            .map(|p| {
+                let idx: Vec<usize> = (p..wheel.nodes.len()).step_by(stride).collect();
+                ScanPhase {
+                    // Same expression as the search's node abscissa (bit-identical).
+                    s: idx
+                        .iter()
+                        .map(|&i| s_lo_node(wheel.u0, wheel.h, i))
+                        .collect(),
+                    r: idx.iter().map(|&i| wheel.nodes[i][0]).collect(),
+                    r1: idx.iter().map(|&i| wheel.nodes[i][1]).collect(),
+                    r2: idx.iter().map(|&i| wheel.nodes[i][2]).collect(),
+                }
+            })
+            .collect();
+        let r_min = wheel
+            .nodes
+            .iter()
+            .map(|w| w[0])
+            .fold(f64::INFINITY, f64::min);
+        let r_max = wheel
+            .nodes
+            .iter()
+            .map(|w| w[0])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let r1_abs_max = wheel.nodes.iter().map(|w| w[1].abs()).fold(0.0, f64::max);
+        ScanTable {
+            stride,
+            phases,
+            r_min,
+            r_max,
+            r1_abs_max,
+        }
+    }
+}
+
+/// Most nodes one [`scan`] call handles (its stack buffers).
+const SCAN_CHUNK: usize = 64;
+
+/// Coarse scan of nodes `k0 .. k0 + gaps.len()` of `t`: the gap g(s) along the locus
+/// and its slope dg/ds into `gaps`/`slopes` (+∞ off the rail). This is most of the
+/// search's cost, so it runs in two passes: the locus point and its s-derivative
+/// for every node (no branches, no table lookups: the compiler vectorises it), then
+/// the rail height and slope under each point (linear blends; candidates are
+/// refined on the C¹ interpolant).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn scan(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    t: &ScanPhase,
+    k0: usize,
+    gaps: &mut [f64],
+    slopes: &mut [f64],
+    scratch: &mut ([f64; SCAN_CHUNK], [f64; SCAN_CHUNK]),
+) {
+    let n = gaps.len().min(slopes.len()).min(SCAN_CHUNK);
+    let (ss, rs, r1s, r2s) = (
+        &t.s[k0..k0 + n],
+        &t.r[k0..k0 + n],
+        &t.r1[k0..k0 + n],
+        &t.r2[k0..k0 + n],
+    );
+    let d = g.taping_half;
+    let kx = sigma * f.kx;
+    let (cy, cz) = (f.c.y + sigma * d * f.a.y, f.c.z + sigma * d * f.a.z);
+    let (ay, az) = (sigma * f.a.y, sigma * f.a.z);
+    let (e1y, e1z, e2y, e2z) = (f.e1.y, f.e1.z, f.e2.y, f.e2.z);
+    // Pass 1: locus point p and dp/ds (lateral and vertical components); p_y and
+    // p_z are parked in `gaps`/`slopes` (overwritten in pass 2, so no buffers to
+    // initialise for them).
+    let (py, pz) = (&mut gaps[..n], &mut slopes[..n]);
+    let (p1y, p1z) = (&mut scratch.0[..n], &mut scratch.1[..n]);
+    for k in 0..n {
+        let (s, r, r1) = (ss[k], rs[k], r1s[k]);
+        // max/min rather than clamp: same values for finite input, and vectorisable.
+        #[allow(clippy::manual_clamp)]
+        let alpha = (kx * r1).max(-0.999).min(0.999);
+        let beta = (1.0 - alpha * alpha).sqrt();
+        let (uy, uz) = (alpha * e1y + beta * e2y, alpha * e1z + beta * e2z);
+        py[k] = cy + ay * s + r * uy;
+        pz[k] = cz + az * s + r * uz;
+        // d(locus)/ds = σa + r′u + r·(du/dα)·dα/ds, du/dα = e1 − (α/β)e2.
+        let da = r * kx * r2s[k];
+        let ab = alpha / beta;
+        p1y[k] = ay + r1 * uy + da * (e1y - ab * e2y);
+        p1z[k] = az + r1 * uz + da * (e1z - ab * e2z);
+    }
+    // Pass 2: rail under each point.
+    let rail = &g.rail.nodes[..];
+    let (ru0, rinv) = (g.rail.u0, g.rail.inv_h);
+    // t < t_max ⇔ the blend's right node j + 1 exists (t ≥ 0 ⇒ j = ⌊t⌋ ≤ len − 2).
+    let t_max = (rail.len() - 1) as f64;
+    let (gaps, slopes) = (&mut gaps[..n], &mut slopes[..n]);
+    for k in 0..n {
+        let (py, pz) = (gaps[k], slopes[k]);
+        let tr = (sigma * py - ru0) * rinv;
+        if tr >= 0.0 && tr < t_max {
+            // Via i64: the same ⌊tr⌋ here, with a shorter conversion than to usize.
+            let j = tr as i64 as usize;
+            let wt = tr - j as f64;
+            let (za, zb) = (rail[j], rail[j + 1]);
+            gaps[k] = pz - (za[0] + wt * (zb[0] - za[0]));
+            slopes[k] = p1z[k] - (za[1] + wt * (zb[1] - za[1])) * sigma * p1y[k];
+        } else {
+            gaps[k] = f64::INFINITY;
+            slopes[k] = 0.0;
+        }
+    }
+}
+
 /// Smallest vertical gap between the wheel locus and the rail (m; +∞ when no part
 /// of the wheel is over the rail). Used to seed quasi-static solutions.
 pub fn min_gap(g: &TrackGeometry, side: Side, f: &PoseFrame) -> f64 {
@@ -486,3 +693,6 @@ pub fn min_gap(g: &TrackGeometry, side: Side, f: &PoseFrame) -> f64 {
     }
     best
 }
+
+#[cfg(test)]
+mod search_tests;

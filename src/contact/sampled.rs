@@ -62,14 +62,16 @@ impl Sampled {
 
     /// `[f, f′, f″]` at `u` with f and f′ from the cubic Hermite interpolant of the
     /// node values and slopes (C¹, so gap functions built on it have no kinks at
-    /// nodes) and f″ blended linearly; `None` outside the grid.
-    #[inline]
+    /// nodes) and f″ blended linearly; `None` outside the grid. Always inlined: the
+    /// contact refine calls it in its Newton loop, and callers that use only some
+    /// of the three values then skip the rest.
+    #[inline(always)]
     pub fn eval_hermite(&self, u: f64) -> Option<[f64; 3]> {
         let t = (u - self.u0) * self.inv_h;
         if !(t >= 0.0) {
             return None;
         }
-        let i = t as usize;
+        let i = t as i64 as usize; // t ≥ 0 here; the i64 conversion is the shorter one
         if i + 1 >= self.nodes.len() {
             return None;
         }
