@@ -269,7 +269,6 @@ pub(crate) fn search_on_grid<const N: usize>(
     //     and within 0.5 mm of contact (robust where min and max share a cell).
     // Each is refined by Newton near its cell; duplicates (same minimum) dropped.
     const MAX_CAND: usize = 16;
-    let mut cand_k = [0usize; MAX_CAND];
     let mut cand = [(0.0f64, 0.0f64, Vector3::zeros(), [0.0f64; 3], [0.0f64; 3]); MAX_CAND];
     let mut nc = 0;
     // Safeguarded Newton on g′(s) = 0 inside a bracket [lo, hi] with g′(lo) < 0 <
@@ -376,11 +375,32 @@ pub(crate) fn search_on_grid<const N: usize>(
                 }
                 continue;
             }
-            cand_k[nc] = k;
             cand[nc] = c;
             nc += 1;
         }
     }
+    // Profile order: a refine may leave its cell by half a cell, so a minimum found
+    // from a later cell can lie before one found earlier. The saddle and fade-in
+    // logic below needs the minima sorted and distinct (insertion sort, nc ≤ 16).
+    for i in 1..nc {
+        let mut j = i;
+        while j > 0 && cand[j - 1].1 > cand[j].1 {
+            cand.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+    let mut kept = 0;
+    for i in 0..nc {
+        if kept > 0 && (cand[i].1 - cand[kept - 1].1).abs() < 1e-5 {
+            if cand[i].0 < cand[kept - 1].0 {
+                cand[kept - 1] = cand[i];
+            }
+            continue;
+        }
+        cand[kept] = cand[i];
+        kept += 1;
+    }
+    let nc = kept;
     // Effective depth of each minimum: its depth, faded in by its prominence p over
     // the lower of the two saddles to its neighbouring minima (coarse-node maxima
     // between them) as min(1, p/P0). A minimum born inside a penetration region
