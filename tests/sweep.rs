@@ -615,3 +615,50 @@ fn replay_agrees_with_a_real_collision_log() {
     let mismatches = derail::replay::compare(&stored, &r);
     assert!(mismatches.is_empty(), "{mismatches:?}");
 }
+
+/// A runner that panics at one cell (a stand-in for a bug in the physics) and
+/// answers like the monotone synthetic outcome everywhere else.
+struct PanickingRunner(SyntheticRunner);
+
+impl derail::sweep::CellRunner for PanickingRunner {
+    fn run_cell(
+        &self,
+        angle_deg: f64,
+        speed_kmh: f64,
+        mcap: Option<&Path>,
+    ) -> derail::Result<derail::sweep::CellOutcome> {
+        if angle_deg == 20.0 && speed_kmh == 150.0 {
+            panic!("synthetic bug");
+        }
+        self.0.run_cell(angle_deg, speed_kmh, mcap)
+    }
+}
+
+/// Contract: a panic inside one run ends the sweep with an `Error::Run` that names
+/// the cell (angle, speed) and the panic message — it does not tear down the
+/// process — and the journal keeps the runs finished before it (resume material).
+#[test]
+fn a_panicking_run_is_a_named_run_error_and_the_journal_survives() {
+    let dir = tmp("panic");
+    let plan = Plan::from_manifest(&manifest(SyntheticKind::Monotone)).unwrap();
+    let runner = PanickingRunner(SyntheticRunner::new(SyntheticKind::Monotone));
+    let cache = Cache::new();
+    let pb = ProgressBar::hidden();
+    let journal = store::Journal::open(&dir).unwrap();
+    let ctx = Context {
+        runner: &runner,
+        cache: &cache,
+        journal: Some(&journal),
+        progress: &pb,
+        dir: &dir,
+    };
+    let err = execute(&plan, &ctx, 1).expect_err("the panic must fail the sweep");
+    let msg = err.to_string();
+    assert_eq!(err.exit_code(), 1, "{msg}");
+    assert!(msg.contains("20°") && msg.contains("150 km/h"), "{msg}");
+    assert!(msg.contains("synthetic bug"), "{msg}");
+    drop(journal);
+    let mut resumed = Cache::new();
+    let n = store::load_journal(&dir, &mut resumed).unwrap();
+    assert!(n > 0, "no finished run kept in the journal");
+}

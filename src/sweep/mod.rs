@@ -171,13 +171,24 @@ impl Context<'_> {
             return Ok(o.clone());
         }
         let mcap = (plan.mcap == McapPolicy::All).then(|| mcap_path(self.dir, angle, speed));
-        let o = self
-            .runner
-            .run_cell(angle, speed, mcap.as_deref())
-            .map_err(|e| match e {
-                Error::Input { .. } => e,
-                other => Error::Run(format!("run at {angle}°, {speed} km/h: {other}")),
-            })?;
+        // A panic inside one run (a bug) ends the sweep like a failed run — with the
+        // cell named and the journal of finished runs intact for --resume — instead
+        // of tearing down the thread pool.
+        let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            self.runner.run_cell(angle, speed, mcap.as_deref())
+        }))
+        .unwrap_or_else(|p| {
+            let msg = p
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            Err(Error::Run(format!("internal error (panic): {msg}")))
+        });
+        let o = run.map_err(|e| match e {
+            Error::Input { .. } => e,
+            other => Error::Run(format!("run at {angle}°, {speed} km/h: {other}")),
+        })?;
         if let Some(j) = self.journal {
             j.append(kind, angle, speed, &o)?;
         }
