@@ -360,7 +360,6 @@ pub(crate) fn search_on_grid<const N: usize>(
             // A minimum already refined within 0.6 mm of this start is not refined
             // again (the two detections usually flag the same minimum; a distinct one
             // that close to its neighbour has zero weight anyway, see D0).
-            let _ = (lo, hi);
             if nc > 0 && (cand[nc - 1].1 - start).abs() < 0.6 * big_h {
                 continue;
             }
@@ -369,7 +368,9 @@ pub(crate) fn search_on_grid<const N: usize>(
                 continue;
             }
             if nc > 0 && (c.1 - cand[nc - 1].1).abs() < 1e-5 {
-                // Same minimum found again: keep the deeper evaluation.
+                // Same minimum found again: keep the deeper evaluation (the skip test
+                // above then compares with it; out-of-order repeats are merged after
+                // the loop).
                 if c.0 < cand[nc - 1].0 {
                     cand[nc - 1] = c;
                 }
@@ -565,7 +566,7 @@ pub struct ScanTable {
     pub stride: usize,
     /// One table per phase (start node modulo `stride`).
     pub phases: Vec<ScanPhase>,
-    /// Smallest and largest wheel radius of the table, m.
+    /// Smallest wheel radius of the table, m.
     pub r_min: f64,
     /// Largest wheel radius, m.
     pub r_max: f64,

@@ -260,6 +260,18 @@ fn attach(b: &Body, idx: usize, world: Vector3<f64>) -> Attachment {
 fn check_stage(ctx: &Ctx, key: &str, s: &StageSpec) -> Result<()> {
     ctx.positive(&format!("{key}.half_spacing_m"), s.half_spacing_m)?;
     ctx.finite(&format!("{key}.height_m"), s.height_m)?;
+    check_rates(ctx, key, s)?;
+    if s.kz_n_per_m == 0.0 {
+        return Err(ctx.err(
+            &format!("{key}.kz_n_per_m"),
+            "a suspension stage needs vertical stiffness to carry the load",
+        ));
+    }
+    Ok(())
+}
+
+/// Stiffnesses and damping rates of a stage are non-negative.
+fn check_rates(ctx: &Ctx, key: &str, s: &StageSpec) -> Result<()> {
     for (k, v) in [
         ("kx_n_per_m", s.kx_n_per_m),
         ("ky_n_per_m", s.ky_n_per_m),
@@ -269,12 +281,6 @@ fn check_stage(ctx: &Ctx, key: &str, s: &StageSpec) -> Result<()> {
         ("cz_n_s_per_m", s.cz_n_s_per_m),
     ] {
         ctx.non_negative(&format!("{key}.{k}"), v)?;
-    }
-    if s.kz_n_per_m == 0.0 {
-        return Err(ctx.err(
-            &format!("{key}.kz_n_per_m"),
-            "a suspension stage needs vertical stiffness to carry the load",
-        ));
     }
     Ok(())
 }
@@ -327,32 +333,21 @@ fn add_stage(
     }
 }
 
-/// Axle-box positioning nodes of one wheelset: a spring–damper per axle box at the
-/// primary spring's point, in parallel with it and without preload (the coil
+/// The axle-box positioning node as a suspension stage: at the primary spring's
+/// points, in parallel with it, without stops and without preload (the coil
 /// spring carries the static load).
-fn add_positioning(
-    b: &mut ModelBuilder,
-    n: &PositioningSpec,
-    primary: &StageSpec,
-    bogie: usize,
-    ws: usize,
-    centre: Vector3<f64>,
-    prefix: &str,
-) {
-    for (side, sign) in [("left", 1.0), ("right", -1.0)] {
-        let p = Vector3::new(centre.x, sign * primary.half_spacing_m, primary.height_m);
-        let a = attach(&b.bodies[bogie], bogie, p);
-        let bb = attach(&b.bodies[ws], ws, p);
-        b.elements.spring_dampers.push(SpringDamper {
-            a,
-            b: bb,
-            axes: Matrix3::identity(),
-            d0: Vector3::zeros(),
-            k: Vector3::new(n.kx_n_per_m, n.ky_n_per_m, n.kz_n_per_m),
-            c: Vector3::new(n.cx_n_s_per_m, n.cy_n_s_per_m, 0.0),
-            preload: Vector3::zeros(),
-        });
-        b.names.spring_dampers.push(format!("{prefix}.{side}"));
+fn positioning_stage(n: &PositioningSpec, primary: &StageSpec) -> StageSpec {
+    StageSpec {
+        half_spacing_m: primary.half_spacing_m,
+        height_m: primary.height_m,
+        kx_n_per_m: n.kx_n_per_m,
+        ky_n_per_m: n.ky_n_per_m,
+        kz_n_per_m: n.kz_n_per_m,
+        cx_n_s_per_m: n.cx_n_s_per_m,
+        cy_n_s_per_m: n.cy_n_s_per_m,
+        cz_n_s_per_m: 0.0,
+        levelled: false,
+        bump_stops: Default::default(),
     }
 }
 
@@ -501,16 +496,12 @@ pub fn add_vehicle(
     let (i_w, i_w_inv) = inertia(ctx, "wheelset", &spec.wheelset)?;
     check_stage(ctx, "primary", &spec.primary)?;
     check_stage(ctx, "secondary", &spec.secondary)?;
-    if let Some(n) = &spec.primary_positioning {
-        for (k, v) in [
-            ("kx_n_per_m", n.kx_n_per_m),
-            ("ky_n_per_m", n.ky_n_per_m),
-            ("kz_n_per_m", n.kz_n_per_m),
-            ("cx_n_s_per_m", n.cx_n_s_per_m),
-            ("cy_n_s_per_m", n.cy_n_s_per_m),
-        ] {
-            ctx.non_negative(&format!("primary_positioning.{k}"), v)?;
-        }
+    let positioning = spec
+        .primary_positioning
+        .as_ref()
+        .map(|n| positioning_stage(n, &spec.primary));
+    if let Some(node) = &positioning {
+        check_rates(ctx, "primary_positioning", node)?;
     }
     if spec.secondary.height_m <= spec.primary.height_m {
         return Err(ctx.err(
@@ -589,14 +580,15 @@ pub fn add_vehicle(
                 primary_load,
                 &format!("{car}.primary.ws{}", 2 * j + i + 1),
             );
-            if let Some(node) = &spec.primary_positioning {
-                add_positioning(
+            if let Some(node) = &positioning {
+                add_stage(
                     b,
                     node,
-                    &spec.primary,
+                    &None,
                     bogie,
                     ws,
                     c,
+                    0.0,
                     &format!("{car}.primary_positioning.ws{}", 2 * j + i + 1),
                 );
             }
