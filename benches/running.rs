@@ -4,7 +4,7 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use derail::analysis::running::{run_straight, Disturbance, RunningSetup};
-use derail::contact::{WheelRailModel, WheelRailSpec};
+use derail::contact::WheelRailModel;
 use derail::dynamics::{Integrator, Method};
 use derail::model::compile::load_model;
 use derail::state::Workspace;
@@ -17,9 +17,7 @@ fn setup() -> RunningSetup {
             .join("hst-head.toml"),
     )
     .unwrap();
-    let mut spec = WheelRailSpec::default();
-    spec.wheel.nominal_radius_mm = 430.0;
-    let contact = WheelRailModel::from_spec(&spec, Path::new("."), "<bench>").unwrap();
+    let contact = WheelRailModel::default_with_radius(0.43).unwrap();
     RunningSetup::new(model, contact).unwrap()
 }
 

@@ -6,7 +6,7 @@ use derail::analysis::running::{
 };
 use derail::analysis::{equilibrium, modes};
 use derail::contact::quasistatic::{self, QuasiStaticInput};
-use derail::contact::{WheelRailModel, WheelRailSpec};
+use derail::contact::WheelRailModel;
 use derail::dynamics::{step_size, ExternalForces, ExternalPower, Integrator, Method};
 use derail::elements::Coupling;
 use derail::model::compile::{load_model, ModelBuilder};
@@ -23,9 +23,7 @@ fn hst_setup() -> RunningSetup {
             .join("hst-head.toml"),
     )
     .unwrap();
-    let mut spec = WheelRailSpec::default();
-    spec.wheel.nominal_radius_mm = 430.0;
-    let contact = WheelRailModel::from_spec(&spec, Path::new("."), "<test>").unwrap();
+    let contact = WheelRailModel::default_with_radius(0.43).unwrap();
     RunningSetup::new(model, contact).unwrap()
 }
 
@@ -233,9 +231,7 @@ fn up_crossings(x: &[f64], y: &[f64]) -> Vec<f64> {
 #[test]
 fn single_wheelset_kinematic_oscillation_has_klingel_wavelength() {
     let r0 = 0.43;
-    let mut spec = WheelRailSpec::default();
-    spec.wheel.nominal_radius_mm = r0 * 1e3;
-    let wr = WheelRailModel::from_spec(&spec, Path::new("."), "<test>").unwrap();
+    let wr = WheelRailModel::default_with_radius(r0).unwrap();
     let model = wheelset_model(r0);
     let speed = 10.0;
     // 60 kN per wheel in all (a light high-speed axle), ref: chosen.

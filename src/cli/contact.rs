@@ -153,6 +153,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let model = WheelRailModel::from_profiles(&spec, &wheel, &rail, &file)?;
     let yaw = args.yaw_mrad * 1e-3;
     let load = args.load_n;
+    // The wheelset at lateral shift `y_mm`, yaw and load of the command, rolling-free.
+    let place = |y_mm: f64| {
+        solve(
+            &model,
+            &QuasiStaticInput {
+                lateral: y_mm * 1e-3,
+                yaw,
+                load,
+                speed: 0.0,
+                spin: 0.0,
+            },
+        )
+    };
 
     if let Some(sw) = &args.sweep_lateral {
         let (from, to, step) = parse_sweep(sw)?;
@@ -169,16 +182,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         for i in 0..=n {
             let y = from + step * i as f64;
-            let e = solve(
-                &model,
-                &QuasiStaticInput {
-                    lateral: y * 1e-3,
-                    yaw,
-                    load,
-                    speed: 0.0,
-                    spin: 0.0,
-                },
-            )?;
+            let e = place(y)?;
             let (wl, wr) = (&e.contact.wheels[0], &e.contact.wheels[1]);
             let (pl, pr) = (main_patch(wl.patches()), main_patch(wr.patches()));
             let (Some(pl), Some(pr)) = (pl, pr) else {
@@ -228,16 +232,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             format!("must be finite and within ±100 mm, got {y}"),
         ));
     }
-    let e = solve(
-        &model,
-        &QuasiStaticInput {
-            lateral: y * 1e-3,
-            yaw,
-            load,
-            speed: 0.0,
-            spin: 0.0,
-        },
-    )?;
+    let e = place(y)?;
     let (wl, wr) = (&e.contact.wheels[0], &e.contact.wheels[1]);
     if args.json {
         let v = json!({

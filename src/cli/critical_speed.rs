@@ -2,7 +2,7 @@
 //! track, by simulation (disturb, run, judge decay, bisect on speed).
 
 use crate::analysis::running::{critical_speed, CriticalSpeedOptions, Disturbance, RunningSetup};
-use crate::contact::{WheelRailModel, WheelRailSpec};
+use crate::contact::WheelRailModel;
 use crate::error::Error;
 use crate::model::compile::load_model;
 use crate::spec::scenario::ScenarioSpec;
@@ -52,19 +52,21 @@ fn input_err(key: &str, reason: String) -> anyhow::Error {
 /// The wheel–rail model: the scenario's `[wheel_rail]`, or the default pair at the
 /// vehicle's wheel radius. The radius must match the vehicle's.
 fn contact_model(args: &Args, radius: f64) -> anyhow::Result<WheelRailModel> {
-    let (spec, base, file) = match &args.scenario {
+    let (m, file) = match &args.scenario {
         Some(p) => {
             let spec: ScenarioSpec = crate::spec::load_toml(p)?;
-            let base = p.parent().unwrap_or(Path::new(".")).to_path_buf();
-            (spec.wheel_rail, base, p.display().to_string())
+            let base = p.parent().unwrap_or(Path::new("."));
+            let file = p.display().to_string();
+            (
+                WheelRailModel::from_spec(&spec.wheel_rail, base, &file)?,
+                file,
+            )
         }
-        None => {
-            let mut s = WheelRailSpec::default();
-            s.wheel.nominal_radius_mm = radius * 1e3;
-            (s, PathBuf::from("."), "<default wheel_rail>".to_string())
-        }
+        None => (
+            WheelRailModel::default_with_radius(radius)?,
+            "<default wheel_rail>".to_string(),
+        ),
     };
-    let m = WheelRailModel::from_spec(&spec, &base, &file)?;
     if (m.geometry.r0 - radius).abs() > 1e-3 {
         return Err(Error::input(
             &file,

@@ -121,6 +121,14 @@ pub struct WheelRailModel {
 }
 
 impl WheelRailModel {
+    /// The default contact (built-in S1002 on 60E1, every `WheelRailSpec` default)
+    /// for wheels of nominal rolling radius `r0` (m).
+    pub fn default_with_radius(r0: f64) -> Result<Self> {
+        let mut spec = WheelRailSpec::default();
+        spec.wheel.nominal_radius_mm = r0 * 1e3;
+        Self::from_spec(&spec, Path::new("."), "<default wheel_rail>")
+    }
+
     /// Compile from a spec; profile paths are relative to `base`; `file` names the
     /// spec in errors.
     pub fn from_spec(spec: &WheelRailSpec, base: &Path, file: &str) -> Result<Self> {
