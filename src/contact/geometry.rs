@@ -277,38 +277,51 @@ pub(crate) fn search_on_grid<const N: usize>(
     // is found from its own cell.
     let refine = |start: f64, lo: f64, hi: f64| {
         let none = (f64::INFINITY, start, f.c, [0.0; 3], [0.0; 3]);
-        // Pull a bracket end back toward the start while it lies off the rail (or
-        // wheel) or beyond a neighbouring maximum (wrong slope sign): a narrow basin
-        // still gets a valid bracket.
-        let end = |mut e: f64, sign: f64| {
+        // Pull a bracket end back toward `to` while it lies off the rail (or wheel)
+        // or beyond a neighbouring maximum (wrong slope sign): a narrow basin still
+        // gets a valid bracket.
+        let end = |mut e: f64, sign: f64, to: f64| {
             for _ in 0..10 {
                 if let Some(v) = gap_d(g, f, sigma, e) {
                     if v.0 * sign > 0.0 {
                         return Some(e);
                     }
                 }
-                e = 0.5 * (e + start);
+                e = 0.5 * (e + to);
             }
             None
         };
-        let (Some(lo), Some(hi)) = (end(lo, -1.0), end(hi, 1.0)) else {
-            return none;
-        };
+        // The ends are checked only when a bisection step needs them: Newton from a
+        // good start usually converges inside the nominal bracket, and every iterate
+        // is itself a checked end (g′ < 0 on the left, ≥ 0 on the right).
         let (mut lo, mut hi) = (lo, hi);
+        let (mut lo_ok, mut hi_ok) = (false, false);
         let mut s = start.clamp(lo, hi);
         for _ in 0..40 {
             let Some((g1, g2)) = gap_d(g, f, sigma, s) else {
                 return none;
             };
             if g1 < 0.0 {
-                lo = s;
+                (lo, lo_ok) = (s, true);
             } else {
-                hi = s;
+                (hi, hi_ok) = (s, true);
             }
             let newton = if g2 > 0.0 { s - g1 / g2 } else { f64::NAN };
             let next = if newton > lo && newton < hi {
                 newton
             } else {
+                if !lo_ok {
+                    let Some(e) = end(lo, -1.0, s) else {
+                        return none;
+                    };
+                    (lo, lo_ok) = (e, true);
+                }
+                if !hi_ok {
+                    let Some(e) = end(hi, 1.0, s) else {
+                        return none;
+                    };
+                    (hi, hi_ok) = (e, true);
+                }
                 0.5 * (lo + hi)
             };
             let done = (next - s).abs() < 5e-7 || hi - lo < 1e-6;
