@@ -11,14 +11,19 @@
 //! any yaw, roll and lift, and the 3-D problem becomes a 2-D one in the y–z plane.
 //!
 //! Along the locus the vertical gap g(s) = p_z − z_rail(σ p_y) and its slope are
-//! scanned at 1 mm; every local minimum (found both from slope sign changes and
-//! from node values, so narrow basins are not lost) is refined by a safeguarded
-//! Newton iteration on g′(s) = 0, where wheel and rail slopes agree; each penetrating
+//! scanned on fixed wheel nodes, 1 mm apart on the flange and its root and 2 mm on
+//! the tread (where the gap is smooth); every local minimum (found both from slope
+//! sign changes and from node values, so narrow basins are not lost) is refined by a
+//! safeguarded Newton iteration on g′(s) = 0, where wheel and rail slopes agree,
+//! started at the minimum of the cell's cubic Hermite interpolant; each penetrating
 //! minimum is a Hertz patch (multi-Hertzian contact: tread and flange, two-point
 //! contact) with normal approach δ = −g·cos γ (γ the contact angle). A secondary
 //! minimum is faded in by its prominence over the saddle to its neighbour (first
 //! 5 µm) and, while shallow, by its distance to that saddle, so patches appear,
 //! merge and vanish without force jumps (checked by a bisection test down to 1 nm).
+//! Where the weight is in doubt the saddle is the true maximum of the gap between
+//! the two minima (every nodal local maximum refined, the highest kept), so it does
+//! not depend on which scan node happens to be highest.
 //! Principal relative curvatures: along x, A = ½·cos φ_w/r (wheel parallel circle;
 //! the rail is straight); across, B = ½(κ_wheel + κ_rail) from the profile
 //! curvatures (convex positive). The small misalignment (yaw) of the wheel's and the
@@ -120,9 +125,16 @@ fn locus(f: &PoseFrame, sigma: f64, d: f64, s: f64, r: f64, r1: f64) -> LocusPoi
     }
 }
 
-/// Coarse stride over the wheel table (1 mm): the scan reads
-/// [`TrackGeometry::wheel_scan`], every `SCAN_STRIDE`-th node of the wheel table.
-pub const SCAN_STRIDE: usize = 10;
+/// Scan steps in s, m: the scan reads [`TrackGeometry::wheel_scan`], wheel-table
+/// nodes 1 mm apart on the flange and its root (s below [`SCAN_TREAD_FROM`], where
+/// the profile is steep or strongly curved and contact basins are narrow) and 2 mm
+/// apart on the tread.
+pub const SCAN_STEP_FLANGE: f64 = 1e-3;
+/// Scan step on the tread, m.
+pub const SCAN_STEP_TREAD: f64 = 2e-3;
+/// Profile abscissa from which the tread step applies, m (S1002: the flange root's
+/// curvature has fallen below 20 /m there).
+pub const SCAN_TREAD_FROM: f64 = -25e-3;
 const MAX_NODES: usize = 160;
 
 /// Vertical gap along the locus at `s` (+∞ off the wheel or the rail) and the point.
@@ -186,9 +198,9 @@ pub fn search_wheel(
     search_on_grid::<MAX_NODES>(g, &g.wheel_scan, side, f, max_pen, out)
 }
 
-/// The search with the coarse scan on `grid` (every `grid.stride`-th node of the
-/// wheel table), at most `N` nodes. Production uses the 1 mm grid; the tests
-/// compare it with the same search on the 0.1 mm table itself.
+/// The search with the coarse scan on the nodes of `grid`, at most `N` of them.
+/// Production uses [`TrackGeometry::wheel_scan`]; the tests compare it with the
+/// same search on every 0.1 mm node of the wheel table.
 pub(crate) fn search_on_grid<const N: usize>(
     g: &TrackGeometry,
     grid: &ScanTable,
@@ -204,44 +216,21 @@ pub(crate) fn search_on_grid<const N: usize>(
     if lowest > 1e-3 {
         return 0;
     }
-    // Range of s whose locus lies over the rail: ℓ(s) ≈ σ(c_y + r0 e2_y) + (d + s) a_y.
-    let (w0, w1) = (g.wheel.u0, g.wheel.u1());
-    let (mut s_lo, mut s_hi) = (w0, w1);
-    if f.a.y > 0.2 {
-        let base = sigma * (f.c.y + g.r0 * f.e2.y);
-        let margin = 5e-3 + 0.05 * f.e2.y.abs();
-        s_lo = ((g.rail.u0 - margin - base) / f.a.y - d).max(w0);
-        s_hi = ((g.rail.u1() + margin - base) / f.a.y - d).min(w1);
-        if s_lo >= s_hi {
-            return 0;
-        }
-    }
-    let hs = g.wheel.h;
-    let stride = grid.stride;
-    let mut i0 = ((s_lo - w0) / hs).floor().max(0.0) as usize;
-    let i1 = (((s_hi - w0) / hs).ceil() as usize).min(g.wheel.nodes.len() - 1);
-    if i0 > i1 {
-        return 0;
-    }
-    // Scan nodes: fine nodes i0, i0 + stride, … ≤ i1 (this grid, fixed by the
-    // range above, decides the nodal values the fade-in below uses).
-    let big_h = hs * stride as f64;
-    let mut n = (i1 - i0) / stride + 1;
-    // The margin above is generous; nodes whose locus lies off the rail have an
-    // infinite gap and only matter as the first such neighbour of an on-rail node.
-    // So drop whole nodes outside the rigorous range and keep one beyond each end.
+    // Scan nodes: the fixed grid restricted to the range of s whose locus can lie
+    // over the rail, plus one node beyond each end (nodes off the rail have an
+    // infinite gap and only matter as the first such neighbour of an on-rail node).
+    let mut k_lo = 0;
+    let mut k_hi = grid.s.len() - 1;
     if f.a.y > 0.2 {
         let (t_lo, t_hi) = on_rail_range(g, grid, f, sigma);
-        let first = ((t_lo - s_lo_node(w0, hs, i0)) / big_h).ceil() - 1.0;
-        let last = ((t_hi - s_lo_node(w0, hs, i0)) / big_h).floor() + 1.0;
-        let first = first.clamp(0.0, (n - 1) as f64) as usize;
-        let last = last.clamp(first as f64, (n - 1) as f64) as usize;
-        n = last - first + 1;
-        i0 += first * stride;
+        if !(t_lo < g.wheel.u1() && t_hi > g.wheel.u0 && t_lo < t_hi) {
+            return 0;
+        }
+        k_lo = grid.s.partition_point(|&s| s <= t_lo).saturating_sub(1);
+        k_hi = grid.s.partition_point(|&s| s < t_hi).min(k_hi);
     }
-    let n = n.min(N);
-    let (phase, k0) = (&grid.phases[i0 % stride], i0 / stride);
-    let s_of = |k: usize| s_lo_node(w0, hs, i0 + k * stride);
+    let n = (k_hi + 1 - k_lo).min(N);
+    let ss = &grid.s[k_lo..k_lo + n];
     let mut gaps = [f64::INFINITY; N];
     let mut slopes = [0.0f64; N];
     let mut scratch = ([0.0f64; SCAN_CHUNK], [0.0f64; SCAN_CHUNK]);
@@ -252,8 +241,8 @@ pub(crate) fn search_on_grid<const N: usize>(
             g,
             f,
             sigma,
-            phase,
-            k0 + k,
+            grid,
+            k_lo + k,
             &mut gaps[k..k + m],
             &mut slopes[k..k + m],
             &mut scratch,
@@ -338,6 +327,7 @@ pub(crate) fn search_on_grid<const N: usize>(
             break;
         }
         let (ga, gb, da, db) = (gaps[k], gaps[k + 1], slopes[k], slopes[k + 1]);
+        let h = ss[k + 1] - ss[k];
         // Cheap pre-test, implied by the two detections below (most cells fail it).
         let sign_change = da <= 0.0 && db > 0.0;
         if !sign_change && !(gb < 5e-4) {
@@ -345,35 +335,40 @@ pub(crate) fn search_on_grid<const N: usize>(
         }
         let mut found: [Option<(f64, f64, f64)>; 2] = [None, None];
         if ga.is_finite() && gb.is_finite() && da <= 0.0 && db > 0.0 {
-            let x = ((gb - ga - db * big_h) / (da - db)).clamp(0.0, big_h);
+            let x = ((gb - ga - db * h) / (da - db)).clamp(0.0, h);
             if !(ga + da * x > 1e-4 && ga.min(gb) > 0.0) {
                 // Newton may leave the cell by half a cell: the coarse slopes come from
                 // blended rail slopes and can put a minimum near a node in the wrong cell.
-                found[0] = Some((
-                    s_of(k) + x,
-                    s_of(k) - 0.5 * big_h,
-                    s_of(k + 1) + 0.5 * big_h,
-                ));
+                // Start at the minimum of the cell's cubic Hermite interpolant (one
+                // root of its derivative turns from − to + in the cell): closer to
+                // the true minimum than the tangents' intersection, so Newton needs
+                // fewer steps.
+                let t = hermite_rising_root(ga, gb, da * h, db * h).unwrap_or(x / h);
+                found[0] = Some((ss[k] + t * h, ss[k] - 0.5 * h, ss[k + 1] + 0.5 * h));
             }
         }
         if k + 2 < n {
             let gc = gaps[k + 2];
             if gb.is_finite() && gb <= ga && gb < gc && gb < 5e-4 {
-                let den = ga - 2.0 * gb + gc;
-                let x = if den > 0.0 && gc.is_finite() && ga.is_finite() {
-                    (0.5 * (ga - gc) / den * big_h).clamp(-big_h, big_h)
+                // Vertex of the parabola through the three nodes (unequal spacing).
+                let (ha, hc) = (h, ss[k + 2] - ss[k + 1]);
+                let q = (ga - gb) / ha + (gc - gb) / hc;
+                let x = if q > 0.0 && gc.is_finite() && ga.is_finite() {
+                    let q = q / (ha + hc);
+                    let p = (gc - gb) / hc - q * hc;
+                    (-0.5 * p / q).clamp(-ha, hc)
                 } else {
                     0.0
                 };
-                let sb = s_of(k + 1);
-                found[1] = Some((sb + x, sb - 1.5 * big_h, sb + 1.5 * big_h));
+                let sb = ss[k + 1];
+                found[1] = Some((sb + x, sb - 1.5 * ha, sb + 1.5 * hc));
             }
         }
         for (start, lo, hi) in found.into_iter().flatten() {
             // A minimum already refined within 0.6 mm of this start is not refined
             // again (the two detections usually flag the same minimum; a distinct one
             // that close to its neighbour has zero weight anyway, see D0).
-            if nc > 0 && (cand[nc - 1].1 - start).abs() < 0.6 * big_h {
+            if nc > 0 && (cand[nc - 1].1 - start).abs() < 0.6 * h {
                 continue;
             }
             let c = refine(start, lo, hi);
@@ -416,7 +411,7 @@ pub(crate) fn search_on_grid<const N: usize>(
     }
     let nc = kept;
     // Effective depth of each minimum: its depth, faded in by its prominence p over
-    // the lower of the two saddles to its neighbouring minima (coarse-node maxima
+    // the lower of the two saddles to its neighbouring minima (the maxima of the gap
     // between them) as min(1, p/P0). A minimum born inside a penetration region
     // thus starts from zero force; neighbours that swap depth order, or regions that
     // merge, hand over continuously (the rule is symmetric). Minima with p ≥ P0 are
@@ -424,50 +419,31 @@ pub(crate) fn search_on_grid<const N: usize>(
     const P0: f64 = 5e-6;
     // A shallow minimum (prominence below ~2·P1) closer than D0 to its saddle may
     // escape both detections above; its weight is zero there and reaches one D1
-    // further, so such a minimum neither appears nor vanishes with force.
+    // further, so such a minimum neither appears nor vanishes with force. (Chosen
+    // for the 1 mm scan; with the 2 mm tread step and the true-maximum saddle the
+    // continuity and reference tests still hold with it.)
     const D0: f64 = 1.2e-3;
     const D1: f64 = 0.5e-3;
     const P1: f64 = 2e-5;
     // Saddle (value, position) between neighbouring minima at s_a < s_b: the highest
-    // coarse node strictly between them, refined to the true maximum by Newton on
-    // g′ = 0 when the nodal value leaves the weight in doubt — continuous in the
-    // pose whichever way the minima were found.
-    let s00 = s_of(0);
+    // scan node strictly between them, or, when that nodal value leaves the weight
+    // in doubt, the true maximum (below) — continuous in the pose whichever way the
+    // minima were found.
     let saddle = |sa: f64, sb: f64, gi: f64| -> (f64, f64) {
-        let j0 = (((sa - s00) / big_h).floor() + 1.0).max(0.0) as usize;
-        let j1 = (((sb - s00) / big_h).ceil()).max(0.0) as usize; // exclusive
+        let j0 = ss.partition_point(|&s| s <= sa);
+        let j1 = ss.partition_point(|&s| s < sb).max(j0); // exclusive
         let (mut best, mut sm) = (f64::NEG_INFINITY, 0.5 * (sa + sb));
-        let (j0, j1) = (j0.min(n), j1.min(n).max(j0.min(n)));
         for (dj, &gv) in gaps[j0..j1].iter().enumerate() {
             if gv > best {
                 best = gv;
-                sm = s_of(j0 + dj);
+                sm = ss[j0 + dj];
             }
         }
         if best - gi >= 2.0 * P1 {
             return (best, sm); // full weight whatever the refinement gives
         }
-        let mut s = sm;
-        for _ in 0..12 {
-            let Some((g1, g2)) = gap_d(g, f, sigma, s) else {
-                break;
-            };
-            let ds = if g2 < 0.0 {
-                -g1 / g2
-            } else {
-                g1.signum() * 0.05 * (sb - sa)
-            };
-            s = (s + ds).clamp(sa, sb);
-            if ds.abs() < 5e-7 {
-                break;
-            }
-        }
-        let v = gap_at(g, f, sigma, s).0;
-        if v.is_finite() && v >= best {
-            (v, s)
-        } else {
-            (best, sm)
-        }
+        // The weight is in doubt: the true maximum.
+        gap_max_between::<N>(g, f, sigma, &ss[j0..j1], sa, sb).unwrap_or((best, sm))
     };
     let mut depth = [0.0f64; MAX_CAND];
     for i in 0..nc {
@@ -540,10 +516,111 @@ pub(crate) fn search_on_grid<const N: usize>(
     count
 }
 
-/// Abscissa of fine wheel node `i` (the one expression every node position uses).
+/// The highest maximum (value, position) of the gap strictly between two minima at
+/// `sa` < `sb`, from the scan nodes `nodes` between them: every local maximum of
+/// the node values is refined to the true one and the highest kept (a switch of
+/// the highest node between two basins then does not move the result). Node values
+/// are taken on the C¹ interpolant the refine uses (the scan blends the rail
+/// linearly and can differ from it by more than two maxima's height difference).
+/// Each refine is bracketed by the neighbouring nodes (the minima themselves,
+/// probed 1 µm inside, at the ends), each pulled back toward the node until g′ has
+/// the sign of a maximum's side, then runs safeguarded Newton on g′ = 0. `None`
+/// when no node value is finite.
+fn gap_max_between<const N: usize>(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    nodes: &[f64],
+    sa: f64,
+    sb: f64,
+) -> Option<(f64, f64)> {
+    let n = nodes.len().min(N);
+    let (pa, pb) = (sa + 1e-6, sb - 1e-6);
+    let mut hv = [f64::NEG_INFINITY; N];
+    for (v, &s) in hv.iter_mut().zip(&nodes[..n]) {
+        *v = gap_at(g, f, sigma, s).0;
+    }
+    let mut top: Option<(f64, f64)> = None;
+    for j in 0..n {
+        let left = j == 0 || hv[j - 1] <= hv[j];
+        let right = j + 1 == n || hv[j + 1] <= hv[j];
+        if !(left && right && hv[j].is_finite()) {
+            continue;
+        }
+        let pull = |mut e: f64, sign: f64| {
+            for _ in 0..10 {
+                if let Some((d, _)) = gap_d(g, f, sigma, e) {
+                    if d * sign > 0.0 {
+                        return Some(e);
+                    }
+                }
+                e = 0.5 * (e + nodes[j]);
+            }
+            None
+        };
+        let lo = pull(if j == 0 { pa } else { nodes[j - 1] }, 1.0);
+        let hi = pull(if j + 1 == n { pb } else { nodes[j + 1] }, -1.0);
+        let mut best = (hv[j], nodes[j]);
+        if let (Some(mut lo), Some(mut hi)) = (lo, hi) {
+            let mut s = nodes[j].clamp(lo, hi);
+            for _ in 0..40 {
+                let Some((g1, g2)) = gap_d(g, f, sigma, s) else {
+                    break;
+                };
+                if g1 > 0.0 {
+                    lo = s;
+                } else {
+                    hi = s;
+                }
+                let newton = if g2 < 0.0 { s - g1 / g2 } else { f64::NAN };
+                let next = if newton > lo && newton < hi {
+                    newton
+                } else {
+                    0.5 * (lo + hi)
+                };
+                let done = (next - s).abs() < 5e-7 || hi - lo < 1e-6;
+                s = next;
+                if done {
+                    break;
+                }
+            }
+            let v = gap_at(g, f, sigma, s).0;
+            if v.is_finite() && v >= best.0 {
+                best = (v, s);
+            }
+        }
+        if top.is_none_or(|t| best.0 > t.0) {
+            top = Some(best);
+        }
+    }
+    top
+}
+
+/// The root t ∈ [0, 1] of the derivative of the cubic Hermite interpolant (end
+/// values `ga`, `gb`, end derivatives per unit t `ma` ≤ 0 < `mb`) where it turns
+/// from negative to positive: the interpolant's minimum in the cell.
 #[inline]
-fn s_lo_node(w0: f64, hs: f64, i: usize) -> f64 {
-    w0 + hs * i as f64
+fn hermite_rising_root(ga: f64, gb: f64, ma: f64, mb: f64) -> Option<f64> {
+    let a = 6.0 * (ga - gb) + 3.0 * (ma + mb);
+    let b = 6.0 * (gb - ga) - 4.0 * ma - 2.0 * mb;
+    let c = ma;
+    if a.abs() < 1e-12 * (b.abs() + c.abs()) {
+        // Linear derivative b·t + c.
+        return (b > 0.0).then(|| (-c / b).clamp(0.0, 1.0));
+    }
+    let disc = b * b - 4.0 * a * c;
+    if !(disc >= 0.0) {
+        return None;
+    }
+    let q = -0.5 * (b + b.signum() * disc.sqrt());
+    if q == 0.0 {
+        return None;
+    }
+    // The derivative 2at + b is positive at the rising root.
+    [q / a, c / q]
+        .into_iter()
+        .find(|&t| (-1e-12..=1.0 + 1e-12).contains(&t) && 2.0 * a * t + b > 0.0)
+        .map(|t| t.clamp(0.0, 1.0))
 }
 
 /// A range of s (m) outside which the locus is certainly off the rail table
@@ -569,16 +646,19 @@ fn on_rail_range(g: &TrackGeometry, t: &ScanTable, f: &PoseFrame, sigma: f64) ->
     )
 }
 
-/// The wheel table at the coarse scan step in structure-of-arrays form, so the
-/// first scan pass reads contiguous memory and vectorises. The scan grid starts at
-/// the first fine node of the pose's s-range, so there is one table per phase:
-/// `phases[p]` holds the fine nodes p, p + stride, p + 2·stride, … .
+/// The scan nodes of the wheel table in structure-of-arrays form, so the first
+/// scan pass reads contiguous memory and vectorises. The nodes are fixed (the same
+/// for every pose; a pose only selects the range over the rail).
 #[derive(Debug, Clone)]
 pub struct ScanTable {
-    /// Fine nodes per scan step.
-    pub stride: usize,
-    /// One table per phase (start node modulo `stride`).
-    pub phases: Vec<ScanPhase>,
+    /// s of each node, m (increasing).
+    pub s: Vec<f64>,
+    /// Wheel radius r, m.
+    pub r: Vec<f64>,
+    /// dr/ds.
+    pub r1: Vec<f64>,
+    /// d²r/ds², 1/m.
+    pub r2: Vec<f64>,
     /// Smallest wheel radius of the table, m.
     pub r_min: f64,
     /// Largest wheel radius, m.
@@ -587,51 +667,30 @@ pub struct ScanTable {
     pub r1_abs_max: f64,
 }
 
-/// The coarse nodes of one phase of a [`ScanTable`].
-#[derive(Debug, Clone, Default)]
-pub struct ScanPhase {
-    /// s of each node, m.
-    pub s: Vec<f64>,
-    /// Wheel radius r, m.
-    pub r: Vec<f64>,
-    /// dr/ds.
-    pub r1: Vec<f64>,
-    /// d²r/ds², 1/m.
-    pub r2: Vec<f64>,
-}
-
 impl ScanTable {
-    /// Every `stride`-th node of the wheel table, for each of the `stride` phases.
-    pub fn new(wheel: &Sampled, stride: usize) -> ScanTable {
-        let phases = (0..stride)
-            .map(|p| {
-                let idx: Vec<usize> = (p..wheel.nodes.len()).step_by(stride).collect();
-                ScanPhase {
-                    // Same expression as the search's node abscissa (bit-identical).
-                    s: idx
-                        .iter()
-                        .map(|&i| s_lo_node(wheel.u0, wheel.h, i))
-                        .collect(),
-                    r: idx.iter().map(|&i| wheel.nodes[i][0]).collect(),
-                    r1: idx.iter().map(|&i| wheel.nodes[i][1]).collect(),
-                    r2: idx.iter().map(|&i| wheel.nodes[i][2]).collect(),
-                }
-            })
-            .collect();
-        let r_min = wheel
-            .nodes
-            .iter()
-            .map(|w| w[0])
-            .fold(f64::INFINITY, f64::min);
-        let r_max = wheel
-            .nodes
-            .iter()
-            .map(|w| w[0])
-            .fold(f64::NEG_INFINITY, f64::max);
-        let r1_abs_max = wheel.nodes.iter().map(|w| w[1].abs()).fold(0.0, f64::max);
+    /// Wheel-table nodes from the first one, `step_flange` apart below
+    /// `tread_from` and `step_tread` apart from there on (each rounded to whole
+    /// table steps, at least one), and the last node.
+    pub fn new(wheel: &Sampled, step_flange: f64, step_tread: f64, tread_from: f64) -> ScanTable {
+        let nodes = &wheel.nodes;
+        let stride = |step: f64| ((step / wheel.h).round() as usize).max(1);
+        let (sf, st) = (stride(step_flange), stride(step_tread));
+        let s_of = |i: usize| wheel.u0 + wheel.h * i as f64;
+        let mut idx = vec![0];
+        let mut i = 0;
+        while i + 1 < nodes.len() {
+            i = (i + if s_of(i) < tread_from { sf } else { st }).min(nodes.len() - 1);
+            idx.push(i);
+        }
+        let col = |c: usize| idx.iter().map(|&i| nodes[i][c]).collect::<Vec<f64>>();
+        let r_min = nodes.iter().map(|w| w[0]).fold(f64::INFINITY, f64::min);
+        let r_max = nodes.iter().map(|w| w[0]).fold(f64::NEG_INFINITY, f64::max);
+        let r1_abs_max = nodes.iter().map(|w| w[1].abs()).fold(0.0, f64::max);
         ScanTable {
-            stride,
-            phases,
+            s: idx.iter().map(|&i| s_of(i)).collect(),
+            r: col(0),
+            r1: col(1),
+            r2: col(2),
             r_min,
             r_max,
             r1_abs_max,
@@ -654,7 +713,7 @@ fn scan(
     g: &TrackGeometry,
     f: &PoseFrame,
     sigma: f64,
-    t: &ScanPhase,
+    t: &ScanTable,
     k0: usize,
     gaps: &mut [f64],
     slopes: &mut [f64],

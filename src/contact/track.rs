@@ -13,7 +13,7 @@
 //! right side, so ℓ grows from the track centre toward each field side.
 
 use super::creep::CreepLawKind;
-use super::geometry::{ScanTable, SCAN_STRIDE};
+use super::geometry::{ScanTable, SCAN_STEP_FLANGE, SCAN_STEP_TREAD, SCAN_TREAD_FROM};
 use super::loader::load_profile;
 use super::profile::{builtin, Profile, ProfileKind};
 use super::sampled::{graph_run, Sampled};
@@ -167,8 +167,8 @@ pub struct TrackGeometry {
     /// Wheel radius r(s) (m) over the profile lateral coordinate s (m, from the
     /// taping line, positive toward the field side), with dr/ds, d²r/ds².
     pub wheel: Sampled,
-    /// The wheel table at the contact search's coarse scan step (every
-    /// [`SCAN_STRIDE`]-th node of `wheel`, 1 mm) in structure-of-arrays form.
+    /// The contact search's scan nodes (see [`SCAN_STEP_TREAD`]) in
+    /// structure-of-arrays form.
     pub wheel_scan: ScanTable,
     /// Rail top height z(ℓ) in the track frame (m) over side-local lateral ℓ (m).
     pub rail: Sampled,
@@ -326,7 +326,8 @@ impl TrackGeometry {
         let ys: Vec<f64> = run.iter().map(|p| (p[1] - ztop) * 1e-3).collect();
         let rail_t = Sampled::from_spline(&xs, &ys, RAIL_STEP);
 
-        let wheel_scan = ScanTable::new(&wheel_t, SCAN_STRIDE);
+        let wheel_scan =
+            ScanTable::new(&wheel_t, SCAN_STEP_FLANGE, SCAN_STEP_TREAD, SCAN_TREAD_FROM);
         Ok(TrackGeometry {
             wheel_scan,
             wheel: wheel_t,

@@ -1,7 +1,7 @@
-//! The production search (1 mm scan over the per-phase structure-of-arrays table,
+//! The production search (scan nodes 1 mm apart on the flange, 2 mm on the tread,
 //! on-rail node range) against a brute-force reference: the same detection, refine
-//! and fade-in on a scan ten times finer (every 0.1 mm node of the wheel table, the
-//! whole profile, no range trimming).
+//! and fade-in on a scan 10–20 times finer (every 0.1 mm node of the wheel table,
+//! the whole profile, no range trimming).
 
 use super::*;
 use crate::contact::WheelRailModel;
@@ -94,21 +94,24 @@ fn pose(g: &TrackGeometry, rng: &mut Rng, kind: Kind) -> (Vector3<f64>, f64, f64
 /// Contract: over 2100 seeded poses (300 each: centred, flange contact, two-point
 /// contact, large yaw 20–30 mrad, roll ±5 mrad, lifted 100–500 mm, dropped beside
 /// the rail), the production search returns the patches of the 0.1 mm brute-force
-/// reference scan with the same refine: the same count; per patch the vertical gap
+/// reference scan with the same refine: the same patches (paired by profile
+/// abscissa within 2 µm; one that only one scan reports must have a fade-in weight
+/// below 0.01, seen: none); per patch the vertical gap
 /// at the refined minimum within 1e-9 m and the profile abscissa within 2 µm (the
 /// Newton refine stops at 0.5 µm steps); quantities first order in s within what
 /// that allows at the gauge corner (angle and normal 5e-4, radius 5 µm, curvature A
 /// 1e-5 and B 1e-3 relative); penetration within 1e-9 m + 1e-5 relative. The
-/// fade-in weight of a secondary minimum uses each scan's own nodal saddle values,
-/// so where it is partial the two scans may differ: by less than 0.1 (seen: 0.06);
-/// where it is full in both, penetrations agree as above. Lifted and
+/// fade-in weight of a secondary minimum uses each scan's own saddle (the true
+/// maximum between the minima where the weight is in doubt), so where it is partial
+/// the two scans may differ slightly: by less than 0.01 (seen: below 5e-4); where
+/// it is full in both, penetrations agree as above. Lifted and
 /// beside-the-rail poses give no patch; every in-contact class yields patches and
 /// two-patch (tread + flange or two tread) results occur.
 #[test]
 fn fast_search_matches_fine_reference_scan() {
     let model = WheelRailModel::standard();
     let g = &model.geometry;
-    let fine = ScanTable::new(&g.wheel, 1);
+    let fine = ScanTable::new(&g.wheel, 0.0, 0.0, 0.0);
     let mut rng = Rng::new(20261213);
     let (mut a, mut b) = (
         [GeomPatch::default(); MAX_PATCHES],
@@ -124,7 +127,7 @@ fn fast_search_matches_fine_reference_scan() {
         Kind::Beside,
     ];
     let mut two_patch = 0;
-    let (mut partial, mut max_dw) = (0, 0.0f64);
+    let (mut partial, mut unpaired, mut max_dw) = (0, 0, 0.0f64);
     for kind in kinds {
         let mut patches = 0;
         for _ in 0..300 {
@@ -139,9 +142,30 @@ fn fast_search_matches_fine_reference_scan() {
                     &a[..n],
                     &b[..m]
                 );
-                assert_eq!(n, m, "patch count, {ctx}");
-                for (p, r) in a[..n].iter().zip(&b[..m]) {
-                    assert!((p.s_wheel - r.s_wheel).abs() < 2e-6, "s, {ctx}");
+                // Patches pair up by their profile abscissa; one that only one scan
+                // reports must be barely faded in (weight below 0.01, see above).
+                let weight = |p: &GeomPatch| {
+                    p.penetration / (-(p.wheel_point.z - p.rail_point.z) * p.normal.z)
+                };
+                let pair = |p: &GeomPatch, other: &[GeomPatch]| {
+                    other
+                        .iter()
+                        .find(|r| (p.s_wheel - r.s_wheel).abs() < 2e-6)
+                        .copied()
+                };
+                for (mine, other) in [(&a[..n], &b[..m]), (&b[..m], &a[..n])] {
+                    for p in mine {
+                        if pair(p, other).is_none() {
+                            let w = weight(p);
+                            assert!(w < 0.01, "unpaired patch of weight {w}, {ctx}");
+                            unpaired += 1;
+                            max_dw = max_dw.max(w);
+                        }
+                    }
+                }
+                for p in &a[..n] {
+                    let Some(r) = pair(p, &b[..m]) else { continue };
+                    let r = &r;
                     // The refined minimum itself (vertical gap at the contact point).
                     let (gp, gr) = (
                         p.wheel_point.z - p.rail_point.z,
@@ -149,10 +173,7 @@ fn fast_search_matches_fine_reference_scan() {
                     );
                     assert!((gp - gr).abs() < 1e-9, "gap at the minimum, {ctx}");
                     // Fade-in weight = penetration / (−gap·cos γ).
-                    let (wp, wr) = (
-                        p.penetration / (-gp * p.normal.z),
-                        r.penetration / (-gr * r.normal.z),
-                    );
+                    let (wp, wr) = (weight(p), weight(r));
                     if (wp - wr).abs() > 1e-9 {
                         partial += 1;
                         max_dw = max_dw.max((wp - wr).abs());
@@ -185,7 +206,10 @@ fn fast_search_matches_fine_reference_scan() {
             _ => assert!(patches > 300, "{kind:?}: only {patches} patches"),
         }
     }
-    println!("{partial} patches with a different fade-in weight, largest difference {max_dw:.3}");
-    assert!(max_dw < 0.1, "fade-in weights differ by {max_dw}");
+    println!(
+        "{partial} patches with a different fade-in weight, {unpaired} in one scan only, \
+         largest difference {max_dw:.3}"
+    );
+    assert!(max_dw < 0.01, "fade-in weights differ by {max_dw}");
     assert!(two_patch > 50, "two-patch results: {two_patch}");
 }
