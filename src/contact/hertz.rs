@@ -177,8 +177,10 @@ impl Hertz {
         // δ = 3K·N^(2/3) / (2π E* α)  ⇒  N = (2π E* α δ / (3K))^(3/2)
         let c = 2.0 * PI * self.e_star * alpha / (3.0 * sh.k);
         let cd = c * delta;
-        let n = cd * cd.sqrt();
-        let major = alpha * n.cbrt();
+        let sqrt_cd = cd.sqrt();
+        let n = cd * sqrt_cd;
+        // N^(1/3) = (cδ)^(1/2): the square root already formed, not a cube root.
+        let major = alpha * sqrt_cd;
         let minor = sh.g * major;
         let (a, b) = if x_major {
             (major, minor)
@@ -191,7 +193,7 @@ impl Hertz {
             a,
             b,
             p0: 3.0 * n / (2.0 * PI * a * b),
-            stiffness: 1.5 * c * cd.sqrt(),
+            stiffness: 1.5 * c * sqrt_cd,
         }
     }
 
