@@ -11,11 +11,12 @@
 //! any yaw, roll and lift, and the 3-D problem becomes a 2-D one in the y–z plane.
 //!
 //! Along the locus the vertical gap g(s) = p_z − z_rail(σ p_y) and its slope are
-//! scanned on fixed wheel nodes, 1 mm apart on the flange and its root and 2 mm on
-//! the tread (where the gap is smooth); every local minimum (found both from slope
-//! sign changes and from node values, so narrow basins are not lost) is refined by a
-//! safeguarded Newton iteration on g′(s) = 0, where wheel and rail slopes agree,
-//! started at the minimum of the cell's cubic Hermite interpolant; each penetrating
+//! scanned on wheel nodes fixed by the profile, 1 mm apart on the flange and its
+//! root and 2 mm where the profile is flat (the tread, where the gap is smooth);
+//! every local minimum (found both from slope sign changes and from node values, so
+//! narrow basins are not lost) is refined by a safeguarded Newton iteration on
+//! g′(s) = 0, where wheel and rail slopes agree, started at the minimum of the
+//! cell's cubic Hermite interpolant; each penetrating
 //! minimum is a Hertz patch (multi-Hertzian contact: tread and flange, two-point
 //! contact) with normal approach δ = −g·cos γ (γ the contact angle). A secondary
 //! minimum is faded in by its prominence over the saddle to its neighbour (first
@@ -126,15 +127,17 @@ fn locus(f: &PoseFrame, sigma: f64, d: f64, s: f64, r: f64, r1: f64) -> LocusPoi
 }
 
 /// Scan steps in s, m: the scan reads [`TrackGeometry::wheel_scan`], wheel-table
-/// nodes 1 mm apart on the flange and its root (s below [`SCAN_TREAD_FROM`], where
-/// the profile is steep or strongly curved and contact basins are narrow) and 2 mm
-/// apart on the tread.
-pub const SCAN_STEP_FLANGE: f64 = 1e-3;
-/// Scan step on the tread, m.
-pub const SCAN_STEP_TREAD: f64 = 2e-3;
-/// Profile abscissa from which the tread step applies, m (S1002: the flange root's
-/// curvature has fallen below 20 /m there).
-pub const SCAN_TREAD_FROM: f64 = -25e-3;
+/// nodes 2 mm apart where the profile is flat (the tread: every node of the step
+/// within [`SCAN_FLAT_SLOPE`] and [`SCAN_FLAT_CURVATURE`]) and 1 mm apart elsewhere
+/// (the flange and its root, where contact basins are narrow in s).
+pub const SCAN_STEP_FINE: f64 = 1e-3;
+/// Scan step on the flat part of the profile, m.
+pub const SCAN_STEP_FLAT: f64 = 2e-3;
+/// Largest |dr/ds| of a flat step (S1002: reached on the flange root at s ≈ −27 mm).
+pub const SCAN_FLAT_SLOPE: f64 = 0.3;
+/// Largest |d²r/ds²| of a flat step, 1/m (S1002: the flange root's curvature falls
+/// below it at s ≈ −25 mm; the tread stays within ±6 /m).
+pub const SCAN_FLAT_CURVATURE: f64 = 20.0;
 const MAX_NODES: usize = 160;
 
 /// Vertical gap along the locus at `s` (+∞ off the wheel or the rail) and the point.
@@ -251,7 +254,7 @@ pub(crate) fn search_on_grid<const N: usize>(
     }
 
     // Candidates, found two ways so that a minimum is lost only when both fail:
-    // (a) every 1 mm cell [k, k+1] across which the gap slope turns from ≤ 0 to > 0
+    // (a) every scan cell [k, k+1] across which the gap slope turns from ≤ 0 to > 0
     //     (also a minimum whose basin is narrower than the cell), kept when the
     //     tangent lines' intersection (a lower bound of a convex gap over the cell)
     //     comes within 0.1 mm of contact; (b) every node lower than both neighbours
@@ -668,18 +671,31 @@ pub struct ScanTable {
 }
 
 impl ScanTable {
-    /// Wheel-table nodes from the first one, `step_flange` apart below
-    /// `tread_from` and `step_tread` apart from there on (each rounded to whole
-    /// table steps, at least one), and the last node.
-    pub fn new(wheel: &Sampled, step_flange: f64, step_tread: f64, tread_from: f64) -> ScanTable {
+    /// Wheel-table nodes from the first to the last: from each node the next is
+    /// `step_flat` further when every table node of that step has |r′| ≤
+    /// `flat_slope` and |r″| ≤ `flat_curvature`, else `step` further (steps rounded
+    /// to whole table steps, at least one). Fixed by the profile alone, so the same
+    /// for every pose; `step = step_flat = 0` keeps every node.
+    pub fn new(
+        wheel: &Sampled,
+        step: f64,
+        step_flat: f64,
+        flat_slope: f64,
+        flat_curvature: f64,
+    ) -> ScanTable {
         let nodes = &wheel.nodes;
         let stride = |step: f64| ((step / wheel.h).round() as usize).max(1);
-        let (sf, st) = (stride(step_flange), stride(step_tread));
+        let (sf, st) = (stride(step), stride(step_flat));
         let s_of = |i: usize| wheel.u0 + wheel.h * i as f64;
+        let last = nodes.len() - 1;
         let mut idx = vec![0];
         let mut i = 0;
-        while i + 1 < nodes.len() {
-            i = (i + if s_of(i) < tread_from { sf } else { st }).min(nodes.len() - 1);
+        while i < last {
+            let flat_end = (i + st).min(last);
+            let flat = nodes[i..=flat_end]
+                .iter()
+                .all(|w| w[1].abs() <= flat_slope && w[2].abs() <= flat_curvature);
+            i = if flat { flat_end } else { (i + sf).min(last) };
             idx.push(i);
         }
         let col = |c: usize| idx.iter().map(|&i| nodes[i][c]).collect::<Vec<f64>>();

@@ -111,7 +111,7 @@ fn pose(g: &TrackGeometry, rng: &mut Rng, kind: Kind) -> (Vector3<f64>, f64, f64
 fn fast_search_matches_fine_reference_scan() {
     let model = WheelRailModel::standard();
     let g = &model.geometry;
-    let fine = ScanTable::new(&g.wheel, 0.0, 0.0, 0.0);
+    let fine = ScanTable::new(&g.wheel, 0.0, 0.0, 0.0, 0.0);
     let mut rng = Rng::new(20261213);
     let (mut a, mut b) = (
         [GeomPatch::default(); MAX_PATCHES],
@@ -212,4 +212,38 @@ fn fast_search_matches_fine_reference_scan() {
     );
     assert!(max_dw < 0.01, "fade-in weights differ by {max_dw}");
     assert!(two_patch > 50, "two-patch results: {two_patch}");
+}
+
+/// Contract: the production scan nodes of S1002 start and end at the table's ends
+/// and step 2 mm only where every table node of the step is flat (|r′| ≤ 0.3,
+/// |r″| ≤ 20 /m), else 1 mm (the last step may be shorter). On S1002 that puts
+/// the whole flange and its root (s < −26 mm, curvature above 20 /m) on the 1 mm
+/// step and the tread from −25 mm to the field side on the 2 mm step.
+#[test]
+fn scan_nodes_are_fine_on_the_flange_and_coarse_on_the_tread() {
+    let model = WheelRailModel::standard();
+    let g = &model.geometry;
+    let (t, w) = (&g.wheel_scan, &g.wheel);
+    assert_eq!(t.s[0], w.u0);
+    assert!((t.s[t.s.len() - 1] - w.u1()).abs() < 1e-12);
+    for k in 0..t.s.len() - 1 {
+        let (a, b) = (t.s[k], t.s[k + 1]);
+        let step = b - a;
+        let i0 = ((a - w.u0) / w.h).round() as usize;
+        let i1 = ((b - w.u0) / w.h).round() as usize;
+        let flat = w.nodes[i0..=i1]
+            .iter()
+            .all(|n| n[1].abs() <= 0.3 && n[2].abs() <= 20.0);
+        if (step - 2e-3).abs() < 1e-9 {
+            assert!(flat, "2 mm step at s = {a} over a non-flat part");
+        } else if k + 2 < t.s.len() {
+            assert!((step - 1e-3).abs() < 1e-9, "step {step} at s = {a}");
+        }
+        if b < -26e-3 {
+            assert!((step - 1e-3).abs() < 1e-9, "flange step {step} at s = {a}");
+        }
+        if a > -25e-3 && k + 2 < t.s.len() {
+            assert!((step - 2e-3).abs() < 1e-9, "tread step {step} at s = {a}");
+        }
+    }
 }
