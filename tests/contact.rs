@@ -627,3 +627,70 @@ fn hertz_stiffness_estimate_is_consistent() {
     let k100 = model.hertz_stiffness_estimate(100e3);
     assert!((k100 / k / (100.0f64 / 80.0).cbrt() - 1.0).abs() < 0.02);
 }
+
+/// Contract: as `contact_force_continuous_in_pose`, under a 20 mrad yaw (the angle
+/// of attack of the flange-climb test) and into flange contact: the wheelset at the
+/// height of its 80 kN equilibrium at 6 mm, lateral 3…9 mm sampled every 2 µm
+/// (at fixed height the flange then penetrates up to ~1.7 mm, ~5 MN); every
+/// interval where a wheel's resultant changes by more than 200 N is bisected to
+/// 1 nm, where the change must be below 200 N + 10⁻⁴ of the resultant. (Seen: at
+/// most 242 N, at 5.2 MN of flange force, where the refined contact point steps by
+/// 0.05 µm; the search before the true-maximum saddle jumped by 15 kN at 6.33 mm.)
+#[test]
+fn contact_force_continuous_in_pose_under_yaw() {
+    let model = WheelRailModel::standard();
+    let yaw = 20e-3;
+    let e = solve(
+        &model,
+        &QuasiStaticInput {
+            lateral: 6e-3,
+            yaw,
+            load: 80e3,
+            speed: 0.0,
+            spin: 0.0,
+        },
+    )
+    .unwrap();
+    let z = e.z;
+    let mut out = WheelsetContact::default();
+    let mut at = |y: f64| {
+        // Lateral positive toward the right rail is −y (as in the quasi-static query).
+        let mut k = e.kinematics;
+        k.position = Vector3::new(0.0, -y, z);
+        model.evaluate(&k, &mut out);
+        [out.wheels[0].force, out.wheels[1].force]
+    };
+    let h = 2e-6;
+    let mut prev = at(3e-3);
+    let mut bisected = 0;
+    for i in 1..=3000 {
+        let y1 = 3e-3 + h * i as f64;
+        let cur = at(y1);
+        for k in 0..2 {
+            if (cur[k] - prev[k]).amax() <= 200.0 {
+                continue;
+            }
+            bisected += 1;
+            let (mut a, mut b) = (y1 - h, y1);
+            let (mut fa, mut fb) = (prev[k], cur[k]);
+            while b - a > 1e-9 {
+                let m = 0.5 * (a + b);
+                let fm = at(m)[k];
+                if (fm - fa).amax() > (fb - fm).amax() {
+                    (b, fb) = (m, fm);
+                } else {
+                    (a, fa) = (m, fm);
+                }
+            }
+            let d = (fb - fa).amax();
+            let tol = 200.0 + 1e-4 * fa.norm();
+            assert!(
+                d < tol,
+                "jump of {d:.0} N (allowed {tol:.0}) at y = {:.6} mm, wheel {k}",
+                a * 1e3
+            );
+        }
+        prev = cur;
+    }
+    println!("{bisected} steep intervals bisected");
+}
