@@ -555,7 +555,7 @@ fn contact_force_continuous_in_pose() {
     .unwrap();
     let z = e.z;
     let mut out = WheelsetContact::default();
-    let mut at = |y: f64| {
+    let at = |y: f64| {
         model.evaluate(
             &kin(
                 Vector3::new(0.0, y, z),
@@ -568,11 +568,26 @@ fn contact_force_continuous_in_pose() {
         );
         [out.wheels[0].force, out.wheels[1].force]
     };
+    let bisected = assert_continuous_in_lateral(at, -6e-3, 6000, |_| 200.0);
+    println!("{bisected} steep intervals bisected");
+}
+
+/// Samples `at` (both wheels' resultants at lateral y) from `y0` in `steps` steps
+/// of 2 µm; every interval where a wheel's resultant changes by more than 200 N is
+/// bisected down to 1 nm, where the change must be below `tol` of the resultant at
+/// the interval's left end (a jump does not shrink with the step). Returns how many
+/// intervals were bisected.
+fn assert_continuous_in_lateral(
+    mut at: impl FnMut(f64) -> [Vector3<f64>; 2],
+    y0: f64,
+    steps: usize,
+    tol: impl Fn(&Vector3<f64>) -> f64,
+) -> usize {
     let h = 2e-6;
-    let mut prev = at(-6e-3);
+    let mut prev = at(y0);
     let mut bisected = 0;
-    for i in 1..=6000 {
-        let y1 = -6e-3 + h * i as f64;
+    for i in 1..=steps {
+        let y1 = y0 + h * i as f64;
         let cur = at(y1);
         for k in 0..2 {
             if (cur[k] - prev[k]).amax() <= 200.0 {
@@ -590,16 +605,16 @@ fn contact_force_continuous_in_pose() {
                     (a, fa) = (m, fm);
                 }
             }
-            let d = (fb - fa).amax();
+            let (d, allowed) = ((fb - fa).amax(), tol(&fa));
             assert!(
-                d < 200.0,
-                "jump of {d:.0} N at y = {:.6} mm, wheel {k}",
+                d < allowed,
+                "jump of {d:.0} N (allowed {allowed:.0}) at y = {:.6} mm, wheel {k}",
                 a * 1e3
             );
         }
         prev = cur;
     }
-    println!("{bisected} steep intervals bisected");
+    bisected
 }
 
 /// Contract: the set-up stiffness estimate is Hertz's dN/dδ = 1.5·N/δ at the
@@ -653,44 +668,13 @@ fn contact_force_continuous_in_pose_under_yaw() {
     .unwrap();
     let z = e.z;
     let mut out = WheelsetContact::default();
-    let mut at = |y: f64| {
+    let at = |y: f64| {
         // Lateral positive toward the right rail is −y (as in the quasi-static query).
         let mut k = e.kinematics;
         k.position = Vector3::new(0.0, -y, z);
         model.evaluate(&k, &mut out);
         [out.wheels[0].force, out.wheels[1].force]
     };
-    let h = 2e-6;
-    let mut prev = at(3e-3);
-    let mut bisected = 0;
-    for i in 1..=3000 {
-        let y1 = 3e-3 + h * i as f64;
-        let cur = at(y1);
-        for k in 0..2 {
-            if (cur[k] - prev[k]).amax() <= 200.0 {
-                continue;
-            }
-            bisected += 1;
-            let (mut a, mut b) = (y1 - h, y1);
-            let (mut fa, mut fb) = (prev[k], cur[k]);
-            while b - a > 1e-9 {
-                let m = 0.5 * (a + b);
-                let fm = at(m)[k];
-                if (fm - fa).amax() > (fb - fm).amax() {
-                    (b, fb) = (m, fm);
-                } else {
-                    (a, fa) = (m, fm);
-                }
-            }
-            let d = (fb - fa).amax();
-            let tol = 200.0 + 1e-4 * fa.norm();
-            assert!(
-                d < tol,
-                "jump of {d:.0} N (allowed {tol:.0}) at y = {:.6} mm, wheel {k}",
-                a * 1e3
-            );
-        }
-        prev = cur;
-    }
+    let bisected = assert_continuous_in_lateral(at, 3e-3, 3000, |f| 200.0 + 1e-4 * f.norm());
     println!("{bisected} steep intervals bisected");
 }

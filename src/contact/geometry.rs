@@ -269,20 +269,7 @@ pub(crate) fn search_on_grid<const N: usize>(
     // is found from its own cell.
     let refine = |start: f64, lo: f64, hi: f64| {
         let none = (f64::INFINITY, start, f.c, [0.0; 3], [0.0; 3]);
-        // Pull a bracket end back toward `to` while it lies off the rail (or wheel)
-        // or beyond a neighbouring maximum (wrong slope sign): a narrow basin still
-        // gets a valid bracket.
-        let end = |mut e: f64, sign: f64, to: f64| {
-            for _ in 0..10 {
-                if let Some(v) = gap_d(g, f, sigma, e) {
-                    if v.0 * sign > 0.0 {
-                        return Some(e);
-                    }
-                }
-                e = 0.5 * (e + to);
-            }
-            None
-        };
+        let end = |e: f64, sign: f64, to: f64| bracket_end(g, f, sigma, e, to, sign);
         // The ends are checked only when a bisection step needs them: Newton from a
         // good start usually converges inside the nominal bracket, and every iterate
         // is itself a checked end (g′ < 0 on the left, ≥ 0 on the right).
@@ -519,6 +506,30 @@ pub(crate) fn search_on_grid<const N: usize>(
     count
 }
 
+/// A bracket end for a Newton refine on g′ = 0: `e`, pulled back toward `to` by
+/// halving (at most 10 times) while it lies off the rail (or wheel) or g′(e) lacks
+/// the sign `sign` (beyond a neighbouring extremum), so a narrow basin still gets a
+/// valid bracket; `None` when no such point is found.
+#[inline]
+fn bracket_end(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    mut e: f64,
+    to: f64,
+    sign: f64,
+) -> Option<f64> {
+    for _ in 0..10 {
+        if let Some((d, _)) = gap_d(g, f, sigma, e) {
+            if d * sign > 0.0 {
+                return Some(e);
+            }
+        }
+        e = 0.5 * (e + to);
+    }
+    None
+}
+
 /// The highest maximum (value, position) of the gap strictly between two minima at
 /// `sa` < `sb`, from the scan nodes `nodes` between them: every local maximum of
 /// the node values is refined to the true one and the highest kept (a switch of
@@ -550,17 +561,7 @@ fn gap_max_between<const N: usize>(
         if !(left && right && hv[j].is_finite()) {
             continue;
         }
-        let pull = |mut e: f64, sign: f64| {
-            for _ in 0..10 {
-                if let Some((d, _)) = gap_d(g, f, sigma, e) {
-                    if d * sign > 0.0 {
-                        return Some(e);
-                    }
-                }
-                e = 0.5 * (e + nodes[j]);
-            }
-            None
-        };
+        let pull = |e: f64, sign: f64| bracket_end(g, f, sigma, e, nodes[j], sign);
         let lo = pull(if j == 0 { pa } else { nodes[j - 1] }, 1.0);
         let hi = pull(if j + 1 == n { pb } else { nodes[j + 1] }, -1.0);
         let mut best = (hv[j], nodes[j]);
