@@ -46,6 +46,55 @@ fn masses(sc: &Scenario) -> (f64, f64) {
     (m_t, sc.model.bodies[sc.obstacle].mass)
 }
 
+/// Contract: at t = 0 no nose sample is inside the obstacle's box, and the
+/// nearest one, moving along +x, meets the box after exactly
+/// `obstacle.approach_gap_m` (0°, 20°, 45°). The gap is found here by the slab
+/// method on the box in its own frame, not by the placement's ray cast.
+#[test]
+fn the_obstacle_starts_the_approach_gap_ahead_of_the_nose() {
+    let sc = scenario();
+    let forces = CollisionForces::new(sc);
+    for angle in [0.0, 20.0, 45.0] {
+        let s = derail::collision::run::initial_state(sc, &forces, angle, 110.0).unwrap();
+        let (head, obs) = (&s.bodies[sc.head], &s.bodies[sc.obstacle]);
+        let centre = obs.r + obs.q * sc.obstacle_box.centre;
+        let half = sc.obstacle_box.half;
+        let d = obs.q.inverse() * nalgebra::Vector3::x();
+        let mut gap = f64::INFINITY;
+        for n in &forces.nose.samples {
+            let l = obs.q.inverse() * (head.r + head.q * n.p - centre);
+            let inside = (0..3).all(|a| l[a].abs() < half[a] - 1e-9);
+            assert!(
+                !inside,
+                "{angle}°: nose sample {:?} starts inside the obstacle",
+                n.p
+            );
+            // Slab method: the ray l + t·d enters the box at max of the
+            // per-axis entry times, if that is before the least exit time.
+            let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
+            for a in 0..3 {
+                if d[a].abs() < 1e-12 {
+                    if l[a].abs() > half[a] {
+                        t0 = f64::INFINITY;
+                    }
+                    continue;
+                }
+                let (ta, tb) = ((-half[a] - l[a]) / d[a], (half[a] - l[a]) / d[a]);
+                t0 = t0.max(ta.min(tb));
+                t1 = t1.min(ta.max(tb));
+            }
+            if t0 <= t1 && t0 >= 0.0 {
+                gap = gap.min(t0);
+            }
+        }
+        assert!(
+            (gap - sc.approach_gap).abs() < 1e-9,
+            "{angle}°: nearest nose sample {gap} m from the obstacle, expected {}",
+            sc.approach_gap
+        );
+    }
+}
+
 /// Contract: through the impact (0° and 30° at 110 km/h, 0.6 s) the energy ledger
 /// — kinetic + gravitational + elastic + everything dissipated or absorbed —
 /// stays within 1 % of the initial kinetic energy; the front end, the obstacle

@@ -335,12 +335,15 @@ fn a_dug_in_nose_is_held_by_its_pocket_walls() {
 }
 
 /// Contract (series law, the weaker side crushes): a flat plate on a 1.0 MN
-/// rigid-plastic absorber pushed into the obstacle: while the obstacle's
-/// resistance F(x) is below 1 MN the obstacle crushes and the absorber holds;
-/// beyond, the absorber crushes at exactly 1 MN and the obstacle holds (its
-/// crush stops at F⁻¹(1 MN) = 0.156 m). The absorber energy is 1 MN × its
-/// stroke, the obstacle's the area under F to its crush, and together they are
-/// the work done (within 0.1 %).
+/// rigid-plastic absorber pushed into the obstacle at 1 m/s: while the
+/// obstacle's resistance F(x) is below 1 MN the obstacle crushes and the
+/// absorber holds; beyond, the absorber crushes at exactly 1 MN (never more)
+/// and the obstacle holds, its crush stopping at F⁻¹(1 MN) = 0.156 m up to the
+/// regularisation's creep: while the absorber flows the obstacle still crushes
+/// at v_reg·F_a/F ≈ F_a·reg_s_per_kg = 5 mm/s, 2.2 mm over the 0.44 s of
+/// absorber stroke (within 1 mm). The absorber energy is 1 MN × its stroke, the
+/// obstacle's the area under F to its actual crush (within 1 %), and together
+/// they are the work done (within 0.1 %).
 #[test]
 fn the_weaker_side_crushes() {
     let mut d = Drive::new(
@@ -365,13 +368,18 @@ fn the_weaker_side_crushes() {
         );
     }
     let x_o = 1.0e6 / 4.5e6 * 0.7;
+    let creep = 1.0e6 * params(0.0).reg_s_per_kg * (0.6 - x_o) / v;
+    let x_c = d.field.max_depth();
     assert!(
-        (d.field.max_depth() - x_o).abs() < 2e-3,
-        "obstacle crush {} vs {x_o}",
-        d.field.max_depth()
+        (x_c - (x_o + creep)).abs() < 1e-3,
+        "obstacle crush {x_c} vs {x_o} + creep {creep}"
     );
-    assert!((obstacle_energy - 0.5 * 1.0e6 * x_o).abs() < 0.01 * 0.5 * 1.0e6 * x_o);
-    let stroke = 0.6 - x_o;
+    let area = 0.5 * 4.5e6 / 0.7 * x_c * x_c;
+    assert!(
+        (obstacle_energy - area).abs() < 0.01 * area,
+        "{obstacle_energy} vs {area}"
+    );
+    let stroke = 0.6 - x_c;
     assert!(
         (d.absorber - stroke).abs() < 2e-3,
         "absorber {} vs {stroke}",
@@ -403,4 +411,117 @@ fn symmetric_impact_has_no_lateral_force_or_yaw_moment() {
         assert!(d.out.torque_on_train.z.abs() <= 1e-9 * f.x.abs() * 13.0);
     }
     assert!(d.work > 1e5);
+}
+
+/// Contract (the front end gives way only along x): a nose with a flat front
+/// and sheer sides, embedded 0.3 m in the face and moving forward at 1 m/s and
+/// sideways at 0.5 m/s. Its region's absorber (0.2 MN) is far weaker than the
+/// front's resistance, so it flows, and the front pushes with exactly its
+/// 0.2 MN; but receding along x does not relieve the side moving into the
+/// material, so the side keeps its full local resistance: the lateral force is
+/// the same as with an absorber that holds (within 0.5 %). The normal forces'
+/// work is booked exactly, to the obstacle and the absorber.
+#[test]
+fn an_absorber_does_not_relieve_a_sideways_push() {
+    let plan = vec![[0.0, 0.0], [0.6, 0.0], [0.61, 1.5]];
+    let side = vec![[0.0, 0.0], [4.2, 0.0]];
+    let weak = nose(
+        side.clone(),
+        plan.clone(),
+        Some(vec![[0.0, 2.0e5], [2.0, 2.0e5]]),
+    );
+    let strong = nose(side, plan, Some(vec![[0.0, 1.0e12], [2.0, 1.0e12]]));
+    let f = field();
+    let ob = obstacle(0.0);
+    let mut car = car_at(0.3, 1.0);
+    car.v.y = 0.5;
+    let cg = Vector3::new(1.25, 0.0, 1.75);
+    let a = [0.0];
+    let crush = FrontCrush {
+        absorbers: &a,
+        structure: 0.0,
+    };
+    let run = |n: &Nose| {
+        let mut out = InterfaceOutput::new(1);
+        let mut scratch = Vec::new();
+        evaluate(
+            n,
+            &f,
+            &params(0.0),
+            &car,
+            &ob,
+            &cg,
+            &crush,
+            &mut scratch,
+            &mut out,
+        );
+        out
+    };
+    let (flowing, holding) = (run(&weak), run(&strong));
+    assert!(flowing.regions[0].absorber_flows && !holding.regions[0].absorber_flows);
+    let rate = flowing.rate_absorbers[0];
+    assert!(rate > 0.0 && rate < 1.0, "absorber rate {rate}");
+    let fy = holding.force_on_train.y;
+    assert!(fy < -1e4, "the side pushes the train to the right: {fy}");
+    assert!(
+        (flowing.force_on_train.y - fy).abs() < 5e-3 * fy.abs(),
+        "lateral force {} flowing vs {fy} holding",
+        flowing.force_on_train.y
+    );
+    // Only the front's x-force is capped: front + the sides' small x-share.
+    assert!(-flowing.force_on_train.x < 2.0e5 * (1.0 + 1e-6) + 0.01 * fy.abs());
+    // The work of the normal forces is booked exactly: obstacle + absorber.
+    let work = -flowing.force_on_train.dot(&car.v);
+    let booked = flowing.power_obstacle + flowing.power_absorbers[0];
+    assert!((work - booked).abs() < 1e-9 * work, "{work} vs {booked}");
+}
+
+/// Contract (the sides are crushable surfaces): the obstacle turned 90° so
+/// that its left side faces the train, a flat plate 1.3 m wide covering its
+/// side from 0.1 m to 1.4 m behind the impacted face, pushed into that side at
+/// 1 m/s by 0.2 m. The side meets it with the layered pressure of the depth
+/// behind the impacted face: F = h·∫ p(x) dx over 0.1–1.4 m = 1.411 MN (3.5 m ×
+/// 4.234 MN·m / 10.5 m², within 2 %, the one-step lag of activation aside:
+/// checked once the plate is 5 cm in). The side is crushed by the plate's
+/// travel (within 1 mm + the one-step lag) and the impacted face not at all,
+/// and the work done is the absorbed energy (within 0.1 %).
+#[test]
+fn a_push_into_the_side_crushes_the_side() {
+    let mut d = Drive::new(
+        nose(
+            vec![[0.0, 0.0], [4.2, 0.0]],
+            vec![[0.0, 0.0], [0.65, 0.0]],
+            None,
+        ),
+        params(0.0),
+    );
+    let q = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.5 * std::f64::consts::PI);
+    // Face frame origin at world (0, −0.75, 0): face depth x = world y + 0.75.
+    let ob = kin(
+        Vector3::new(0.0, -0.75, 0.0) + q * Vector3::new(1.25, 0.0, 1.75),
+        q,
+        Vector3::zeros(),
+    );
+    // The left side (face y = +1.5) lies at world x = −1.5.
+    let (v, dt) = (1.0, 1e-3);
+    let expect = 3.5 * 4.234e6 / 10.5;
+    for k in 0..200 {
+        let x_mid = -1.5 + (k as f64 + 0.5) * v * dt;
+        d.step(&car_at(x_mid, v), &car_at(x_mid + 0.5 * v * dt, v), &ob, dt);
+        if k > 50 {
+            let f = -d.out.force_on_train.x;
+            assert!(
+                (f - expect).abs() < 0.02 * expect,
+                "x = {x_mid}: {f} vs {expect}"
+            );
+        }
+    }
+    assert!(
+        d.field.max_depth() < 1e-9,
+        "face crushed {}",
+        d.field.max_depth()
+    );
+    let side = d.field.max_side_depth();
+    assert!((side - 0.2).abs() < 2e-3, "side crushed {side}");
+    assert!((d.work - d.absorbed).abs() < 1e-3 * d.work);
 }

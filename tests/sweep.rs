@@ -651,8 +651,8 @@ fn plots_are_well_formed() {
     }
 }
 
-/// Contract: the collision run's own MCAP log (default scenario, 40°, 60 km/h,
-/// which derails in about 0.2 s and stops early) satisfies the replay contract:
+/// Contract: the collision run's own MCAP log (default scenario, 40°, 67.5 km/h,
+/// which derails in about 0.3 s and stops early) satisfies the replay contract:
 /// replay recomputes a derailed verdict from the logged wheel series and every
 /// field agrees with the summary the run stored, the per-wheelset verdict
 /// included. The first derailed wheelset climbs while its unloaded partner
@@ -665,7 +665,7 @@ fn replay_agrees_with_a_real_collision_log() {
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/en15227-obstacle.toml");
     let mut runner = collision_runner(&scenario, true).unwrap();
     runner.duration_s = Some(0.5);
-    let s = runner.summary(40.0, 60.0, Some(&path)).unwrap();
+    let s = runner.summary(40.0, 67.5, Some(&path)).unwrap();
     assert!(s.derailed && s.stopped_early);
     let file = derail::output::McapFile::open(&path).unwrap();
     let r = derail::replay::recompute(&file).unwrap().unwrap();

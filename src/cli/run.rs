@@ -118,12 +118,13 @@ fn print_summary(s: &RunSummary) {
         .map(|r| format!("{} {:.3} m", r.name, r.absorber_stroke_m))
         .collect();
     println!(
-        "  crush: absorbers {}; structure {:.3} m ({:.0} % of the cab, {:.3} m of the saloon end); obstacle up to {:.3} m deep",
+        "  crush: absorbers {}; structure {:.3} m ({:.0} % of the cab, {:.3} m of the saloon end); obstacle face up to {:.3} m deep, sides/top {:.3} m",
         strokes.join(", "),
         i.structure_stroke_m,
         i.cab_crushed_fraction * 100.0,
         i.saloon_crush_m,
-        i.obstacle_max_crush_m
+        i.obstacle_max_crush_m,
+        i.obstacle_max_side_crush_m
     );
     println!(
         "  interface force on the train: peak {:.2} MN (backward {:.2}, lateral {:.2}, up {:.2}, down {:.2} MN), vertical impulse {:.1} kN·s, contact {:.3} s",

@@ -14,6 +14,15 @@
 //! F(x) (tested). Behind the crushable depth the obstacle is its solid core: the
 //! pressure rises over one cell to the core pressure and stays there.
 //!
+//! **Sides and top.** The obstacle's two sides and its top are crushable
+//! surfaces too, each a depth field over its own face (crush measured inward,
+//! the same layered pressure by depth behind the impacted face). Material is
+//! intact where a point is behind every crushed surface, in front of the back
+//! face and above the ground; a nose point that reaches the material through a
+//! side or the top (an oblique impact meeting the obstacle's corner) meets it
+//! there and crushes that side, instead of appearing deep inside a column of
+//! the impacted face.
+//!
 //! **History**: the field is per-run data that only a completed step changes
 //! ([`CrushField::splat`], from the nose's position after the step); integrator
 //! stages only read it. Crush is local and permanent: the region the nose went
@@ -60,6 +69,128 @@ pub struct CrushField {
     pressure: PiecewiseLinear,
     /// Core pressure, Pa.
     pub core_pressure: f64,
+    /// The crushable sides: left (+y), right (−y), top.
+    sides: [SideGrid; 3],
+}
+
+/// A crushable side or top: the crush depth inward from that face, bilinear
+/// over a grid on it.
+#[derive(Debug, Clone)]
+struct SideGrid {
+    /// Face-frame axis of the inward direction (1 = y, 2 = z).
+    inward: usize,
+    /// Inward = `sign` times that axis.
+    sign: f64,
+    /// Face-frame coordinate of the face along that axis, m.
+    plane: f64,
+    /// Face-frame axes of the grid.
+    axes: [usize; 2],
+    /// Face-frame coordinates of the grid's first node, m.
+    origin: [f64; 2],
+    /// Cells along each grid axis.
+    n: [usize; 2],
+    /// Cell sizes, m.
+    h: [f64; 2],
+    /// Crush depth per node, m; node (i, j) is entry j·(n0 + 1) + i.
+    d: Vec<f64>,
+    /// Deepest node, m (lets a look-up be skipped where it cannot matter).
+    max_d: f64,
+}
+
+impl SideGrid {
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        inward: usize,
+        sign: f64,
+        plane: f64,
+        axes: [usize; 2],
+        origin: [f64; 2],
+        extent: [f64; 2],
+        cell: f64,
+    ) -> Self {
+        let n = [
+            (extent[0] / cell).round().max(1.0) as usize,
+            (extent[1] / cell).round().max(1.0) as usize,
+        ];
+        SideGrid {
+            inward,
+            sign,
+            plane,
+            axes,
+            origin,
+            n,
+            h: [extent[0] / n[0] as f64, extent[1] / n[1] as f64],
+            d: vec![0.0; (n[0] + 1) * (n[1] + 1)],
+            max_d: 0.0,
+        }
+    }
+
+    /// Depth of face-frame point `q` behind this face, m.
+    #[inline]
+    fn inward_depth(&self, q: &[f64; 3]) -> f64 {
+        self.sign * (q[self.inward] - self.plane)
+    }
+
+    #[inline]
+    fn cell_of(&self, q: &[f64; 3]) -> (usize, usize, f64, f64) {
+        let u = ((q[self.axes[0]] - self.origin[0]) / self.h[0]).clamp(0.0, self.n[0] as f64);
+        let v = ((q[self.axes[1]] - self.origin[1]) / self.h[1]).clamp(0.0, self.n[1] as f64);
+        let i = (u as usize).min(self.n[0] - 1);
+        let j = (v as usize).min(self.n[1] - 1);
+        (i, j, u - i as f64, v - j as f64)
+    }
+
+    /// Crush depth at the grid position of `q`, m.
+    #[inline]
+    fn depth_at(&self, q: &[f64; 3]) -> f64 {
+        let (i, j, fu, fv) = self.cell_of(q);
+        let w = self.n[0] + 1;
+        let k = j * w + i;
+        let (d00, d10, d01, d11) = (self.d[k], self.d[k + 1], self.d[k + w], self.d[k + w + 1]);
+        (1.0 - fv) * (d00 + fu * (d10 - d00)) + fv * (d01 + fu * (d11 - d01))
+    }
+
+    /// Crush the four nodes around `q` at least to the tangent plane of the
+    /// nose surface through it (unit normal `n`, face frame), as
+    /// [`CrushField::splat`] does for the impacted face.
+    fn splat(&mut self, q: &[f64; 3], n: &[f64; 3], limit: f64) {
+        let u = self.inward_depth(q);
+        // Along the inward direction the nose's normal has the share m; the
+        // tangent plane's inward depth changes by −n_a/m per metre along axis a.
+        let m = (self.sign * n[self.inward]).max(1e-3);
+        let g0 = (-n[self.axes[0]] / m).clamp(-MAX_SPLAT_SLOPE, MAX_SPLAT_SLOPE);
+        let g1 = (-n[self.axes[1]] / m).clamp(-MAX_SPLAT_SLOPE, MAX_SPLAT_SLOPE);
+        let (i, j, _, _) = self.cell_of(q);
+        let w = self.n[0] + 1;
+        for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+            let a = self.origin[0] + (i + di) as f64 * self.h[0];
+            let b = self.origin[1] + (j + dj) as f64 * self.h[1];
+            let cand = (u + g0 * (a - q[self.axes[0]]) + g1 * (b - q[self.axes[1]])).min(limit);
+            let k = (j + dj) * w + i + di;
+            if cand > self.d[k] {
+                self.d[k] = cand;
+                self.max_d = self.max_d.max(cand);
+            }
+        }
+    }
+
+    /// The deformed surface as triangles in the face frame.
+    fn triangles(&self, out: &mut Vec<[f64; 3]>) {
+        let w = self.n[0] + 1;
+        let p = |i: usize, j: usize| {
+            let mut v = [0.0; 3];
+            v[self.axes[0]] = self.origin[0] + i as f64 * self.h[0];
+            v[self.axes[1]] = self.origin[1] + j as f64 * self.h[1];
+            v[self.inward] = self.plane + self.sign * self.d[j * w + i];
+            v
+        };
+        for j in 0..self.n[1] {
+            for i in 0..self.n[0] {
+                out.extend([p(i, j), p(i, j + 1), p(i + 1, j)]);
+                out.extend([p(i + 1, j), p(i, j + 1), p(i + 1, j + 1)]);
+            }
+        }
+    }
 }
 
 impl CrushField {
@@ -149,7 +280,106 @@ impl CrushField {
             d: vec![0.0; (ny + 1) * (nz + 1)],
             pressure,
             core_pressure: core,
+            sides: [
+                SideGrid::new(
+                    1,
+                    -1.0,
+                    0.5 * width,
+                    [0, 2],
+                    [0.0, 0.0],
+                    [depth, height],
+                    cell,
+                ),
+                SideGrid::new(
+                    1,
+                    1.0,
+                    -0.5 * width,
+                    [0, 2],
+                    [0.0, 0.0],
+                    [depth, height],
+                    cell,
+                ),
+                SideGrid::new(
+                    2,
+                    -1.0,
+                    height,
+                    [0, 1],
+                    [0.0, -0.5 * width],
+                    [depth, width],
+                    cell,
+                ),
+            ],
         })
+    }
+
+    /// How deep face-frame point (x, y, z) is inside the obstacle's intact
+    /// material, m (negative outside): the least of its depths behind the
+    /// crushed impacted face, the crushed sides and top, and in front of the
+    /// back face and above the ground.
+    #[inline]
+    pub fn penetration(&self, x: f64, y: f64, z: f64) -> f64 {
+        let q = [x, y, z];
+        let mut e = (x - self.depth_at(y, z)).min(self.depth - x).min(z);
+        for s in &self.sides {
+            // A side crushed at most `max_d` cannot bring e lower unless the
+            // point is that close to its plane: skip the look-up otherwise.
+            let inward = s.inward_depth(&q);
+            if inward - s.max_d < e {
+                e = e.min(inward - s.depth_at(&q));
+            }
+        }
+        e
+    }
+
+    /// How deep face-frame point (x, y, z) is inside the obstacle's undeformed
+    /// box, m (negative outside): an upper bound of [`CrushField::penetration`],
+    /// since crush only removes material, and far cheaper.
+    #[inline]
+    pub fn box_depth(&self, x: f64, y: f64, z: f64) -> f64 {
+        x.min(self.depth - x)
+            .min(z)
+            .min(self.height - z)
+            .min(0.5 * self.width - y.abs())
+    }
+
+    /// Record a nose surface point after a step (face-frame point, the nose's
+    /// unit normal there). Of the crushable surfaces (the impacted face, the
+    /// sides, the top) the one the point is nearest to (deepest behind, or least
+    /// in front of) is crushed to the nose's tangent plane through it, provided
+    /// the point lies behind that surface's original plane within the
+    /// obstacle's extent (see [`CrushField::splat`]; depths only grow, so a
+    /// point still in front of the crushed surface changes at most the nodes its
+    /// tangent plane reaches behind it, as on the impacted face).
+    pub fn record(&mut self, q: &[f64; 3], n: &[f64; 3]) {
+        let (x, y, z) = (q[0], q[1], q[2]);
+        let b = 0.5 * self.edge_band();
+        if x <= 0.0 || x >= self.depth || y.abs() >= 0.5 * self.width + b || z <= 0.0 {
+            return;
+        }
+        let mut best = (x - self.depth_at(y, z), None);
+        for (k, s) in self.sides.iter().enumerate() {
+            let e = s.inward_depth(q) - s.depth_at(q);
+            if e < best.0 {
+                best = (e, Some(k));
+            }
+        }
+        match best.1 {
+            None => {
+                let nx = n[0].max(1e-3);
+                self.splat(x, y, z, -n[1] / nx, -n[2] / nx);
+            }
+            Some(k) => {
+                if self.sides[k].inward_depth(q) > 0.0 {
+                    let limit = if k == 2 { self.height } else { self.width };
+                    self.sides[k].splat(q, n, limit);
+                }
+            }
+        }
+    }
+
+    /// Deepest crush of a side or the top, m.
+    pub fn max_side_depth(&self) -> f64 {
+        self.sides.iter().map(|s| s.max_d).fold(0.0, f64::max)
     }
 
     /// Depth, width, height of the field's box, m.
@@ -191,22 +421,13 @@ impl CrushField {
         y.abs() < 0.5 * self.width + b && z > -b && z < self.height + b
     }
 
-    /// Width of the band over which the material fades out at the face's edges,
-    /// m (half a cell): a contact point crossing an edge loses its force over
-    /// this distance instead of at once.
+    /// Width of the band beyond the face's edges within which a point still
+    /// counts as on the face, m (half a cell): a sample just past an edge is
+    /// still recorded into the edge cells, so the crushed front meets the
+    /// crushed sides without a gap.
     #[inline]
     pub fn edge_band(&self) -> f64 {
         0.5 * self.hy.min(self.hz)
-    }
-
-    /// Share (0–1) of the material present at (y, z): 1 inside the face, 0 half
-    /// a band outside it, linear across the band centred on each edge.
-    #[inline]
-    pub fn edge_weight(&self, y: f64, z: f64) -> f64 {
-        let b = self.edge_band();
-        let across = ((0.5 * self.width - y.abs()) / b + 0.5).clamp(0.0, 1.0);
-        let up = ((self.height - z) / b + 0.5).clamp(0.0, 1.0) * (z / b + 0.5).clamp(0.0, 1.0);
-        across * up
     }
 
     /// Cell of (y, z) and the position inside it (both clamped to the face).
@@ -286,6 +507,15 @@ impl CrushField {
         }
         out
     }
+
+    /// The deformed sides and top as one triangle list in the face frame.
+    pub fn side_triangles(&self) -> Vec<[f64; 3]> {
+        let mut out = Vec::new();
+        for side in &self.sides {
+            side.triangles(&mut out);
+        }
+        out
+    }
 }
 
 #[cfg(test)]
@@ -342,6 +572,36 @@ mod tests {
         f.splat(1.0, 2.0, 1.0, 0.0, 0.0);
         assert_eq!(f.depth_at(1.5, 1.0), 0.0);
         assert!(f.max_depth() < 0.5);
+    }
+
+    /// Contract: the undeformed box's depth bounds the penetration from above
+    /// (crush only removes material), at points inside, outside and on every
+    /// side of a field crushed on its face, a side and its top; inside the
+    /// intact box, away from the crushed surfaces, the two agree.
+    #[test]
+    fn box_depth_bounds_the_penetration() {
+        let mut f = field();
+        f.record(&[0.6, 0.2, 1.0], &[1.0, 0.0, 0.0]);
+        f.record(&[1.0, 1.4, 2.0], &[0.0, 1.0, 0.0]);
+        f.record(&[1.2, 0.0, 3.3], &[0.0, 0.0, 1.0]);
+        assert!(f.max_depth() > 0.5 && f.max_side_depth() > 0.1);
+        let mut n = 0;
+        for i in 0..=12 {
+            for j in 0..=10 {
+                for k in 0..=12 {
+                    let (x, y, z) = (
+                        -0.5 + 0.25 * i as f64,
+                        -2.0 + 0.4 * j as f64,
+                        -0.5 + 0.375 * k as f64,
+                    );
+                    let (b, e) = (f.box_depth(x, y, z), f.penetration(x, y, z));
+                    assert!(e <= b + 1e-12, "({x}, {y}, {z}): {e} > {b}");
+                    n += 1;
+                }
+            }
+        }
+        assert_eq!(n, 13 * 11 * 13);
+        assert!((f.penetration(2.0, -1.0, 1.0) - f.box_depth(2.0, -1.0, 1.0)).abs() < 1e-12);
     }
 
     /// Contract: bad field data is refused naming the key: a crushable depth

@@ -15,18 +15,23 @@
 //! crushed surface, so forces stay continuous when the surface is updated.
 //!
 //! **Series law.** The obstacle, each region's absorber and the car-body
-//! structure are rigid-plastic elements in series: region r transmits
-//! `T_r = min(Y_r, F_a,r)` (Y_r the obstacle's resistance Σ y·n_x over its
-//! samples, F_a,r its absorber's crush force), the structure carries
-//! `min(Σ T_r, F_S)`. The weakest element of each path flows and absorbs the
-//! work; the others hold. For a flat face pushed squarely this is the
-//! one-dimensional law of earlier work (the weaker of train and obstacle
-//! crushes, force F_n along the face normal, F_μ = μ·F_n along it).
+//! structure are rigid-plastic elements in series, and the front end gives way
+//! only along the car's x axis: region r recedes at R_r = ȧ_r + ṡ (its
+//! absorber's and the structure's stroke rates), which relieves each of its
+//! samples' approach by n_x·R_r; what is left, u = v_n − n_x·R_r, crushes the
+//! obstacle with the full local resistance. The rates are the smallest that keep
+//! each absorber's x-force Σ f·n_x at most its crush force, and the structure's
+//! (the sum over regions) at most its own: the weakest element of each path
+//! flows and absorbs the work, the others hold. A sample meeting the obstacle
+//! sideways (n_x small) is not relieved by the front end's crush at all. For a
+//! flat face pushed squarely this is the one-dimensional law (the weaker of
+//! train and obstacle crushes, force F_n along the face normal, F_μ = μ·F_n
+//! along it), up to the regularisation's creep: while a train element flows,
+//! the obstacle still crushes at v_reg·F/Y ≈ F·`reg_s_per_kg`.
 //!
-//! **Energy.** Every force here is dissipative. The normal work Σ f·v_n goes to
-//! whichever element flows (obstacle, absorber r, structure), friction work to
-//! friction. A flowing train element crushes at the force-weighted mean approach
-//! speed `Σ f·v_n / Σ f·n_x`, so its absorbed power `F·ṡ` is exactly that work.
+//! **Energy.** Every force here is dissipative. The normal work Σ f·v_n splits
+//! exactly into the obstacle's Σ f·u, each absorber's ȧ_r·Σ_r f·n_x and the
+//! structure's ṡ·Σ f·n_x; friction work goes to friction.
 //!
 //! Everything is a pure function of the kinematics, the front-end crush states
 //! and the committed crush field; [`commit`] updates the field after a completed
@@ -237,10 +242,6 @@ pub fn evaluate(
     let k = PairKinematics::new(car, obstacle, cg_in_face);
     let size = field.size();
     let nr = nose.regions.len();
-    // Obstacle resistance per region: Y = Σ y·n_x and Q = Σ y·v_n (at most
-    // `MAX_REGIONS`, on the stack).
-    let mut y_sum = [0.0f64; MAX_REGIONS];
-    let mut q_sum = [0.0f64; MAX_REGIONS];
     for b in &nose.blocks {
         let (a, s) = (crush.absorbers[b.region], crush.structure);
         // Truncation moves a point back by at most the structure stroke.
@@ -280,64 +281,68 @@ pub fn evaluate(
     // Regularise: v_reg from the force scale in contact.
     let force_scale: f64 = scratch.iter().map(|c| c.y).sum();
     let v_reg = (force_scale * params.reg_s_per_kg).max(params.v_reg_min);
-    let mut q_body = 0.0;
-    for (i, c) in scratch.iter_mut().enumerate() {
-        c.y *= (c.vn / v_reg).min(1.0);
-        if i < n_front {
-            y_sum[c.region] += c.y * c.nx;
-            q_sum[c.region] += c.y * c.vn;
-        } else {
-            q_body += c.y * c.vn;
-        }
-    }
     let v_reg_friction = (params.mu * force_scale * params.reg_s_per_kg).max(params.v_reg_min);
-    // Series law: region absorbers, then the structure.
-    let mut lambda = [1.0f64; MAX_REGIONS];
-    let mut transmitted = 0.0;
-    for r in 0..nr {
+    let (front, body) = scratch.split_at_mut(n_front);
+    // Flow rule. The front end gives way only along the car's x axis: region r
+    // recedes at R_r = ȧ_r + ṡ (its absorber's and the structure's stroke
+    // rates), which relieves a sample's approach by n_x·R_r. What is left,
+    // u = v_n − n_x·R_r, crushes the obstacle there with its full local
+    // resistance (regularised: y·clamp(u/v_reg, 0, 1)). So a sample that meets
+    // the obstacle sideways (n_x small) is not relieved by the absorbers at all,
+    // and the obstacle must crush or move there. The rates are the smallest that
+    // keep each absorber's x-force at most its crush force and the structure's
+    // at most its own: Y_r(R), the region's x-force, falls with R.
+    let mut rate = [0.0f64; MAX_REGIONS];
+    let mut rate_abs = [0.0f64; MAX_REGIONS];
+    for (r, ra) in rate_abs.iter_mut().enumerate().take(nr) {
         if let Some(a) = &nose.regions[r].absorber {
             let fa = a.force(crush.absorbers[r]);
-            if y_sum[r] > fa {
-                lambda[r] = fa / y_sum[r];
-            }
+            *ra = flow_rate(front, r, v_reg, fa);
         }
-        transmitted += lambda[r] * y_sum[r];
     }
     let fs = nose.structure.force(crush.structure);
-    let mu_s = if transmitted > fs {
-        fs / transmitted
-    } else {
-        1.0
+    let total = |sd: f64| -> f64 {
+        (0..nr)
+            .map(|r| region_x_force(front, r, sd.max(rate_abs[r]), v_reg))
+            .sum()
     };
-    if mu_s < 1.0 {
-        out.structure_flows = true;
-        let num: f64 = (0..nr).map(|r| lambda[r] * q_sum[r]).sum();
-        out.rate_structure = num / transmitted;
-        out.power_structure = mu_s * num;
+    let sdot = if total(0.0) > fs {
+        solve_decreasing(&total, fs, upper_rate(front, None))
     } else {
-        for r in 0..nr {
-            if lambda[r] < 1.0 {
-                out.regions[r].absorber_flows = true;
-                out.rate_absorbers[r] = q_sum[r] / y_sum[r];
-                out.power_absorbers[r] = lambda[r] * q_sum[r];
-            } else {
-                out.power_obstacle += q_sum[r];
-            }
+        0.0
+    };
+    for r in 0..nr {
+        rate[r] = sdot.max(rate_abs[r]);
+    }
+    let mut q_body = 0.0;
+    let mut t_region = [0.0f64; MAX_REGIONS];
+    for c in front.iter_mut() {
+        let u = c.vn - c.nx * rate[c.region];
+        c.y *= (u / v_reg).clamp(0.0, 1.0);
+        t_region[c.region] += c.y * c.nx;
+        out.power_obstacle += c.y * u;
+    }
+    for c in body.iter_mut() {
+        c.y *= (c.vn / v_reg).min(1.0);
+        q_body += c.y * c.vn;
+    }
+    if sdot > 0.0 {
+        out.structure_flows = true;
+        out.rate_structure = sdot;
+        out.power_structure = sdot * t_region[..nr].iter().sum::<f64>();
+    }
+    for r in 0..nr {
+        let ar = rate[r] - sdot;
+        if ar > 0.0 {
+            out.regions[r].absorber_flows = true;
+            out.rate_absorbers[r] = ar;
+            out.power_absorbers[r] = ar * t_region[r];
         }
     }
     out.power_obstacle += q_body;
-    let mut scale = [1.0f64; MAX_REGIONS];
-    for r in 0..nr {
-        scale[r] = mu_s * lambda[r];
-    }
-    apply_forces(params.mu, v_reg_friction, &scratch[..n_front], &scale, out);
-    apply_forces(
-        params.mu,
-        v_reg_friction,
-        &scratch[n_front..],
-        &[1.0; MAX_REGIONS],
-        out,
-    );
+    let one = [1.0f64; MAX_REGIONS];
+    apply_forces(params.mu, v_reg_friction, front, &one, out);
+    apply_forces(params.mu, v_reg_friction, body, &one, out);
     k.finish(out);
 }
 
@@ -394,10 +399,12 @@ impl PairKinematics {
     ) -> Option<ContactPoint> {
         let eps = params.activation;
         let q = self.face.point(p);
-        if q.x <= -eps || q.x >= field.depth || !field.on_face(q.y, q.z) {
+        // Most samples near the obstacle are outside its box: skip the crushed
+        // surfaces' look-ups for them.
+        if field.box_depth(q.x, q.y, q.z) <= -eps {
             return None;
         }
-        let e = q.x - field.depth_at(q.y, q.z);
+        let e = field.penetration(q.x, q.y, q.z);
         if e <= -eps {
             return None;
         }
@@ -410,7 +417,7 @@ impl PairKinematics {
         if vn <= 0.0 {
             return None;
         }
-        let w = ((e + eps) / eps).min(1.0) * field.edge_weight(q.y, q.z);
+        let w = ((e + eps) / eps).min(1.0);
         Some(ContactPoint {
             sample,
             region,
@@ -447,6 +454,73 @@ impl PairKinematics {
             }
         }
     }
+}
+
+/// Region `r`'s x-force Σ y·n_x·clamp((v_n − n_x·R)/v_reg, 0, 1) when it
+/// recedes at rate `rr` (non-increasing in `rr`).
+fn region_x_force(points: &[ContactPoint], r: usize, rr: f64, v_reg: f64) -> f64 {
+    points
+        .iter()
+        .filter(|c| c.region == r)
+        .map(|c| c.y * c.nx * ((c.vn - c.nx * rr) / v_reg).clamp(0.0, 1.0))
+        .sum()
+}
+
+/// A recession rate beyond which no sample of `region` (all regions for `None`)
+/// with n_x > 0 still pushes: there the x-force is at most 0.
+fn upper_rate(points: &[ContactPoint], region: Option<usize>) -> f64 {
+    points
+        .iter()
+        .filter(|c| c.nx > 0.0 && region.is_none_or(|r| c.region == r))
+        .map(|c| c.vn / c.nx)
+        .fold(0.0, f64::max)
+}
+
+/// The absorber rate of region `r` whose crush force is `fa`: 0 while the
+/// region's x-force at rest does not exceed it, else the rate at which it
+/// equals it.
+fn flow_rate(points: &[ContactPoint], r: usize, v_reg: f64, fa: f64) -> f64 {
+    let y = |rr: f64| region_x_force(points, r, rr, v_reg);
+    if y(0.0) > fa {
+        solve_decreasing(&y, fa, upper_rate(points, Some(r)))
+    } else {
+        0.0
+    }
+}
+
+/// The root in [0, hi] of g(x) = target for a continuous non-increasing g with
+/// g(0) > target ≥ g(hi): false position with the Illinois modification (g is
+/// piecewise linear here, so it converges in a few steps), to 1e-12 of the
+/// target or of the bracket.
+fn solve_decreasing(g: &dyn Fn(f64) -> f64, target: f64, hi: f64) -> f64 {
+    let (mut a, mut b) = (0.0, hi.max(0.0));
+    let (mut fa, mut fb) = (g(a) - target, g(b) - target);
+    if fb >= 0.0 {
+        return b;
+    }
+    let tol = 1e-12 * target.abs().max(1.0);
+    let mut side = 0;
+    for _ in 0..100 {
+        let x = (a * fb - b * fa) / (fb - fa);
+        let fx = g(x) - target;
+        if fx.abs() <= tol || (b - a) <= 1e-12 * b.abs().max(1e-9) {
+            return x;
+        }
+        if fx > 0.0 {
+            (a, fa) = (x, fx);
+            if side == 1 {
+                fb *= 0.5;
+            }
+            side = 1;
+        } else {
+            (b, fb) = (x, fx);
+            if side == -1 {
+                fa *= 0.5;
+            }
+            side = -1;
+        }
+    }
+    0.5 * (a + b)
 }
 
 /// Second pass: the final sample forces `scale[region]·y` with friction, summed
@@ -510,11 +584,7 @@ pub fn commit(
         let s = &nose.samples[c.sample as usize];
         let (p, n, _) = nose.deformed(s, crush.absorbers[s.region], crush.structure);
         let q = tf.point(&p);
-        if q.x <= 0.0 || q.x >= field.depth || !field.on_face(q.y, q.z) {
-            continue;
-        }
         let n = tf.direction(&n);
-        let nx = n.x.max(1e-3);
-        field.splat(q.x, q.y, q.z, -n.y / nx, -n.z / nx);
+        field.record(&[q.x, q.y, q.z], &[n.x, n.y, n.z]);
     }
 }

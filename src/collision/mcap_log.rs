@@ -430,7 +430,8 @@ impl Observer for McapObserver {
 }
 
 /// The nose surface (each region pushed back by its crush, in the head car's
-/// frame) and the obstacle's deformed face (in the obstacle's frame).
+/// frame) and the obstacle's deformed face, sides and top (in the obstacle's
+/// frame).
 fn crush_entities<'a>(
     sc: &'a Scenario,
     forces: &CollisionForces,
@@ -447,14 +448,20 @@ fn crush_entities<'a>(
             Color::rgb(0.9, 0.6, 0.1),
         ));
     let cg = sc.obstacle_cg_in_face;
-    let face: Vec<[f64; 3]> = forces
-        .field
-        .triangles()
-        .into_iter()
-        .map(|v| [v[0] - cg.x, v[1] - cg.y, v[2] - cg.z])
-        .collect();
-    let face = SceneEntity::new(t, "obstacle", "obstacle.face").with_triangles(
-        TriangleListPrimitive::from_vertices(&face, Color::rgb(0.85, 0.2, 0.2)),
-    );
+    let to_body = |tris: Vec<[f64; 3]>| -> Vec<[f64; 3]> {
+        tris.into_iter()
+            .map(|v| [v[0] - cg.x, v[1] - cg.y, v[2] - cg.z])
+            .collect()
+    };
+    // The impacted face first, then the sides and top.
+    let face = SceneEntity::new(t, "obstacle", "obstacle.face")
+        .with_triangles(TriangleListPrimitive::from_vertices(
+            &to_body(forces.field.triangles()),
+            Color::rgb(0.85, 0.2, 0.2),
+        ))
+        .with_triangles(TriangleListPrimitive::from_vertices(
+            &to_body(forces.field.side_triangles()),
+            Color::rgb(0.7, 0.25, 0.25),
+        ));
     (nose, face)
 }

@@ -147,8 +147,11 @@ pub struct ImpactSummary {
     pub cab_crushed_fraction: f64,
     /// Structure crush beyond the cab (the saloon end), m.
     pub saloon_crush_m: f64,
-    /// Deepest crush of the obstacle's face, m.
+    /// Deepest crush of the obstacle's impacted face, m.
     pub obstacle_max_crush_m: f64,
+    /// Deepest crush of the obstacle's sides or top, m (measured from each
+    /// surface's original plane).
+    pub obstacle_max_side_crush_m: f64,
     /// Largest |F|, N.
     pub peak_force_n: f64,
     /// Largest backward (−x) force, N.
@@ -290,10 +293,21 @@ pub fn initial_state(
     let cg = q * sc.obstacle_cg_in_face;
     let head = &s.bodies[sc.head];
     let mut r = Vector3::new(0.0, sc.lateral_offset, sc.ground.level - sag) + cg;
+    // Start the box wholly ahead of the nose: a ray starting inside a solid box
+    // reports contact at 0, which would leave the nose's front buried in the
+    // obstacle (the anti-climber 0.7 m deep at t = 0 before this was done).
+    let ahead = forces
+        .nose
+        .samples
+        .iter()
+        .map(|n| (head.r + head.q * n.p).x)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let obstacle_reach = sc.obstacle_box.centre.norm() + sc.obstacle_box.half.norm();
+    r.x = r.x.max(ahead + cg.norm() + obstacle_reach + 1.0);
     // Every nose sample cast along +x against the obstacle box: the box moves
     // rigidly along the rays, so one pass finds the shift to the gap.
     let cuboid = Cuboid::new(sc.obstacle_box.half);
-    let iso = Isometry3::from_parts(Translation3::from(r), q);
+    let iso = Isometry3::from_parts(Translation3::from(r + q * sc.obstacle_box.centre), q);
     let toi = forces
         .nose
         .samples
@@ -487,6 +501,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
     impact.cab_crushed_fraction = (structure / sc.nose.cab_length).min(1.0);
     impact.saloon_crush_m = (structure - sc.nose.cab_length).max(0.0);
     impact.obstacle_max_crush_m = forces.field.max_depth();
+    impact.obstacle_max_side_crush_m = forces.field.max_side_depth();
     impact.ground_impulse_x_n_s = z[lay.ground_impulse_x()];
     impact.rail_impulse_x_n_s = z[lay.rail_impulse_x()];
     let wheels = monitor
