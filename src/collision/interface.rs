@@ -292,22 +292,38 @@ pub fn evaluate(
     // and the obstacle must crush or move there. The rates are the smallest that
     // keep each absorber's x-force at most its crush force and the structure's
     // at most its own: Y_r(R), the region's x-force, falls with R.
+    // The nose's samples are stored region by region, so the front points are
+    // too: each region's are one slice.
+    debug_assert!(front.windows(2).all(|w| w[0].region <= w[1].region));
+    let mut by_region = [(0usize, 0usize); MAX_REGIONS];
+    let mut start = 0;
+    for (r, range) in by_region.iter_mut().enumerate().take(nr) {
+        let end = start + front[start..].partition_point(|c| c.region == r);
+        *range = (start, end);
+        start = end;
+    }
     let mut rate = [0.0f64; MAX_REGIONS];
     let mut rate_abs = [0.0f64; MAX_REGIONS];
     for (r, ra) in rate_abs.iter_mut().enumerate().take(nr) {
         if let Some(a) = &nose.regions[r].absorber {
             let fa = a.force(crush.absorbers[r]);
-            *ra = flow_rate(front, r, v_reg, fa);
+            *ra = flow_rate(&front[by_region[r].0..by_region[r].1], v_reg, fa);
         }
     }
     let fs = nose.structure.force(crush.structure);
     let total = |sd: f64| -> f64 {
         (0..nr)
-            .map(|r| region_x_force(front, r, sd.max(rate_abs[r]), v_reg))
+            .map(|r| {
+                x_force(
+                    &front[by_region[r].0..by_region[r].1],
+                    sd.max(rate_abs[r]),
+                    v_reg,
+                )
+            })
             .sum()
     };
     let sdot = if total(0.0) > fs {
-        solve_decreasing(&total, fs, upper_rate(front, None))
+        solve_decreasing(&total, fs, upper_rate(front))
     } else {
         0.0
     };
@@ -456,33 +472,32 @@ impl PairKinematics {
     }
 }
 
-/// Region `r`'s x-force Σ y·n_x·clamp((v_n − n_x·R)/v_reg, 0, 1) when it
-/// recedes at rate `rr` (non-increasing in `rr`).
-fn region_x_force(points: &[ContactPoint], r: usize, rr: f64, v_reg: f64) -> f64 {
+/// The x-force Σ f·n_x of `points` (one region's) when their region recedes at
+/// `rr`: each pushes with y·clamp((v_n − n_x·rr)/v_reg, 0, 1).
+fn x_force(points: &[ContactPoint], rr: f64, v_reg: f64) -> f64 {
     points
         .iter()
-        .filter(|c| c.region == r)
         .map(|c| c.y * c.nx * ((c.vn - c.nx * rr) / v_reg).clamp(0.0, 1.0))
         .sum()
 }
 
-/// A recession rate beyond which no sample of `region` (all regions for `None`)
-/// with n_x > 0 still pushes: there the x-force is at most 0.
-fn upper_rate(points: &[ContactPoint], region: Option<usize>) -> f64 {
+/// A recession rate beyond which none of `points` with n_x > 0 still pushes:
+/// there their x-force is at most 0.
+fn upper_rate(points: &[ContactPoint]) -> f64 {
     points
         .iter()
-        .filter(|c| c.nx > 0.0 && region.is_none_or(|r| c.region == r))
+        .filter(|c| c.nx > 0.0)
         .map(|c| c.vn / c.nx)
         .fold(0.0, f64::max)
 }
 
-/// The absorber rate of region `r` whose crush force is `fa`: 0 while the
-/// region's x-force at rest does not exceed it, else the rate at which it
-/// equals it.
-fn flow_rate(points: &[ContactPoint], r: usize, v_reg: f64, fa: f64) -> f64 {
-    let y = |rr: f64| region_x_force(points, r, rr, v_reg);
+/// The absorber rate of a region (its `points`) whose crush force is `fa`: 0
+/// while the region's x-force at rest does not exceed it, else the rate at
+/// which it equals it.
+fn flow_rate(points: &[ContactPoint], v_reg: f64, fa: f64) -> f64 {
+    let y = |rr: f64| x_force(points, rr, v_reg);
     if y(0.0) > fa {
-        solve_decreasing(&y, fa, upper_rate(points, Some(r)))
+        solve_decreasing(&y, fa, upper_rate(points))
     } else {
         0.0
     }
