@@ -468,14 +468,15 @@ fn bad_run_input() {
 
 /// Contract: the energy ledger holds within 1 % of the initial kinetic energy
 /// over the whole 3 s run, including after derailment, on a grid across the
-/// sweep range (0°, 15°, 30°, 45° × 60, 150, 250 km/h, full duration, no early
-/// stop); most of these cells derail.
+/// sweep range (0°, 15°, 30°, 45° × 80, 150, 250 km/h, full duration, no early
+/// stop); most of these cells derail (8 of 12 with the shipped scenario, 80 km/h
+/// being above the critical speeds of 15–45°).
 #[test]
 fn energy_balance_holds_after_derailment() {
     use rayon::prelude::*;
     let cells: Vec<(f64, f64)> = [0.0, 15.0, 30.0, 45.0]
         .iter()
-        .flat_map(|&a| [60.0, 150.0, 250.0].map(|v| (a, v)))
+        .flat_map(|&a| [80.0, 150.0, 250.0].map(|v| (a, v)))
         .collect();
     let sc = scenario();
     let runs: Vec<(f64, f64, RunSummary)> = cells

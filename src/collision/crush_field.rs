@@ -470,7 +470,10 @@ impl CrushField {
     /// `gy = ∂x/∂y`, `gz = ∂x/∂z` there. The four nodes of its cell are crushed at
     /// least to the nose's tangent plane through the point (slopes limited to
     /// `MAX_SPLAT_SLOPE`), so the interpolated depth at the point becomes its
-    /// depth and the pocket takes the nose's shape. Depths only grow.
+    /// depth and the pocket takes the nose's shape. Depths only grow. In the
+    /// solid core no node is cut deeper than the point itself: the plane's
+    /// reach past the point (up to slope × cell, 0.2 m) would remove core
+    /// material no nose point has pushed through, without its resistance.
     pub fn splat(&mut self, x: f64, y: f64, z: f64, gy: f64, gz: f64) {
         if !self.on_face(y, z) {
             return;
@@ -481,7 +484,9 @@ impl CrushField {
         let w = self.ny + 1;
         for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
             let (yn, zn) = self.node_position(i + di, j + dj);
-            let cand = (x + gy * (yn - y) + gz * (zn - z)).min(self.depth);
+            let cand = (x + gy * (yn - y) + gz * (zn - z))
+                .min(self.depth)
+                .min(x.max(self.crushable));
             let k = (j + dj) * w + i + di;
             if cand > self.d[k] {
                 self.d[k] = cand;
@@ -572,6 +577,28 @@ mod tests {
         f.splat(1.0, 2.0, 1.0, 0.0, 0.0);
         assert_eq!(f.depth_at(1.5, 1.0), 0.0);
         assert!(f.max_depth() < 0.5);
+    }
+
+    /// Contract: a splat's tangent plane reaches past the point only within the
+    /// crushable layer: a point 0.05 m into the core (1.55 m, slope 2) cuts no
+    /// node deeper than 1.55 m, one just in front of the core (1.45 m) none
+    /// deeper than the core's face (1.5 m), while in the layer (0.4 m) the
+    /// nodes take the plane (one of them 0.4 + 2·0.07 m deep).
+    #[test]
+    fn splat_does_not_cut_the_core_past_the_point() {
+        for (x, cap) in [(1.55, 1.55), (1.45, 1.5)] {
+            let mut f = field();
+            f.splat(x, 0.25, 1.33, 0.0, 2.0);
+            assert!(f.max_depth() <= cap + 1e-12, "{x}: {}", f.max_depth());
+            assert!(f.max_depth() > x - 1e-12);
+        }
+        let mut f = field();
+        f.splat(0.4, 0.25, 1.33, 0.0, 2.0);
+        assert!(
+            (f.max_depth() - (0.4 + 2.0 * 0.07)).abs() < 1e-9,
+            "{}",
+            f.max_depth()
+        );
     }
 
     /// Contract: the undeformed box's depth bounds the penetration from above
