@@ -24,11 +24,12 @@
 //! the impacted face.
 //!
 //! **History**: the field is per-run data that only a completed step changes
-//! ([`CrushField::splat`], from the nose's position after the step); integrator
+//! ([`CrushField::record`], from the nose's position after the step); integrator
 //! stages only read it. Crush is local and permanent: the region the nose went
 //! through takes the nose's shape (its tangent plane, at the grid's resolution)
 //! and keeps it; the rest of the face is untouched, so a nose that has dug in is
-//! held by the walls of its own pocket.
+//! held by the walls of its own pocket. In the solid core the tangent plane is
+//! not carried past the point: no core is removed that no nose point reached.
 
 use crate::error::Result;
 use crate::spec::validate::Ctx;
