@@ -17,7 +17,7 @@ pub struct Args {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
-    /// Export every topic to DIR/<topic>.csv.
+    /// Export every topic to `DIR/<topic>.csv`.
     #[arg(long, value_name = "DIR")]
     pub csv: Option<PathBuf>,
     /// Salvage a truncated or damaged FILE into a valid OUT.mcap, then inspect OUT.

@@ -1,7 +1,7 @@
 //! Profile file loaders: two-column text (lateral, vertical; mm) and SIMPACK-style
 //! `.prw` (wheel) / `.prr` (rail) ASCII profiles. Errors name file, line and reason.
 //!
-//! Two-column files use the conventions of [`Profile`](super::profile::Profile):
+//! Two-column files use the conventions of [`Profile`]:
 //! lateral positive toward the field side, vertical positive up, mm; `#` starts a
 //! comment; blank lines are ignored; columns separated by spaces, tabs, `,` or `;`.
 //!
