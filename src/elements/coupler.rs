@@ -71,6 +71,36 @@ impl CouplerLaw {
         }
     }
 
+    /// The coupler's axial law at coupler stroke `stroke = ℓ − ℓ0` (m, positive
+    /// in tension), stroke rate `sdot` (m/s) and crush-tube set `x_t` (m): the
+    /// buffer works at `stroke + x_t` (the tube's crush shortens the coupler);
+    /// loading when the stroke grows away from zero, unloading carries (1 − r)
+    /// of the elastic force; the tube crushes at its plateau and takes all
+    /// further shortening until its stroke is used up. Shared by the 3-D
+    /// coupler and any model that needs the same element along one axis.
+    #[inline]
+    pub fn axial(&self, stroke: f64, sdot: f64, x_t: f64) -> CouplerAxial {
+        let s_buffer = stroke + x_t;
+        let f_el = self.elastic(s_buffer);
+        let loading = 0.5 * (1.0 + (sdot * s_buffer.signum() / self.switch_speed).tanh());
+        let factor = 1.0 - self.hysteresis * (1.0 - loading);
+        let mut tension = f_el * factor;
+        let mut tube_rate = 0.0;
+        if self.tube_force > 0.0 && -tension >= self.tube_force && x_t < self.tube_stroke {
+            tension = -self.tube_force;
+            if sdot < 0.0 {
+                tube_rate = -sdot;
+            }
+        }
+        CouplerAxial {
+            tension,
+            tube_rate,
+            // Work in minus the rate of elastic storage: hysteresis and tube crushing.
+            dissipation: tension * sdot - f_el * (sdot + tube_rate),
+            buffer_stroke: s_buffer,
+        }
+    }
+
     /// Elastic energy stored in the buffer at stroke `s`, J.
     pub fn elastic_energy(&self, s: f64) -> f64 {
         let (fmax, smax, x) = if s >= 0.0 {
@@ -85,6 +115,19 @@ impl CouplerLaw {
             0.5 * fmax * smax + fmax * (x - smax) + 0.5 * self.solid_stiffness * (x - smax).powi(2)
         }
     }
+}
+
+/// What the coupler's axial law gives at one instant.
+#[derive(Debug, Clone, Copy)]
+pub struct CouplerAxial {
+    /// Force along the coupler, N (tension positive).
+    pub tension: f64,
+    /// Rate of the crush tube's set x_t, m/s (≥ 0).
+    pub tube_rate: f64,
+    /// Power dissipated by hysteresis and the tube, W.
+    pub dissipation: f64,
+    /// Buffer stroke (coupler stroke plus tube set), m.
+    pub buffer_stroke: f64,
 }
 
 /// A coupler between two car bodies.
@@ -121,23 +164,10 @@ impl Coupler {
         let e = d / len;
         let sdot = e.dot(&(vb - va));
         let x_t = z[self.z_index];
-        let s_buffer = len - self.l0 + x_t; // the tube's crush shortens the coupler
-        let f_el = law.elastic(s_buffer);
-        // Loading when the stroke grows away from zero; unloading carries (1 − r).
-        let loading = 0.5 * (1.0 + (sdot * s_buffer.signum() / law.switch_speed).tanh());
-        let factor = 1.0 - law.hysteresis * (1.0 - loading);
-        let mut tension = f_el * factor;
-        let mut dxt = 0.0;
-        if law.tube_force > 0.0 && -tension >= law.tube_force && x_t < law.tube_stroke {
-            // The tube crushes at its plateau and takes all further shortening.
-            tension = -law.tube_force;
-            if sdot < 0.0 {
-                dxt = -sdot;
-            }
-        }
-        dz[self.z_index] = dxt;
-        // Work in minus the rate of elastic storage: hysteresis and tube crushing.
-        let dissipation = tension * sdot - f_el * (sdot + dxt);
+        let axial = law.axial(len - self.l0, sdot, x_t);
+        let (tension, dissipation) = (axial.tension, axial.dissipation);
+        let s_buffer = axial.buffer_stroke;
+        dz[self.z_index] = axial.tube_rate;
         let f_b = -tension * e;
         loads.add_element_force(kin, self.b.body, pb, f_b);
         loads.add_element_force(kin, self.a.body, pa, -f_b);
