@@ -26,6 +26,7 @@ pub mod criteria;
 pub mod dynamics;
 pub mod elements;
 pub mod error;
+pub mod longitudinal;
 pub mod model;
 pub mod output;
 pub mod planar;
