@@ -95,6 +95,38 @@ fn the_obstacle_starts_the_approach_gap_ahead_of_the_nose() {
     }
 }
 
+/// Contract: the per-region vertical impulses of the run summary add up to the
+/// total vertical impulse (every sample belongs to one region), 0° and 30° at
+/// 110 km/h, 0.4 s; at 0° the pilot's swept-back underside (the lower region)
+/// pushes the train up and the sloping cab pushes it down.
+#[test]
+fn region_impulses_add_up_to_the_total() {
+    for angle in [0.0, 30.0] {
+        let s = run(scenario(), &opts(angle, 110.0, 0.4), &mut NoObserver).unwrap();
+        let sum: f64 = s
+            .impact
+            .regions
+            .iter()
+            .map(|r| r.vertical_impulse_n_s)
+            .sum();
+        let total = s.impact.vertical_impulse_n_s;
+        let scale = s
+            .impact
+            .regions
+            .iter()
+            .map(|r| r.vertical_impulse_n_s.abs())
+            .sum::<f64>();
+        assert!(
+            (sum - total).abs() <= 1e-9 * scale.max(1.0),
+            "{angle}°: {sum} vs {total}"
+        );
+        if angle == 0.0 {
+            assert!(s.impact.regions[0].vertical_impulse_n_s > 0.0);
+            assert!(s.impact.regions[2].vertical_impulse_n_s < 0.0);
+        }
+    }
+}
+
 /// Contract: through the impact (0° and 30° at 110 km/h, 0.6 s) the energy ledger
 /// — kinetic + gravitational + elastic + everything dissipated or absorbed —
 /// stays within 1 % of the initial kinetic energy; the front end, the obstacle

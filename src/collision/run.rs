@@ -133,6 +133,10 @@ pub struct RegionCrush {
     pub absorber_stroke_m: f64,
     /// Energy its absorber took, J.
     pub absorber_energy_j: f64,
+    /// Vertical impulse of the interface force on the train through this
+    /// region's samples (upward positive), N·s, step-end force × step like the
+    /// total's.
+    pub vertical_impulse_n_s: f64,
 }
 
 /// What the impact did to both sides, and the interface force's extremes
@@ -411,6 +415,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
     let lay = forces.layout;
     let extent = sc.obstacle_extent();
     let mut impact = ImpactSummary::default();
+    let mut region_impulse = vec![0.0; forces.interface.regions.len()];
     for k in 1..=steps_total {
         // Sub-stepped where a wheel's contact is stiffer or faster than the step
         // resolves (impacts after derailment); the step's own evaluation is the
@@ -440,6 +445,9 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
             impact.peak_vertical_up_n = impact.peak_vertical_up_n.max(f.z);
             impact.peak_vertical_down_n = impact.peak_vertical_down_n.max(-f.z);
             impact.vertical_impulse_n_s += f.z * dt;
+            for (j, rf) in region_impulse.iter_mut().zip(&forces.interface.regions) {
+                *j += rf.force_on_train.z * dt;
+            }
             impact.contact_time_s += dt;
         }
         // Quiet time for the early-stop rule.
@@ -485,6 +493,7 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
             name: sc.nose.regions[r].name.clone(),
             absorber_stroke_m: z[lay.absorber(r)],
             absorber_energy_j: z[lay.absorber_energy(r)],
+            vertical_impulse_n_s: region_impulse.get(r).copied().unwrap_or(0.0),
         });
     }
     energy.absorbed_structure_j = z[lay.structure_energy()];
