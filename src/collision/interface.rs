@@ -356,9 +356,7 @@ pub fn evaluate(
         }
     }
     out.power_obstacle += q_body;
-    let one = [1.0f64; MAX_REGIONS];
-    apply_forces(params.mu, v_reg_friction, front, &one, out);
-    apply_forces(params.mu, v_reg_friction, body, &one, out);
+    apply_forces(params.mu, v_reg_friction, scratch, out);
     k.finish(out);
 }
 
@@ -538,18 +536,13 @@ fn solve_decreasing(g: &dyn Fn(f64) -> f64, target: f64, hi: f64) -> f64 {
     0.5 * (a + b)
 }
 
-/// Second pass: the final sample forces `scale[region]·y` with friction, summed
-/// in the car frame into forces, moments about the car CG, centroids and areas.
-fn apply_forces(
-    mu: f64,
-    v_reg: f64,
-    points: &[ContactPoint],
-    scale: &[f64; MAX_REGIONS],
-    out: &mut InterfaceOutput,
-) {
+/// Second pass: the final sample forces `y` (already regularised and relieved
+/// by the flow rule) with friction, summed in the car frame into forces,
+/// moments about the car CG, centroids and areas.
+fn apply_forces(mu: f64, v_reg: f64, points: &[ContactPoint], out: &mut InterfaceOutput) {
     // Centroids are accumulated as Σ |F|·p, normalised in `finish`.
     for c in points {
-        let f = scale[c.region] * c.y;
+        let f = c.y;
         if f <= 0.0 {
             continue;
         }
