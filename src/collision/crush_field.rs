@@ -61,24 +61,22 @@ pub struct CrushField {
     pub hy: f64,
     /// Cell height, m.
     pub hz: f64,
-    /// 1/hy, 1/hz, 1/m (lookups multiply).
-    inv_h: (f64, f64),
-    /// Crush depth per node, m; node (i, j) at y = −width/2 + i·hy, z = j·hz is
-    /// entry j·(ny + 1) + i.
-    d: Vec<f64>,
+    /// The impacted face's crush: nodes (i, j) at y = −width/2 + i·hy, z = j·hz.
+    face: Surface,
     /// Crush pressure (Pa) against depth behind the original face (m).
     pressure: PiecewiseLinear,
     /// Core pressure, Pa.
     pub core_pressure: f64,
     /// The crushable sides: left (+y), right (−y), top.
-    sides: [SideGrid; 3],
+    sides: [Surface; 3],
 }
 
-/// A crushable side or top: the crush depth inward from that face, bilinear
-/// over a grid on it.
+/// A crushable surface of the obstacle (the impacted face, a side or the top):
+/// the crush depth inward from its original plane at the nodes of a regular
+/// grid on it, bilinear between nodes.
 #[derive(Debug, Clone)]
-struct SideGrid {
-    /// Face-frame axis of the inward direction (1 = y, 2 = z).
+struct Surface {
+    /// Face-frame axis of the inward direction (0 = x, 1 = y, 2 = z).
     inward: usize,
     /// Inward = `sign` times that axis.
     sign: f64,
@@ -92,13 +90,15 @@ struct SideGrid {
     n: [usize; 2],
     /// Cell sizes, m.
     h: [f64; 2],
+    /// Cells per metre along each grid axis (look-ups multiply).
+    inv_h: [f64; 2],
     /// Crush depth per node, m; node (i, j) is entry j·(n0 + 1) + i.
     d: Vec<f64>,
     /// Deepest node, m (lets a look-up be skipped where it cannot matter).
     max_d: f64,
 }
 
-impl SideGrid {
+impl Surface {
     #[allow(clippy::too_many_arguments)]
     fn new(
         inward: usize,
@@ -113,7 +113,7 @@ impl SideGrid {
             (extent[0] / cell).round().max(1.0) as usize,
             (extent[1] / cell).round().max(1.0) as usize,
         ];
-        SideGrid {
+        Surface {
             inward,
             sign,
             plane,
@@ -121,6 +121,7 @@ impl SideGrid {
             origin,
             n,
             h: [extent[0] / n[0] as f64, extent[1] / n[1] as f64],
+            inv_h: [n[0] as f64 / extent[0], n[1] as f64 / extent[1]],
             d: vec![0.0; (n[0] + 1) * (n[1] + 1)],
             max_d: 0.0,
         }
@@ -134,15 +135,15 @@ impl SideGrid {
 
     #[inline]
     fn cell_of(&self, q: &[f64; 3]) -> (usize, usize, f64, f64) {
-        let u = ((q[self.axes[0]] - self.origin[0]) / self.h[0]).clamp(0.0, self.n[0] as f64);
-        let v = ((q[self.axes[1]] - self.origin[1]) / self.h[1]).clamp(0.0, self.n[1] as f64);
+        let u = ((q[self.axes[0]] - self.origin[0]) * self.inv_h[0]).clamp(0.0, self.n[0] as f64);
+        let v = ((q[self.axes[1]] - self.origin[1]) * self.inv_h[1]).clamp(0.0, self.n[1] as f64);
         let i = (u as usize).min(self.n[0] - 1);
         let j = (v as usize).min(self.n[1] - 1);
         (i, j, u - i as f64, v - j as f64)
     }
 
     /// Crush depth at the grid position of `q`, m.
-    #[inline]
+    #[inline(always)]
     fn depth_at(&self, q: &[f64; 3]) -> f64 {
         let (i, j, fu, fv) = self.cell_of(q);
         let w = self.n[0] + 1;
@@ -152,15 +153,22 @@ impl SideGrid {
     }
 
     /// Crush the four nodes around `q` at least to the tangent plane of the
-    /// nose surface through it (unit normal `n`, face frame), as
-    /// [`CrushField::splat`] does for the impacted face.
+    /// nose surface through it (unit normal `n`, face frame), each to at most
+    /// `limit`.
     fn splat(&mut self, q: &[f64; 3], n: &[f64; 3], limit: f64) {
-        let u = self.inward_depth(q);
         // Along the inward direction the nose's normal has the share m; the
         // tangent plane's inward depth changes by −n_a/m per metre along axis a.
         let m = (self.sign * n[self.inward]).max(1e-3);
         let g0 = (-n[self.axes[0]] / m).clamp(-MAX_SPLAT_SLOPE, MAX_SPLAT_SLOPE);
         let g1 = (-n[self.axes[1]] / m).clamp(-MAX_SPLAT_SLOPE, MAX_SPLAT_SLOPE);
+        self.raise_plane(q, g0, g1, limit);
+    }
+
+    /// Crush the four nodes of `q`'s cell at least to the plane through `q`
+    /// whose inward depth changes by `g0`, `g1` per metre along the grid axes,
+    /// each to at most `limit`. Depths only grow.
+    fn raise_plane(&mut self, q: &[f64; 3], g0: f64, g1: f64, limit: f64) {
+        let u = self.inward_depth(q);
         let (i, j, _, _) = self.cell_of(q);
         let w = self.n[0] + 1;
         for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
@@ -277,12 +285,19 @@ impl CrushField {
             nz,
             hy: width / ny as f64,
             hz: height / nz as f64,
-            inv_h: (ny as f64 / width, nz as f64 / height),
-            d: vec![0.0; (ny + 1) * (nz + 1)],
+            face: Surface::new(
+                0,
+                1.0,
+                0.0,
+                [1, 2],
+                [-0.5 * width, 0.0],
+                [width, height],
+                cell,
+            ),
             pressure,
             core_pressure: core,
             sides: [
-                SideGrid::new(
+                Surface::new(
                     1,
                     -1.0,
                     0.5 * width,
@@ -291,7 +306,7 @@ impl CrushField {
                     [depth, height],
                     cell,
                 ),
-                SideGrid::new(
+                Surface::new(
                     1,
                     1.0,
                     -0.5 * width,
@@ -300,7 +315,7 @@ impl CrushField {
                     [depth, height],
                     cell,
                 ),
-                SideGrid::new(
+                Surface::new(
                     2,
                     -1.0,
                     height,
@@ -431,39 +446,15 @@ impl CrushField {
         0.5 * self.hy.min(self.hz)
     }
 
-    /// Cell of (y, z) and the position inside it (both clamped to the face).
-    #[inline]
-    fn cell_of(&self, y: f64, z: f64) -> (usize, usize, f64, f64) {
-        let u = ((y + 0.5 * self.width) * self.inv_h.0).clamp(0.0, self.ny as f64);
-        let v = (z * self.inv_h.1).clamp(0.0, self.nz as f64);
-        let i = (u as usize).min(self.ny - 1);
-        let j = (v as usize).min(self.nz - 1);
-        (i, j, u - i as f64, v - j as f64)
-    }
-
     /// Crush depth at (y, z), m (bilinear between nodes).
     #[inline(always)]
     pub fn depth_at(&self, y: f64, z: f64) -> f64 {
-        let (i, j, fu, fv) = self.cell_of(y, z);
-        let w = self.ny + 1;
-        let k = j * w + i;
-        let (d00, d10, d01, d11) = (self.d[k], self.d[k + 1], self.d[k + w], self.d[k + w + 1]);
-        (1.0 - fv) * (d00 + fu * (d10 - d00)) + fv * (d01 + fu * (d11 - d01))
-    }
-
-    /// Depth of node (i, j), m.
-    pub fn node_depth(&self, i: usize, j: usize) -> f64 {
-        self.d[j * (self.ny + 1) + i]
-    }
-
-    /// Position (y, z) of node (i, j) in the face frame, m.
-    pub fn node_position(&self, i: usize, j: usize) -> (f64, f64) {
-        (-0.5 * self.width + i as f64 * self.hy, j as f64 * self.hz)
+        self.face.depth_at(&[0.0, y, z])
     }
 
     /// Deepest crush of the face, m.
     pub fn max_depth(&self) -> f64 {
-        self.d.iter().copied().fold(0.0, f64::max)
+        self.face.max_d
     }
 
     /// Record a nose surface point found inside the material after a step: the
@@ -481,36 +472,16 @@ impl CrushField {
         }
         let gy = gy.clamp(-MAX_SPLAT_SLOPE, MAX_SPLAT_SLOPE);
         let gz = gz.clamp(-MAX_SPLAT_SLOPE, MAX_SPLAT_SLOPE);
-        let (i, j, _, _) = self.cell_of(y, z);
-        let w = self.ny + 1;
-        for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-            let (yn, zn) = self.node_position(i + di, j + dj);
-            let cand = (x + gy * (yn - y) + gz * (zn - z))
-                .min(self.depth)
-                .min(x.max(self.crushable));
-            let k = (j + dj) * w + i + di;
-            if cand > self.d[k] {
-                self.d[k] = cand;
-            }
-        }
+        let limit = self.depth.min(x.max(self.crushable));
+        self.face.raise_plane(&[x, y, z], gy, gz, limit);
     }
 
     /// The deformed face as a triangle list in the face frame: two triangles per
-    /// cell, vertices (d, y, z), counter-clockwise seen from in front of the face.
+    /// cell, vertices (d, y, z), with the winding (i,j) → (i,j+1) → (i+1,j) and
+    /// (i+1,j) → (i,j+1) → (i+1,j+1).
     pub fn triangles(&self) -> Vec<[f64; 3]> {
         let mut out = Vec::with_capacity(6 * self.ny * self.nz);
-        let p = |i: usize, j: usize| {
-            let (y, z) = self.node_position(i, j);
-            [self.node_depth(i, j), y, z]
-        };
-        for j in 0..self.nz {
-            for i in 0..self.ny {
-                // Seen from −x (in front), +y is to the right... keep a consistent
-                // winding: (i,j) → (i,j+1) → (i+1,j) and (i+1,j) → (i,j+1) → (i+1,j+1).
-                out.extend([p(i, j), p(i, j + 1), p(i + 1, j)]);
-                out.extend([p(i + 1, j), p(i, j + 1), p(i + 1, j + 1)]);
-            }
-        }
+        self.face.triangles(&mut out);
         out
     }
 
