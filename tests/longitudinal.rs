@@ -6,7 +6,6 @@
 
 use derail::elements::coupler::CouplerLaw;
 use derail::elements::crush::CrushLaw;
-use derail::longitudinal::brake::C_DEFAULT;
 use derail::longitudinal::{BrakeShoe, Link, Sim1d, Train1d};
 use derail::spec::validate::Ctx;
 use derail::util::table::Extrapolation;
@@ -48,14 +47,6 @@ fn fronts() -> CrushLaw {
     }
 }
 
-fn shoe() -> BrakeShoe {
-    BrakeShoe {
-        k_h: 650e3,
-        idle_s: 2.5,
-        c: C_DEFAULT,
-    }
-}
-
 /// Contract: a lone 60 t vehicle braked from 30 km/h (K_h = 650 kN, 2.5 s idle)
 /// comes to rest within 0.5 % of the closed-form stopping distance
 /// `v0·t_idle + ∫ m·v/F_B(v) dv` (`BrakeShoe::stopping_distance`, itself checked
@@ -70,12 +61,12 @@ fn braking_distance_follows_the_brake_law() {
     let mut sim = Sim1d::new(train, 1e-3);
     let mut s = sim.state_at_rest(0.0);
     s.v[0] = 30.0 / 3.6;
-    sim.apply_brake(&s, 0, shoe());
+    sim.apply_brake(&s, 0, BrakeShoe::crash_test());
     while s.t < 30.0 && s.v[0] > 1e-7 {
         sim.step(&mut s);
         assert!(s.v[0] > -1e-9);
     }
-    let expected = shoe().stopping_distance(60e3, 30.0 / 3.6);
+    let expected = BrakeShoe::crash_test().stopping_distance(60e3, 30.0 / 3.6);
     assert!(
         (s.x[0] - expected).abs() < 0.005 * expected,
         "stopped after {} m, closed form {expected} m",

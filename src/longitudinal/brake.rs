@@ -33,6 +33,16 @@ pub const C_AS_PRINTED: f64 = 0.012;
 pub const C_DEFAULT: f64 = 0.0012;
 
 impl BrakeShoe {
+    /// The crash test's brake law ([CRASH-1D]): K_h = 650 kN, 2.5 s idle time,
+    /// the initial-speed coefficient [`C_DEFAULT`].
+    pub fn crash_test() -> Self {
+        BrakeShoe {
+            k_h: 650e3,
+            idle_s: 2.5,
+            c: C_DEFAULT,
+        }
+    }
+
     /// Friction coefficient φ_h at speed `v_kmh` for braking begun at `v0_kmh`.
     pub fn phi(&self, v_kmh: f64, v0_kmh: f64) -> f64 {
         let v = v_kmh.abs();
@@ -73,14 +83,6 @@ impl BrakeShoe {
 mod tests {
     use super::*;
 
-    fn shoe() -> BrakeShoe {
-        BrakeShoe {
-            k_h: 650e3,
-            idle_s: 2.5,
-            c: C_DEFAULT,
-        }
-    }
-
     /// Contract: φ_h by hand from the formula: braking from 30 km/h, at 30 km/h
     /// 0.372·610/1900 + 0.0012·90 = 0.227432, at rest 0.372 + 0.108 = 0.48; the
     /// printed coefficient gives 1.452 at rest (above 1, the ambiguity); the
@@ -88,7 +90,7 @@ mod tests {
     /// formula's 120 km/h.
     #[test]
     fn phi_matches_the_formula() {
-        let s = shoe();
+        let s = BrakeShoe::crash_test();
         assert!((s.phi(30.0, 30.0) - (0.372 * 610.0 / 1900.0 + 0.108)).abs() < 1e-12);
         assert!((s.phi(30.0, 30.0) - 0.227432).abs() < 1e-6);
         assert!((s.phi(0.0, 30.0) - 0.48).abs() < 1e-12);
@@ -108,7 +110,7 @@ mod tests {
     /// Contract: no force during the idle time, K_h·φ_h after it.
     #[test]
     fn force_waits_for_the_idle_time() {
-        let s = shoe();
+        let s = BrakeShoe::crash_test();
         assert_eq!(s.force(2.49, 8.0, 8.0), 0.0);
         assert!((s.force(2.5, 8.0, 8.0) - 650e3 * s.phi(28.8, 28.8)).abs() < 1e-6);
     }
@@ -118,7 +120,7 @@ mod tests {
     /// run, to 1e-9 relative (60 t from 30 km/h).
     #[test]
     fn stopping_distance_is_the_integral_of_the_brake_law() {
-        let s = shoe();
+        let s = BrakeShoe::crash_test();
         let (m, v0) = (60e3, 30.0 / 3.6);
         let n = 20_000;
         let h = v0 / n as f64;

@@ -257,7 +257,8 @@ fn empty_state() -> State1d {
     }
 }
 
-/// stage = base + c·k (c a time span, s).
+/// stage = base + c·k (c a time span, s); the ledger entries are not needed
+/// by the rates and are not staged.
 fn set_stage(stage: &mut State1d, base: &State1d, k: &Rates, c: f64) {
     stage.t = base.t + c;
     for ((y, b), d) in stage.x.iter_mut().zip(&base.x).zip(&k.dx) {
@@ -269,5 +270,4 @@ fn set_stage(stage: &mut State1d, base: &State1d, k: &Rates, c: f64) {
     for ((y, b), d) in stage.z.iter_mut().zip(&base.z).zip(&k.dz) {
         *y = b + c * d;
     }
-    stage.energy = base.energy;
 }
