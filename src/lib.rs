@@ -35,6 +35,7 @@ pub mod severity;
 pub mod spec;
 pub mod state;
 pub mod support;
+pub mod surrogate;
 pub mod sweep;
 pub mod util;
 pub mod wheel_rail_forces;

@@ -105,6 +105,7 @@ fn train_to_train_impact_keeps_momentum_and_energy() {
             Link::Coupler {
                 law: coupler(),
                 rest: 26.0,
+                slack: 0.0,
             }
         });
     }
@@ -162,5 +163,55 @@ fn plastic_impact_reaches_the_common_speed() {
     assert!(closing <= 0.0, "never stopped closing");
     for v in &s.v {
         assert!((v - common).abs() < 0.01 * common, "{v} vs {common}");
+    }
+}
+
+/// Contract: the 1-D front end assembled from the shipped nose file
+/// (vehicles/hst-head-nose.toml) follows the hand-derived quasi-static
+/// sequence of its rigid-plastic parts, with the regions' foremost points
+/// (the nose geometry, `Nose::region_front`) as the plates: the lower absorber
+/// (anti-climber foremost) crushes alone at 1.5 MN until the upper region
+/// touches; then both absorbers at 1.5 + 1.0 = 2.5 MN until the rigid cab
+/// region touches; then the cab structure at 4.0 MN for its 4 m, then the
+/// saloon at 6.0 MN. Two fronts in series carry the same forces at twice
+/// the crush.
+#[test]
+fn the_front_end_curve_follows_its_absorbers_and_structure() {
+    use derail::collision::nose::{Mount, Nose};
+    let path = std::path::Path::new("vehicles/hst-head-nose.toml");
+    let spec: derail::spec::nose::NoseFileSpec = derail::spec::load::load_toml(path).unwrap();
+    let mount = Mount {
+        front_from_cg: 12.5,
+        cg_height: 1.85,
+        size: nalgebra::Vector3::new(25.0, 3.38, 3.7),
+    };
+    let nose = Nose::compile(&Ctx::new("nose"), &spec, &mount).unwrap();
+    let fore = nose.region_front[0];
+    let (g_upper, g_cab) = (fore - nose.region_front[1], fore - nose.region_front[2]);
+    assert!(g_upper > 0.1 && g_cab > g_upper + 0.3, "{g_upper} {g_cab}");
+    let ct = derail::longitudinal::CrashTest::load(std::path::Path::new(
+        "scenarios/train-to-train.toml",
+    ))
+    .unwrap();
+    let f = &ct.front;
+    let expected = [
+        (0.5 * (0.02 + g_upper), 1.5e6),
+        (0.5 * (g_upper + 0.02 + g_cab), 2.5e6),
+        (g_cab + 2.0, 4.0e6),
+        (g_cab + 4.5, 6.0e6),
+        (g_cab + 9.0, 6.0e6),
+    ];
+    for (x, force) in expected {
+        assert!(
+            (f.eval(x) - force).abs() < 1e-3 * force,
+            "{x} m: {} N",
+            f.eval(x)
+        );
+        let pair = ct.interface.curve.eval(2.0 * x);
+        assert!(
+            (pair - force).abs() < 1e-3 * force,
+            "pair at {} m: {pair} N",
+            2.0 * x
+        );
     }
 }

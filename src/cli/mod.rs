@@ -6,12 +6,15 @@
 use clap::{Parser, Subcommand};
 
 pub mod contact;
+pub mod crash_test;
 pub mod critical_speed;
+pub mod doe;
 pub mod equilibrium;
 pub mod merge;
 pub mod modes;
 pub mod planar;
 pub mod replay;
+pub mod rsm;
 pub mod run;
 pub mod severity;
 pub mod severity_fit;
@@ -52,8 +55,14 @@ pub enum Command {
     SeverityFit(severity_fit::Args),
     /// Fit the truncated geometric severity model by maximum likelihood.
     SeverityTg(severity_tg::Args),
+    /// Train-to-train crash test in five phases on the 1-D longitudinal model.
+    CrashTest(crash_test::Args),
     /// Planar pile-up after a derailment: cars in the plane, couplers, impacts, rollover.
     Planar(planar::Args),
+    /// Design of experiments: Hammersley points over variable ranges, as CSV.
+    Doe(doe::Args),
+    /// Polynomial response surface from CSV columns: stepwise terms, R², RMSE, RE.
+    Rsm(rsm::Args),
 }
 
 /// Run one subcommand.
@@ -71,5 +80,20 @@ pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
         Command::SeverityFit(a) => severity_fit::run(a),
         Command::SeverityTg(a) => severity_tg::run(a),
         Command::Planar(a) => planar::run(a),
+        Command::Doe(a) => doe::run(a),
+        Command::Rsm(a) => rsm::run(a),
+        Command::CrashTest(a) => crash_test::run(a),
+    }
+}
+
+/// Write `text` to stdout; a closed pipe (`| head`) is not an error, any other
+/// failure (a full disk) is an output error.
+pub fn print_stdout(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(crate::Error::output(std::path::Path::new("<stdout>"), e).into()),
+        Ok(()) => Ok(()),
     }
 }

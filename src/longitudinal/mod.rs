@@ -6,16 +6,24 @@
 //! ([`crate::elements::crush::CrushLaw`]). Vehicles brake by the brake-shoe law
 //! of [`brake`] and are driven by a tractive-effort curve.
 //!
-//! **Status**: the model and its integrator with verification tests. The crash
-//! test's phases, scenario file, CLI, co-simulation and the parameter studies are
-//! not built yet.
+//! [`crash_test`] runs the five phases of the full-scale train-to-train crash
+//! test on it, from the scenario file of [`scenario`]; [`study`] varies its
+//! parameters. The 1-D/3-D co-simulation is not built yet.
 //!
 //! Units SI; x along the track in the direction of travel.
 
 pub mod brake;
+pub mod crash_test;
+pub mod crash_test_report;
+pub mod front_end;
+pub mod mcap;
 pub mod model;
+pub mod scenario;
 pub mod sim;
+pub mod study;
 
 pub use brake::BrakeShoe;
+pub use crash_test_report::CrashTestResult;
 pub use model::{Link, Traction, Train1d};
+pub use scenario::CrashTest;
 pub use sim::{Sim1d, State1d};

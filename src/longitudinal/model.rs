@@ -11,12 +11,28 @@ use crate::elements::crush::CrushLaw;
 pub enum Link {
     /// Coupled: the 3-D model's coupler law along the track (buffer with
     /// hysteresis and crush tube; its swing limits do not apply in 1-D). Stroke =
-    /// distance − rest, tension positive.
-    Coupler { law: CouplerLaw, rest: f64 },
+    /// distance − rest, tension positive; `slack` (m) is the total free play of
+    /// the dead band around rest, in which the coupler carries nothing.
+    Coupler {
+        law: CouplerLaw,
+        rest: f64,
+        slack: f64,
+    },
+    /// An uncoupled coupler (released): the coupler law in compression only,
+    /// the heads meeting at `rest`; nothing in tension.
+    Buffer { law: CouplerLaw, rest: f64 },
     /// Front ends facing each other (or any two vehicles that may collide): a
     /// one-sided contact through the elastic–plastic crush law of the two
     /// fronts in series, overlap = rest − distance. No force in tension.
     Contact { crush: CrushLaw, rest: f64 },
+    /// Front ends that have met and whose automatic couplers have latched:
+    /// the contact's crush law in compression; apart from the crushed contact
+    /// position (distance > rest − set) the tension branch of `latch`.
+    Latched {
+        crush: CrushLaw,
+        rest: f64,
+        latch: CouplerLaw,
+    },
     /// Not joined: the vehicles pass through each other freely (the caller
     /// keeps them apart).
     Free,
@@ -26,7 +42,10 @@ impl Link {
     /// Distance at which the link is unloaded, m (`Free`: none).
     pub fn rest(&self) -> Option<f64> {
         match self {
-            Link::Coupler { rest, .. } | Link::Contact { rest, .. } => Some(*rest),
+            Link::Coupler { rest, .. }
+            | Link::Buffer { rest, .. }
+            | Link::Contact { rest, .. }
+            | Link::Latched { rest, .. } => Some(*rest),
             Link::Free => None,
         }
     }

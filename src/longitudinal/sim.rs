@@ -5,6 +5,7 @@
 
 use super::brake::BrakeShoe;
 use super::model::{Link, Traction, Train1d};
+use crate::elements::coupler::CouplerLaw;
 
 /// Ledger entries carried in [`State1d::energy`].
 const E_LINKS: usize = 0;
@@ -26,6 +27,9 @@ pub struct State1d {
     /// Energy dissipated by the links, done by the brakes (≥ 0) and by traction,
     /// J.
     pub energy: [f64; 3],
+    /// Energy dissipated by each link (hysteresis, crush tube, crush), plus
+    /// what a released link held when it was released, J.
+    pub link_energy: Vec<f64>,
 }
 
 /// A brake application: the shoe law, the command time and the speed then.
@@ -65,6 +69,7 @@ struct Rates {
     dv: Vec<f64>,
     dz: Vec<f64>,
     de: [f64; 3],
+    dl: Vec<f64>,
 }
 
 impl Rates {
@@ -74,6 +79,7 @@ impl Rates {
             dv: vec![0.0; n],
             dz: vec![0.0; m],
             de: [0.0; 3],
+            dl: vec![0.0; m],
         }
     }
 }
@@ -95,6 +101,7 @@ impl Sim1d {
                 v: vec![0.0; n],
                 z: vec![0.0; m],
                 energy: [0.0; 3],
+                link_energy: vec![0.0; m],
             },
             train,
         }
@@ -116,6 +123,7 @@ impl Sim1d {
             x,
             z: vec![0.0; self.train.links.len()],
             energy: [0.0; 3],
+            link_energy: vec![0.0; self.train.links.len()],
         }
     }
 
@@ -153,10 +161,97 @@ impl Sim1d {
             for (e, d) in state.energy.iter_mut().zip(&kj.de) {
                 *e += w[j] * d;
             }
+            for (e, d) in state.link_energy.iter_mut().zip(&kj.dl) {
+                *e += w[j] * d;
+            }
         }
         state.t += h;
         self.k = k;
         self.stage = stage;
+    }
+
+    /// Replace link `i` (a coupling or a release); the new link starts with
+    /// no set. What the old link held elastically and the new one does not
+    /// goes to the ledger as dissipated by that link.
+    pub fn set_link(&mut self, state: &mut State1d, i: usize, link: Link) {
+        let before = self.link_stored_energy(i, state);
+        state.z[i] = 0.0;
+        self.train.links[i] = link;
+        // What the new link holds at once (a released coupler still compressed
+        // becomes a buffer holding the same energy) stays mechanical.
+        let lost = before - self.link_stored_energy(i, state);
+        state.energy[E_LINKS] += lost;
+        state.link_energy[i] += lost;
+    }
+
+    /// Latch the couplers of contact link `i` (front ends that have met): it
+    /// keeps its crush law and set and now also holds in tension with `latch`'s
+    /// tension branch about the crushed contact position. No energy moves: the
+    /// compression side is unchanged. A link that is not a contact is left.
+    pub fn latch_link(&mut self, i: usize, latch: CouplerLaw) {
+        if let Link::Contact { crush, rest } = &self.train.links[i] {
+            self.train.links[i] = Link::Latched {
+                crush: crush.clone(),
+                rest: *rest,
+                latch,
+            };
+        }
+    }
+
+    /// The largest step (s) the explicit integration takes stably in `state`,
+    /// from the stiffest loaded link (1/ω with ω² = k/m_red, k the law's
+    /// steepest stiffness), the couplers' hysteresis switch acting as a damper
+    /// (c = r·|F|/(2·v_switch): 2·m_red/c, inside RK4's real-axis limit 2.78)
+    /// and the brakes' regularisation (c = F_B/v_reg on the braked vehicle).
+    /// `forces`: each link's compressive force in `state` ([`Sim1d::link_forces`]).
+    pub fn stable_step(&self, state: &State1d, forces: &[f64]) -> f64 {
+        let m = &self.train.masses;
+        let mut dt = f64::INFINITY;
+        for (i, link) in self.train.links.iter().enumerate() {
+            let f = forces[i].abs();
+            if f == 0.0 {
+                continue;
+            }
+            let m_red = m[i] * m[i + 1] / (m[i] + m[i + 1]);
+            let (k, c) = match link {
+                Link::Coupler { law, .. } | Link::Buffer { law, .. } => (
+                    law.solid_stiffness,
+                    0.5 * law.hysteresis * f / law.switch_speed,
+                ),
+                Link::Contact { crush, .. } => (crush.max_stiffness(), 0.0),
+                Link::Latched { crush, latch, .. } => (
+                    crush.max_stiffness().max(latch.solid_stiffness),
+                    0.5 * latch.hysteresis * f / latch.switch_speed,
+                ),
+                Link::Free => (0.0, 0.0),
+            };
+            dt = dt.min((m_red / k).sqrt());
+            if c > 0.0 {
+                dt = dt.min(2.0 * m_red / c);
+            }
+        }
+        for (i, b) in self.brakes.iter().enumerate() {
+            if let Some(b) = b {
+                let f = b.shoe.force(state.t - b.t_cmd, state.v[i], b.v0);
+                if f > 0.0 {
+                    dt = dt.min(2.0 * m[i] * self.brake_v_reg / f);
+                }
+            }
+        }
+        dt
+    }
+
+    /// Every link's compressive force (N; tension negative) in `state`, into
+    /// `out` (one per link).
+    pub fn link_forces(&self, state: &State1d, out: &mut [f64]) {
+        for (i, f) in out.iter_mut().enumerate() {
+            *f = self.link_force(i, state).0;
+        }
+    }
+
+    /// Compressive force of link `i` (N; tension negative) in `state`.
+    pub fn link_compression(&self, i: usize, state: &State1d) -> f64 {
+        self.link_force(i, state).0
     }
 
     /// Force of link `i` on vehicle i (the one ahead), N; vehicle i + 1 gets
@@ -165,10 +260,18 @@ impl Sim1d {
         let d = s.x[i] - s.x[i + 1];
         let ddot = s.v[i] - s.v[i + 1];
         match &self.train.links[i] {
-            Link::Coupler { law, rest } => {
-                let a = law.axial(d - rest, ddot, s.z[i]);
+            Link::Coupler { law, rest, slack } => {
+                let a = law.axial(take_up(d - rest, *slack), ddot, s.z[i]);
                 // Tension pulls the vehicle ahead back.
                 (-a.tension, a.tube_rate, a.dissipation)
+            }
+            Link::Buffer { law, rest } => {
+                if d - rest < 0.0 {
+                    let a = law.axial(d - rest, ddot, s.z[i]);
+                    (-a.tension.min(0.0), a.tube_rate, a.dissipation)
+                } else {
+                    (0.0, 0.0, 0.0)
+                }
             }
             Link::Contact { crush, rest } => {
                 let overlap = rest - d;
@@ -176,6 +279,20 @@ impl Sim1d {
                 let set_rate = crush.plastic_rate(overlap, s.z[i], -ddot);
                 // Compression pushes the vehicle ahead forward.
                 (f, set_rate, f * set_rate)
+            }
+            Link::Latched { crush, rest, latch } => {
+                let overlap = rest - d;
+                let pulled = -(overlap - s.z[i]);
+                if pulled > 0.0 {
+                    // Apart from the crushed contact position: the latched
+                    // couplers' tension branch (no tube in tension).
+                    let a = latch.axial(pulled, ddot, 0.0);
+                    (-a.tension.max(0.0), 0.0, a.dissipation)
+                } else {
+                    let f = crush.force(overlap, s.z[i]);
+                    let set_rate = crush.plastic_rate(overlap, s.z[i], -ddot);
+                    (f, set_rate, f * set_rate)
+                }
             }
             Link::Free => (0.0, 0.0, 0.0),
         }
@@ -191,6 +308,7 @@ impl Sim1d {
             r.dv[i] += f / m[i];
             r.dv[i + 1] -= f / m[i + 1];
             r.dz[i] = dz;
+            r.dl[i] = diss;
             r.de[E_LINKS] += diss;
         }
         for (i, b) in self.brakes.iter().enumerate() {
@@ -221,18 +339,31 @@ impl Sim1d {
             .map(|(m, v)| 0.5 * m * v * v)
             .sum();
         let stored: f64 = (0..self.train.links.len())
-            .map(|i| {
-                let d = s.x[i] - s.x[i + 1];
-                match &self.train.links[i] {
-                    Link::Coupler { law, rest } => law.elastic_energy(d - rest + s.z[i]),
-                    Link::Contact { crush, rest } => {
-                        crush.elastic_energy(crush.force(rest - d, s.z[i]))
-                    }
-                    Link::Free => 0.0,
-                }
-            })
+            .map(|i| self.link_stored_energy(i, s))
             .sum();
         kinetic + stored
+    }
+
+    /// Elastic energy held by link `i`, J.
+    fn link_stored_energy(&self, i: usize, s: &State1d) -> f64 {
+        let d = s.x[i] - s.x[i + 1];
+        match &self.train.links[i] {
+            Link::Coupler { law, rest, slack } => {
+                law.elastic_energy(take_up(d - rest, *slack) + s.z[i])
+            }
+            Link::Buffer { law, rest } if d < *rest => law.elastic_energy(d - rest + s.z[i]),
+            Link::Buffer { .. } => 0.0,
+            Link::Contact { crush, rest } => crush.elastic_energy(crush.force(rest - d, s.z[i])),
+            Link::Latched { crush, rest, latch } => {
+                let pulled = d - rest + s.z[i];
+                if pulled > 0.0 {
+                    latch.elastic_energy(pulled)
+                } else {
+                    crush.elastic_energy(crush.force(rest - d, s.z[i]))
+                }
+            }
+            Link::Free => 0.0,
+        }
     }
 
     /// The ledger: mechanical energy + dissipated + brake work − traction work,
@@ -254,6 +385,21 @@ fn empty_state() -> State1d {
         v: Vec::new(),
         z: Vec::new(),
         energy: [0.0; 3],
+        link_energy: Vec::new(),
+    }
+}
+
+/// Stroke past the dead band: a coupler with total free play `slack` carries
+/// nothing while |stroke| ≤ slack/2.
+#[inline]
+fn take_up(stroke: f64, slack: f64) -> f64 {
+    let half = 0.5 * slack;
+    if stroke > half {
+        stroke - half
+    } else if stroke < -half {
+        stroke + half
+    } else {
+        0.0
     }
 }
 

@@ -1,0 +1,490 @@
+//! The train-to-train crash test scenario file (`scenarios/train-to-train.toml`):
+//! its serde spec and the compiled [`CrashTest`]. Every value is checked here
+//! with an error naming the file, the key and the reason.
+
+use super::brake::BrakeShoe;
+use super::front_end;
+use super::model::Traction;
+use crate::collision::nose::{Mount, Nose};
+use crate::elements::coupler::CouplerLaw;
+use crate::elements::crush::CrushLaw;
+use crate::error::{Error, Result};
+// The dotted-key overrides of the planar scenarios, the same `--set` syntax.
+use crate::planar::spec as sets;
+use crate::spec::load::{load_toml, parse_toml};
+use crate::spec::nose::NoseFileSpec;
+use crate::spec::validate::Ctx;
+use crate::util::PiecewiseLinear;
+use nalgebra::Vector3;
+use serde::Deserialize;
+use std::path::Path;
+
+/// The whole scenario file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CrashTestSpec {
+    /// Name, speeds and distances of the test.
+    pub test: TestSpec,
+    /// The moving and the standing train (identical).
+    pub trains: TrainsSpec,
+    /// Couplers between all coupled vehicles.
+    pub couplers: Coupler1dSpec,
+    /// The head cars' front ends, which meet at the train-to-train interface.
+    pub front_end: FrontEndSpec,
+    /// The traction car that pushes the moving train.
+    pub traction_car: TractionCarSpec,
+    /// The standing braking car the trains run into at the end.
+    pub braking_car: BrakingCarSpec,
+    /// Brake-shoe law of the traction car and the braking car.
+    pub brake: BrakeSpec,
+    /// Integration settings.
+    #[serde(default)]
+    pub run: Run1dSpec,
+}
+
+/// `[test]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TestSpec {
+    /// Short name.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// Speed at which the traction car releases the moving train, km/h.
+    pub impact_speed_kmh: f64,
+    /// Distance the moving train coasts from its release to the impact, m
+    /// (the standing train stands that far ahead of its front at the release).
+    pub coast_distance_m: f64,
+    /// Gap between the standing train's far end and the braking car's coupler
+    /// at the start, m.
+    pub gap_to_braking_car_m: f64,
+}
+
+/// `[trains]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainsSpec {
+    /// Car masses of one train, t, car 1 (the head car whose front meets the
+    /// other train) first.
+    pub car_masses_t: Vec<f64>,
+    /// Distance between the mass points of two coupled cars, and between the
+    /// two head cars' mass points when their fronts touch, m.
+    pub car_length_m: f64,
+}
+
+/// `[couplers]`: the coupler's axial law (buffer with hysteresis, crush tube)
+/// and its dead band.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Coupler1dSpec {
+    /// Buffer tension: maximum force, N.
+    pub tension_force_n: f64,
+    /// Buffer tension: maximum stroke, m.
+    pub tension_stroke_m: f64,
+    /// Buffer compression: maximum force, N.
+    pub compression_force_n: f64,
+    /// Buffer compression: maximum stroke, m.
+    pub compression_stroke_m: f64,
+    /// Stiffness once the buffer bottoms out, N/m.
+    pub solid_stiffness_n_per_m: f64,
+    /// Fraction of the elastic force lost on unloading, 0…1.
+    pub hysteresis: f64,
+    /// Crush tube: plateau force, N.
+    pub tube_force_n: f64,
+    /// Crush tube: stroke, m.
+    pub tube_stroke_m: f64,
+    /// Total free play of the dead band, m.
+    #[serde(default)]
+    pub slack_m: f64,
+}
+
+/// `[front_end]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrontEndSpec {
+    /// Nose file (relative to the scenario): crush regions, absorbers, structure.
+    pub nose: String,
+    /// Car-body width, m (the nose's envelope).
+    pub carbody_width_m: f64,
+    /// Car-body height above rail top, m (the nose's envelope).
+    pub carbody_height_m: f64,
+    /// Unloading stiffness of the two fronts in series, N/m.
+    pub unload_stiffness_n_per_m: f64,
+    /// The head cars' automatic couplers latch when the fronts meet, so the
+    /// trains then also hold together in tension (the `[couplers]` buffer's
+    /// tension branch about the crushed contact position).
+    #[serde(default = "d_true")]
+    pub couplers_latch: bool,
+}
+
+fn d_true() -> bool {
+    true
+}
+
+/// `[traction_car]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TractionCarSpec {
+    /// Mass, t.
+    pub mass_t: f64,
+    /// Starting tractive effort at full power setting, N.
+    pub max_tractive_effort_n: f64,
+    /// Rated power at the wheel, W.
+    pub max_power_w: f64,
+    /// Share of the rated power the driver uses, 0…1 (the tractive effort
+    /// at each speed is this share of the full curve).
+    pub power_share: f64,
+}
+
+/// `[braking_car]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BrakingCarSpec {
+    /// Mass, t.
+    pub mass_t: f64,
+}
+
+/// `[brake]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BrakeSpec {
+    /// Converted brake-shoe pressure K_h, N.
+    pub shoe_pressure_n: f64,
+    /// Idle time from the command to the first brake force, s.
+    pub idle_time_s: f64,
+    /// Coefficient of the initial-speed term of φ_h, 1/(km/h).
+    pub speed_coefficient: f64,
+}
+
+/// `[run]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Run1dSpec {
+    /// Step while any impact or coupling is under way, s.
+    #[serde(default = "d_dt")]
+    pub dt_s: f64,
+    /// Step while the vehicles run apart or together without impact, s.
+    #[serde(default = "d_coast_dt")]
+    pub coast_dt_s: f64,
+    /// Sample interval of the recorded time series, s.
+    #[serde(default = "d_output")]
+    pub output_interval_s: f64,
+    /// The test must be over (everything at rest) by then, s.
+    #[serde(default = "d_max")]
+    pub max_duration_s: f64,
+}
+
+fn d_dt() -> f64 {
+    5e-4
+}
+fn d_coast_dt() -> f64 {
+    5e-3
+}
+fn d_output() -> f64 {
+    0.01
+}
+fn d_max() -> f64 {
+    600.0
+}
+
+impl Default for Run1dSpec {
+    fn default() -> Self {
+        Run1dSpec {
+            dt_s: d_dt(),
+            coast_dt_s: d_coast_dt(),
+            output_interval_s: d_output(),
+            max_duration_s: d_max(),
+        }
+    }
+}
+
+/// The compiled crash test (SI units).
+#[derive(Debug, Clone)]
+pub struct CrashTest {
+    /// Name.
+    pub name: String,
+    /// The file it came from (for errors during the run).
+    pub file: String,
+    /// Release speed of the moving train, m/s.
+    pub impact_speed: f64,
+    /// Coasting distance from the release to the impact, m.
+    pub coast_distance: f64,
+    /// Gap to the braking car at the start, m.
+    pub gap_braking_car: f64,
+    /// Car masses of one train, kg, head car first.
+    pub car_masses: Vec<f64>,
+    /// Mass-point spacing, m.
+    pub car_length: f64,
+    /// Coupler law.
+    pub coupler: CouplerLaw,
+    /// Coupler dead band, m.
+    pub coupler_slack: f64,
+    /// One front end's force–crush curve.
+    pub front: PiecewiseLinear,
+    /// The two fronts in series.
+    pub interface: CrushLaw,
+    /// The front couplers latch at the impact.
+    pub fronts_latch: bool,
+    /// Traction car mass, kg.
+    pub traction_mass: f64,
+    /// Its tractive effort at the driver's setting.
+    pub traction: Traction,
+    /// Braking car mass, kg.
+    pub braking_mass: f64,
+    /// Brake law of the traction car and the braking car.
+    pub shoe: BrakeShoe,
+    /// Impact step, s.
+    pub dt: f64,
+    /// Coasting step, s.
+    pub coast_dt: f64,
+    /// Sample interval, s.
+    pub output_interval: f64,
+    /// Time limit, s.
+    pub max_duration: f64,
+}
+
+/// Most cars per train.
+pub const MAX_CARS: usize = 50;
+
+impl CrashTest {
+    /// Load and compile a scenario file.
+    pub fn load(path: &Path) -> Result<CrashTest> {
+        let spec: CrashTestSpec = load_toml(path)?;
+        Self::compile(&spec, path)
+    }
+
+    /// Compile scenario text (`path` names it and anchors relative file names).
+    pub fn from_text(text: &str, path: &Path) -> Result<CrashTest> {
+        let spec: CrashTestSpec = parse_toml(text, &path.display().to_string())?;
+        Self::compile(&spec, path)
+    }
+
+    /// Load a scenario file with `--set KEY=VALUE` overrides applied.
+    pub fn load_with_sets(path: &Path, sets: &[String]) -> Result<CrashTest> {
+        let spec = Self::spec_with_sets(path, sets)?;
+        Self::compile(&spec, path)
+    }
+
+    /// The parsed spec of a scenario file with `--set` overrides applied.
+    pub fn spec_with_sets(path: &Path, sets: &[String]) -> Result<CrashTestSpec> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::input(&file, "-", format!("cannot read file: {e}")))?;
+        if sets.is_empty() {
+            return parse_toml(&text, &file);
+        }
+        let mut tree = sets::parse_tree(&text, &file)?;
+        for s in sets {
+            let (k, v) = sets::split_assignment("--set", s)?;
+            sets::apply_set(&mut tree, &k, sets::parse_value(&v))?;
+        }
+        serde_path_to_error::deserialize(tree).map_err(|e| {
+            let key = e.path().to_string();
+            Error::input(
+                format!("{file} (with --set)"),
+                key,
+                e.into_inner().message().to_string(),
+            )
+        })
+    }
+
+    /// Compile a parsed spec read from `path`.
+    pub fn compile(spec: &CrashTestSpec, path: &Path) -> Result<CrashTest> {
+        let file = path.display().to_string();
+        let ctx = Ctx::new(&file);
+        let t = &spec.test;
+        let impact = ctx.positive("test.impact_speed_kmh", t.impact_speed_kmh)?;
+        if impact > 120.0 {
+            return Err(ctx.err(
+                "test.impact_speed_kmh",
+                format!("the brake law holds for braking begun at up to 120 km/h, got {impact}"),
+            ));
+        }
+        let coast_distance = ctx.positive("test.coast_distance_m", t.coast_distance_m)?;
+        if coast_distance > 1e4 {
+            return Err(ctx.err("test.coast_distance_m", "must not exceed 10 km"));
+        }
+        let gap_braking_car = ctx.positive("test.gap_to_braking_car_m", t.gap_to_braking_car_m)?;
+        if gap_braking_car > 1e4 {
+            return Err(ctx.err("test.gap_to_braking_car_m", "must not exceed 10 km"));
+        }
+        let tr = &spec.trains;
+        if tr.car_masses_t.is_empty() || tr.car_masses_t.len() > MAX_CARS {
+            return Err(ctx.err(
+                "trains.car_masses_t",
+                format!(
+                    "a train needs 1 to {MAX_CARS} cars, got {}",
+                    tr.car_masses_t.len()
+                ),
+            ));
+        }
+        let mut car_masses = Vec::new();
+        for (i, m) in tr.car_masses_t.iter().enumerate() {
+            let m = ctx.positive(&format!("trains.car_masses_t[{i}]"), *m)?;
+            car_masses.push(mass_kg(&ctx, &format!("trains.car_masses_t[{i}]"), m)?);
+        }
+        let car_length = ctx.positive("trains.car_length_m", tr.car_length_m)?;
+        let c = &spec.couplers;
+        let coupler = CouplerLaw {
+            tension_force: ctx.positive("couplers.tension_force_n", c.tension_force_n)?,
+            tension_stroke: ctx.positive("couplers.tension_stroke_m", c.tension_stroke_m)?,
+            compression_force: ctx
+                .positive("couplers.compression_force_n", c.compression_force_n)?,
+            compression_stroke: ctx
+                .positive("couplers.compression_stroke_m", c.compression_stroke_m)?,
+            solid_stiffness: ctx.positive(
+                "couplers.solid_stiffness_n_per_m",
+                c.solid_stiffness_n_per_m,
+            )?,
+            hysteresis: {
+                let h = ctx.non_negative("couplers.hysteresis", c.hysteresis)?;
+                if h >= 1.0 {
+                    return Err(ctx.err("couplers.hysteresis", "must be below 1"));
+                }
+                h
+            },
+            // The 3-D scenario's switch speed (collision::scenario).
+            switch_speed: 0.01,
+            tube_force: ctx.non_negative("couplers.tube_force_n", c.tube_force_n)?,
+            tube_stroke: ctx.non_negative("couplers.tube_stroke_m", c.tube_stroke_m)?,
+            // No swing in 1-D.
+            swing_horizontal: std::f64::consts::PI,
+            swing_vertical: std::f64::consts::PI,
+            swing_stiffness: 0.0,
+        };
+        let coupler_slack = ctx.non_negative("couplers.slack_m", c.slack_m)?;
+        if coupler_slack > 0.5 * car_length {
+            return Err(ctx.err("couplers.slack_m", "must be less than half the car length"));
+        }
+        let (front, interface) = front_ends(&ctx, &spec.front_end, path)?;
+        let tc = &spec.traction_car;
+        let traction_mass = mass_kg(&ctx, "traction_car.mass_t", tc.mass_t)?;
+        let share = ctx.positive("traction_car.power_share", tc.power_share)?;
+        if share > 1.0 {
+            return Err(ctx.err("traction_car.power_share", "must not exceed 1"));
+        }
+        let traction = Traction {
+            max_force: share
+                * ctx.positive(
+                    "traction_car.max_tractive_effort_n",
+                    tc.max_tractive_effort_n,
+                )?,
+            power: share * ctx.positive("traction_car.max_power_w", tc.max_power_w)?,
+        };
+        let braking_mass = mass_kg(&ctx, "braking_car.mass_t", spec.braking_car.mass_t)?;
+        let b = &spec.brake;
+        let shoe = BrakeShoe {
+            k_h: ctx.positive("brake.shoe_pressure_n", b.shoe_pressure_n)?,
+            idle_s: ctx.non_negative("brake.idle_time_s", b.idle_time_s)?,
+            c: ctx.non_negative("brake.speed_coefficient", b.speed_coefficient)?,
+        };
+        let r = &spec.run;
+        let dt = ctx.positive("run.dt_s", r.dt_s)?;
+        if !(1e-6..=0.01).contains(&dt) {
+            return Err(ctx.err(
+                "run.dt_s",
+                format!("must lie between 1e-6 and 0.01 s, got {dt}"),
+            ));
+        }
+        let coast_dt = ctx.positive("run.coast_dt_s", r.coast_dt_s)?;
+        if coast_dt < dt || coast_dt > 0.01 {
+            return Err(ctx.err(
+                "run.coast_dt_s",
+                format!("must lie between run.dt_s ({dt} s) and 0.01 s, got {coast_dt}"),
+            ));
+        }
+        let output_interval = ctx.positive("run.output_interval_s", r.output_interval_s)?;
+        if output_interval < dt {
+            return Err(ctx.err(
+                "run.output_interval_s",
+                format!("must not be below run.dt_s ({dt} s)"),
+            ));
+        }
+        let max_duration = ctx.positive("run.max_duration_s", r.max_duration_s)?;
+        if max_duration > 3600.0 || max_duration / dt > 1e8 {
+            return Err(ctx.err(
+                "run.max_duration_s",
+                "must not exceed 3600 s or 1e8 impact steps",
+            ));
+        }
+        Ok(CrashTest {
+            name: t.name.clone(),
+            file,
+            impact_speed: impact / 3.6,
+            coast_distance,
+            gap_braking_car,
+            car_masses,
+            car_length,
+            coupler,
+            coupler_slack,
+            front,
+            interface,
+            fronts_latch: spec.front_end.couplers_latch,
+            traction_mass,
+            traction,
+            braking_mass,
+            shoe,
+            dt,
+            coast_dt,
+            output_interval,
+            max_duration,
+        })
+    }
+}
+
+/// Mass in t to kg, between 0.1 t and 10 000 t.
+fn mass_kg(ctx: &Ctx, key: &str, t: f64) -> Result<f64> {
+    let t = ctx.positive(key, t)?;
+    if !(0.1..=1e4).contains(&t) {
+        return Err(ctx.err(key, format!("must lie between 0.1 and 10000 t, got {t}")));
+    }
+    Ok(t * 1e3)
+}
+
+/// One front's curve and the two fronts in series as a crush law.
+fn front_ends(ctx: &Ctx, f: &FrontEndSpec, path: &Path) -> Result<(PiecewiseLinear, CrushLaw)> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let nose_path = dir.join(&f.nose);
+    if !nose_path.exists() {
+        return Err(ctx.err(
+            "front_end.nose",
+            format!("nose file {} not found", nose_path.display()),
+        ));
+    }
+    let nose_file = nose_path.display().to_string();
+    let nose_ctx = Ctx::new(&nose_file);
+    let nose_spec: NoseFileSpec = load_toml(&nose_path)?;
+    let width = ctx.positive("front_end.carbody_width_m", f.carbody_width_m)?;
+    let height = ctx.positive("front_end.carbody_height_m", f.carbody_height_m)?;
+    // Only the regions' fronts and crush laws are used here; the mount's
+    // length just has to hold the nose.
+    let mount = Mount {
+        front_from_cg: 12.5,
+        cg_height: 0.5 * height,
+        size: Vector3::new(25.0, width, height),
+    };
+    let nose = Nose::compile(&nose_ctx, &nose_spec, &mount)?;
+    let front = front_end::front_curve(&nose_ctx, "region", &nose)?;
+    let pair = front_end::series(&nose_ctx, "region", &front, &front)?;
+    let k_unload = ctx.positive(
+        "front_end.unload_stiffness_n_per_m",
+        f.unload_stiffness_n_per_m,
+    )?;
+    let steepest = pair.max_abs_slope();
+    if k_unload < steepest {
+        return Err(ctx.err(
+            "front_end.unload_stiffness_n_per_m",
+            format!(
+                "must be at least the steepest rise of the two fronts' crush curve, {steepest:.4e} N/m, got {k_unload}"
+            ),
+        ));
+    }
+    Ok((
+        front,
+        CrushLaw {
+            curve: pair,
+            k_unload,
+        },
+    ))
+}
