@@ -31,7 +31,7 @@ pub struct Args {
     /// `car-mass-t=30:60:5`, `impact-kmh=5:55:5`.
     #[arg(long = "vary", value_name = "NAME=FROM:TO:STEP")]
     pub varies: Vec<String>,
-    /// Output prefix of a study: PREFIX.csv, PREFIX-<parameter>.svg.
+    /// Output prefix of a study: PREFIX.csv, `PREFIX-<parameter>.svg`.
     #[arg(long, value_name = "PREFIX", default_value = "crash-vary")]
     pub vary_out: PathBuf,
     /// Run a design of experiments (`derail doe` CSV with columns n, m, v or

@@ -5,7 +5,7 @@
 //! - [`rsm`]: polynomial response surfaces of order 1…6 by least squares on
 //!   inputs scaled to [−1, 1], optionally with [`stepwise`] term selection by the
 //!   partial F test ([`stats`] for the F distribution) (`derail rsm`).
-//! - [`accuracy`]: R², RMSE and relative-error range on the fitting data and on a
+//! - [`accuracy`](mod@accuracy): R², RMSE and relative-error range on the fitting data and on a
 //!   deterministic held-out set.
 //! - [`csv`]: the numeric CSV reader the fit reads its data with.
 
