@@ -39,6 +39,94 @@ pub enum Link {
 }
 
 impl Link {
+    /// The link's law at distance `d` between the mass points (m), its rate
+    /// `ddot` (m/s) and internal set `z` (m): (compressive force on the
+    /// vehicle ahead, N — tension negative; rate of the set, m/s; dissipated
+    /// power, W). The same law serves the 1-D model and the 1-D links between
+    /// 3-D car bodies in the co-simulation.
+    #[inline]
+    pub fn law(&self, d: f64, ddot: f64, z: f64) -> (f64, f64, f64) {
+        match self {
+            Link::Coupler { law, rest, slack } => {
+                let a = law.axial(take_up(d - rest, *slack), ddot, z);
+                // Tension pulls the vehicle ahead back.
+                (-a.tension, a.tube_rate, a.dissipation)
+            }
+            Link::Buffer { law, rest } => {
+                if d - rest < 0.0 {
+                    let a = law.axial(d - rest, ddot, z);
+                    (-a.tension.min(0.0), a.tube_rate, a.dissipation)
+                } else {
+                    (0.0, 0.0, 0.0)
+                }
+            }
+            Link::Contact { crush, rest } => {
+                let overlap = rest - d;
+                let f = crush.force(overlap, z);
+                let set_rate = crush.plastic_rate(overlap, z, -ddot);
+                // Compression pushes the vehicle ahead forward.
+                (f, set_rate, f * set_rate)
+            }
+            Link::Latched { crush, rest, latch } => {
+                let overlap = rest - d;
+                let pulled = -(overlap - z);
+                if pulled > 0.0 {
+                    // Apart from the crushed contact position: the latched
+                    // couplers' tension branch (no tube in tension).
+                    let a = latch.axial(pulled, ddot, 0.0);
+                    (-a.tension.max(0.0), 0.0, a.dissipation)
+                } else {
+                    let f = crush.force(overlap, z);
+                    let set_rate = crush.plastic_rate(overlap, z, -ddot);
+                    (f, set_rate, f * set_rate)
+                }
+            }
+            Link::Free => (0.0, 0.0, 0.0),
+        }
+    }
+
+    /// Elastic energy the link holds at distance `d` with set `z`, J.
+    pub fn stored_energy(&self, d: f64, z: f64) -> f64 {
+        match self {
+            Link::Coupler { law, rest, slack } => law.elastic_energy(take_up(d - rest, *slack) + z),
+            Link::Buffer { law, rest } if d < *rest => law.elastic_energy(d - rest + z),
+            Link::Buffer { .. } => 0.0,
+            Link::Contact { crush, rest } => crush.elastic_energy(crush.force(rest - d, z)),
+            Link::Latched { crush, rest, latch } => {
+                let pulled = d - rest + z;
+                if pulled > 0.0 {
+                    latch.elastic_energy(pulled)
+                } else {
+                    crush.elastic_energy(crush.force(rest - d, z))
+                }
+            }
+            Link::Free => 0.0,
+        }
+    }
+
+    /// The same link with its unloaded distance set to `rest` (m).
+    pub fn with_rest(&self, new_rest: f64) -> Link {
+        let mut l = self.clone();
+        match &mut l {
+            Link::Coupler { rest, .. }
+            | Link::Buffer { rest, .. }
+            | Link::Contact { rest, .. }
+            | Link::Latched { rest, .. } => *rest = new_rest,
+            Link::Free => {}
+        }
+        l
+    }
+
+    /// Steepest stiffness of the link's law, N/m (0 for `Free`).
+    pub fn max_stiffness(&self) -> f64 {
+        match self {
+            Link::Coupler { law, .. } | Link::Buffer { law, .. } => law.solid_stiffness,
+            Link::Contact { crush, .. } => crush.max_stiffness(),
+            Link::Latched { crush, latch, .. } => crush.max_stiffness().max(latch.solid_stiffness),
+            Link::Free => 0.0,
+        }
+    }
+
     /// Distance at which the link is unloaded, m (`Free`: none).
     pub fn rest(&self) -> Option<f64> {
         match self {
@@ -94,5 +182,19 @@ impl Train1d {
     /// True with no vehicles.
     pub fn is_empty(&self) -> bool {
         self.masses.is_empty()
+    }
+}
+
+/// Stroke past the dead band: a coupler with total free play `slack` carries
+/// nothing while |stroke| ≤ slack/2.
+#[inline]
+fn take_up(stroke: f64, slack: f64) -> f64 {
+    let half = 0.5 * slack;
+    if stroke > half {
+        stroke - half
+    } else if stroke < -half {
+        stroke + half
+    } else {
+        0.0
     }
 }

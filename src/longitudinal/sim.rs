@@ -256,46 +256,9 @@ impl Sim1d {
 
     /// Force of link `i` on vehicle i (the one ahead), N; vehicle i + 1 gets
     /// the opposite. Also the rate of the link's set and its dissipation.
+    #[inline]
     fn link_force(&self, i: usize, s: &State1d) -> (f64, f64, f64) {
-        let d = s.x[i] - s.x[i + 1];
-        let ddot = s.v[i] - s.v[i + 1];
-        match &self.train.links[i] {
-            Link::Coupler { law, rest, slack } => {
-                let a = law.axial(take_up(d - rest, *slack), ddot, s.z[i]);
-                // Tension pulls the vehicle ahead back.
-                (-a.tension, a.tube_rate, a.dissipation)
-            }
-            Link::Buffer { law, rest } => {
-                if d - rest < 0.0 {
-                    let a = law.axial(d - rest, ddot, s.z[i]);
-                    (-a.tension.min(0.0), a.tube_rate, a.dissipation)
-                } else {
-                    (0.0, 0.0, 0.0)
-                }
-            }
-            Link::Contact { crush, rest } => {
-                let overlap = rest - d;
-                let f = crush.force(overlap, s.z[i]);
-                let set_rate = crush.plastic_rate(overlap, s.z[i], -ddot);
-                // Compression pushes the vehicle ahead forward.
-                (f, set_rate, f * set_rate)
-            }
-            Link::Latched { crush, rest, latch } => {
-                let overlap = rest - d;
-                let pulled = -(overlap - s.z[i]);
-                if pulled > 0.0 {
-                    // Apart from the crushed contact position: the latched
-                    // couplers' tension branch (no tube in tension).
-                    let a = latch.axial(pulled, ddot, 0.0);
-                    (-a.tension.max(0.0), 0.0, a.dissipation)
-                } else {
-                    let f = crush.force(overlap, s.z[i]);
-                    let set_rate = crush.plastic_rate(overlap, s.z[i], -ddot);
-                    (f, set_rate, f * set_rate)
-                }
-            }
-            Link::Free => (0.0, 0.0, 0.0),
-        }
+        self.train.links[i].law(s.x[i] - s.x[i + 1], s.v[i] - s.v[i + 1], s.z[i])
     }
 
     fn rates(&self, s: &State1d, r: &mut Rates) {
@@ -346,24 +309,7 @@ impl Sim1d {
 
     /// Elastic energy held by link `i`, J.
     fn link_stored_energy(&self, i: usize, s: &State1d) -> f64 {
-        let d = s.x[i] - s.x[i + 1];
-        match &self.train.links[i] {
-            Link::Coupler { law, rest, slack } => {
-                law.elastic_energy(take_up(d - rest, *slack) + s.z[i])
-            }
-            Link::Buffer { law, rest } if d < *rest => law.elastic_energy(d - rest + s.z[i]),
-            Link::Buffer { .. } => 0.0,
-            Link::Contact { crush, rest } => crush.elastic_energy(crush.force(rest - d, s.z[i])),
-            Link::Latched { crush, rest, latch } => {
-                let pulled = d - rest + s.z[i];
-                if pulled > 0.0 {
-                    latch.elastic_energy(pulled)
-                } else {
-                    crush.elastic_energy(crush.force(rest - d, s.z[i]))
-                }
-            }
-            Link::Free => 0.0,
-        }
+        self.train.links[i].stored_energy(s.x[i] - s.x[i + 1], s.z[i])
     }
 
     /// The ledger: mechanical energy + dissipated + brake work − traction work,
@@ -388,21 +334,6 @@ fn empty_state() -> State1d {
         link_energy: Vec::new(),
     }
 }
-
-/// Stroke past the dead band: a coupler with total free play `slack` carries
-/// nothing while |stroke| ≤ slack/2.
-#[inline]
-fn take_up(stroke: f64, slack: f64) -> f64 {
-    let half = 0.5 * slack;
-    if stroke > half {
-        stroke - half
-    } else if stroke < -half {
-        stroke + half
-    } else {
-        0.0
-    }
-}
-
 /// stage = base + c·k (c a time span, s); the ledger entries are not needed
 /// by the rates and are not staged.
 fn set_stage(stage: &mut State1d, base: &State1d, k: &Rates, c: f64) {
