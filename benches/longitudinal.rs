@@ -1,7 +1,9 @@
 //! Longitudinal (1-D) crash-test benches: the whole five-phase train-to-train
 //! test on the shipped scenario (issue target ≤ 50 ms), and a 50-level
 //! Hammersley study of it over formation, car mass and impact speed, run in
-//! parallel as `derail crash-test --doe` does (target ≤ 5 s on 2 cores).
+//! parallel as `derail crash-test --doe` does (target ≤ 5 s on 2 cores), and
+//! the co-simulated test (phase 3 and the coupling impact on 42-DOF vehicles;
+//! target ≤ 10 s).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use derail::longitudinal::{crash_test, study, CrashTest};
@@ -61,5 +63,15 @@ fn hammersley_study(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, five_phases, hammersley_study);
+fn cosim(c: &mut Criterion) {
+    let ct = scenario();
+    let mut g = c.benchmark_group("crash_test");
+    g.sample_size(10);
+    g.bench_function("train_to_train_cosim", |b| {
+        b.iter(|| crash_test::run_with(&ct, None, true).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, five_phases, hammersley_study, cosim);
 criterion_main!(benches);

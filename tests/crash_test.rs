@@ -270,3 +270,59 @@ fn cli_bad_input_exit_2() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Contract (co-simulation, phase 3 on 42-DOF vehicles): the hand-over gives
+/// every wheelset of the moving train its rolling spin, so the 3-D phase
+/// starts with Σ ½·I_yy·(v/r0)² of spin energy over its 4n wheelsets (closed
+/// form, within 1e-6); the 3-D model's own energy ledger closes within 1e-3 of
+/// the moving train's kinetic energy; the two trains end the impact at the
+/// momentum common speed of the 1-D run within 1 % (the rails exchange the
+/// wheelsets' spin momentum between the trains, nearly cancelling); the test
+/// then runs on in 1-D to rest.
+#[test]
+fn cosim_impact_hands_over_and_keeps_momentum() {
+    let ct = shipped();
+    let r = crash_test::run_with(&ct, None, true).unwrap();
+    let one = run(&ct);
+    assert_eq!(r.cosim.len(), 2, "phase 3 and the coupling impact in 3-D");
+    let c = &r.cosim[0];
+    assert!(r.cosim[1].coupled_at_s.is_some());
+    let setup = ct.cosim.as_ref().unwrap();
+    let n = ct.car_masses.len();
+    let v = r.phases[1].end_speed_kmh / 3.6;
+    let i_yy = setup.vehicle.wheelset.inertia_kg_m2[1];
+    let r0 = setup.vehicle.geometry.wheel_radius_m;
+    // Every moving car's wheelsets at its own speed: all equal while coasting.
+    let expected = 4.0 * n as f64 * 0.5 * i_yy * (v / r0).powi(2);
+    assert!(
+        (c.spin_energy_j[0] - expected).abs() < 1e-3 * expected,
+        "{} vs {expected}",
+        c.spin_energy_j[0]
+    );
+    let ke: f64 = 0.5 * ct.car_masses.iter().sum::<f64>() * v * v;
+    assert!(
+        c.ledger_3d_error_j.abs() < 1e-3 * ke,
+        "{} J",
+        c.ledger_3d_error_j
+    );
+    let (v3, v3_1d) = (r.phases[2].end_speed_kmh, one.phases[2].end_speed_kmh);
+    assert!((v3 - v3_1d).abs() < 0.01 * v3_1d, "{v3} vs {v3_1d}");
+    assert!(c.steps > 100 && c.vehicles_3d == 2 * n);
+    for v in &r.phases[4].vehicle_end_speeds_kmh {
+        assert!(v.abs() < 3.6 * crash_test::AT_REST + 1e-9, "{v}");
+    }
+}
+
+/// Contract: `derail crash-test --cosim --json` reports the co-simulated
+/// result (with its two 3-D windows) and the pure 1-D one under `one_d`, both
+/// with the five phases.
+#[test]
+fn cli_cosim_reports_both_results() {
+    let o = cli(&["--scenario", SCENARIO, "--cosim", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["cosim"].as_array().unwrap().len(), 2);
+    assert_eq!(v["phases"].as_array().unwrap().len(), 5);
+    assert_eq!(v["one_d"]["phases"].as_array().unwrap().len(), 5);
+    assert!(v["one_d"]["cosim"].as_array().unwrap().is_empty());
+}

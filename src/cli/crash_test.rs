@@ -23,6 +23,10 @@ pub struct Args {
     /// Write positions, speeds, link forces and events to an MCAP file.
     #[arg(long, value_name = "FILE.mcap")]
     pub out: Option<PathBuf>,
+    /// Run the train-to-train impact on the 3-D vehicles of the `[cosim]`
+    /// section (1-D/3-D co-simulation); the pure 1-D result is reported too.
+    #[arg(long)]
+    pub cosim: bool,
     /// Write the result as JSON to a file as well.
     #[arg(long, value_name = "FILE.json")]
     pub json_out: Option<PathBuf>,
@@ -41,6 +45,14 @@ pub struct Args {
     /// Where the design's results go (inputs as run, then every response).
     #[arg(long, value_name = "FILE.csv", default_value = "crash-doe.csv")]
     pub doe_out: PathBuf,
+}
+
+/// A co-simulated result with the pure 1-D one beside it (`one_d`).
+#[derive(serde::Serialize)]
+struct WithOneD<'a> {
+    #[serde(flatten)]
+    result: &'a crate::longitudinal::CrashTestResult,
+    one_d: &'a crate::longitudinal::CrashTestResult,
 }
 
 /// Run the subcommand.
@@ -67,16 +79,34 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         return doe(&ct, design, &args.doe_out);
     }
     let mut rec = Recording::default();
-    let result = crash_test::run(&ct, args.out.as_ref().map(|_| &mut rec))?;
+    let result = crash_test::run_with(&ct, args.out.as_ref().map(|_| &mut rec), args.cosim)?;
+    let one_d = if args.cosim {
+        Some(crash_test::run(&ct, None)?)
+    } else {
+        None
+    };
     if let Some(path) = &args.out {
         mcap::write(path, &rec, &result)?;
     }
-    let json = serde_json::to_string_pretty(&result).map_err(|e| Error::Run(e.to_string()))?;
+    let json = match &one_d {
+        None => serde_json::to_string_pretty(&result),
+        Some(one) => serde_json::to_string_pretty(&WithOneD {
+            result: &result,
+            one_d: one,
+        }),
+    }
+    .map_err(|e| Error::Run(e.to_string()))?;
     if let Some(path) = &args.json_out {
         write_atomic(path, format!("{json}\n").as_bytes())?;
     }
     let text = if args.json {
         format!("{json}\n")
+    } else if let Some(one) = &one_d {
+        format!(
+            "co-simulation (phase 3 in 3-D):\n{}\npure 1-D:\n{}",
+            result.text(),
+            one.text()
+        )
     } else {
         result.text()
     };

@@ -35,6 +35,10 @@ const FAR: f64 = 1e5;
 /// couples, s (the couplers' crush tubes and the rebound).
 const SETTLE: f64 = 0.5;
 
+/// With the co-simulation, the coupling window opens when the braking car's
+/// coupler is this many seconds from meeting at the present closing speed, s.
+const COSIM_LEAD: f64 = 0.02;
+
 /// Speed below which a vehicle counts as at rest, m/s.
 pub const AT_REST: f64 = 1e-3;
 
@@ -194,7 +198,30 @@ fn group_speed(sim: &Sim1d, s: &State1d, range: std::ops::RangeInclusive<usize>)
 }
 
 /// Run the crash test; `rec`, when given, gets the time series.
-pub fn run(ct: &CrashTest, mut rec: Option<&mut Recording>) -> Result<CrashTestResult> {
+pub fn run(ct: &CrashTest, rec: Option<&mut Recording>) -> Result<CrashTestResult> {
+    run_with(ct, rec, false)
+}
+
+/// Run the crash test; with `cosim`, the train-to-train impact (phase 3) runs
+/// on the 3-D vehicles of the scenario's `[cosim]` section
+/// ([`super::cosim`]), the rest in 1-D.
+pub fn run_with(
+    ct: &CrashTest,
+    mut rec: Option<&mut Recording>,
+    cosim: bool,
+) -> Result<CrashTestResult> {
+    let cosim_setup = match (cosim, &ct.cosim) {
+        (false, _) => None,
+        (true, Some(c)) => Some(c.clone()),
+        (true, None) => {
+            return Err(Error::input(
+                &ct.file,
+                "cosim",
+                "--cosim needs a [cosim] section (template vehicle and wheel-rail contact)",
+            ))
+        }
+    };
+    let mut cosim_reports = Vec::new();
     let (mut sim, mut s, lay) = build(ct);
     let n = lay.n;
     let links = sim.train.links.len();
@@ -215,7 +242,7 @@ pub fn run(ct: &CrashTest, mut rec: Option<&mut Recording>) -> Result<CrashTestR
     let mut next_sample = 0.0;
     let mut fine_until = 0.0f64;
     let mut events: Vec<(f64, String)> = Vec::new();
-    let e0 = sim.ledger(&s);
+    let mut e0 = sim.ledger(&s);
     // The ledger is checked every output interval (and at the end).
     let mut ledger_err = 0.0f64;
     let mut next_check = 0.0;
@@ -347,6 +374,37 @@ pub fn run(ct: &CrashTest, mut rec: Option<&mut Recording>) -> Result<CrashTestR
                     }
                     let v = group_speed(&sim, &s, moving.clone());
                     marks.end(&mut phase, &s, v);
+                    if let Some(setup) = &cosim_setup {
+                        let mut sample = |st: &State1d, f: &[f64]| {
+                            if let Some(r) = rec.as_deref_mut() {
+                                r.times.push(st.t);
+                                r.x.extend_from_slice(&st.x);
+                                r.v.extend_from_slice(&st.v);
+                                r.force.extend_from_slice(f);
+                            }
+                        };
+                        let report = super::cosim::impact(
+                            setup,
+                            &mut sim,
+                            &mut s,
+                            &lay,
+                            super::cosim::Window::TrainToTrain,
+                            ct.car_length,
+                            &mut peak_comp,
+                            &mut peak_tension,
+                            ct.output_interval,
+                            &mut sample,
+                        )?;
+                        next_sample = s.t + ct.output_interval;
+                        // The 3-D phase's own losses (suspension, creep) are
+                        // outside the 1-D ledger: rebase it.
+                        e0 -= report.energy_other_j;
+                        events.push((s.t, "the trains have stopped closing (3-D)".into()));
+                        let v = group_speed(&sim, &s, trains.clone());
+                        marks.end(&mut phase, &s, v);
+                        fine_until = s.t + SETTLE;
+                        cosim_reports.push(report);
+                    }
                 }
             }
             3 => {
@@ -362,6 +420,48 @@ pub fn run(ct: &CrashTest, mut rec: Option<&mut Recording>) -> Result<CrashTestR
             }
             4 => {
                 let b = lay.braking_car();
+                let gap = s.x[b] - s.x[b + 1] - ct.car_length;
+                let closing = s.v[b + 1] - s.v[b];
+                if let Some(setup) = &cosim_setup {
+                    // Open the 3-D window just before the couplers meet.
+                    if coupled_at.is_none() && closing > 0.0 && gap < closing * COSIM_LEAD {
+                        let mut sample = |st: &State1d, f: &[f64]| {
+                            if let Some(r) = rec.as_deref_mut() {
+                                r.times.push(st.t);
+                                r.x.extend_from_slice(&st.x);
+                                r.v.extend_from_slice(&st.v);
+                                r.force.extend_from_slice(f);
+                            }
+                        };
+                        let window = super::cosim::Window::Coupling {
+                            coupler: Link::Coupler {
+                                law: ct.coupler.clone(),
+                                rest: ct.car_length,
+                                slack: ct.coupler_slack,
+                            },
+                        };
+                        let report = super::cosim::impact(
+                            setup,
+                            &mut sim,
+                            &mut s,
+                            &lay,
+                            window,
+                            ct.car_length,
+                            &mut peak_comp,
+                            &mut peak_tension,
+                            ct.output_interval,
+                            &mut sample,
+                        )?;
+                        next_sample = s.t + ct.output_interval;
+                        e0 -= report.energy_other_j;
+                        coupled_at = report.coupled_at_s;
+                        if let Some(tc) = coupled_at {
+                            events.push((tc, "the braking car couples to the trains (3-D)".into()));
+                        }
+                        cosim_reports.push(report);
+                        fine_until = s.t + SETTLE;
+                    }
+                }
                 // As in phase 3: the braking car and the trains, as bodies,
                 // have stopped closing.
                 if coupled_at.is_some() && s.v[b] >= group_speed(&sim, &s, trains.clone()) {
@@ -444,6 +544,7 @@ pub fn run(ct: &CrashTest, mut rec: Option<&mut Recording>) -> Result<CrashTestR
         traction_car_stop_s: traction_stop_s,
         traction_car_braking_distance_m: traction_stop_m,
         ledger_error_j: ledger_err,
+        cosim: cosim_reports,
         initial_energy_j: e0,
         steps,
         events,

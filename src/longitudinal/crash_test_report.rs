@@ -74,8 +74,11 @@ pub struct CrashTestResult {
     pub traction_car_stop_s: f64,
     /// Its braking distance from the release, m.
     pub traction_car_braking_distance_m: f64,
-    /// Largest deviation of the energy ledger from its start, J.
+    /// Largest deviation of the energy ledger from its start, J (with the
+    /// co-simulation: of the 1-D phases, the 3-D phase's own losses taken out).
     pub ledger_error_j: f64,
+    /// The 3-D windows of a co-simulated run (empty: pure 1-D).
+    pub cosim: Vec<super::cosim::Cosim3dReport>,
     /// Energy at the start (kinetic plus stored), J.
     pub initial_energy_j: f64,
     /// Integration steps taken.
@@ -149,6 +152,23 @@ impl CrashTestResult {
                 l.peak_tension_n / 1e3,
                 l.energy_j / 1e3,
                 l.set_m
+            );
+        }
+        for c in &self.cosim {
+            let _ = writeln!(
+                o,
+                "3-D window (co-simulation): {:.3}-{:.3} s, {} vehicles of 42 DOF, dt {:.2e} s, {} steps; wheelset spin energy {:.1} kJ at the hand-over (not in the 1-D model), {:.1} kJ at the hand-back; 1-D ledger change over the phase {:.1} kJ; 3-D ledger error {:.1} kJ; largest wheel unloading {:.1} %, car-body pitch {:.3} mrad",
+                c.window_s[0],
+                c.window_s[1],
+                c.vehicles_3d,
+                c.dt_s,
+                c.steps,
+                c.spin_energy_j[0] / 1e3,
+                c.spin_energy_j[1] / 1e3,
+                -c.energy_other_j / 1e3,
+                c.ledger_3d_error_j / 1e3,
+                100.0 * c.max_wheel_unloading,
+                1e3 * c.max_carbody_pitch_rad
             );
         }
         let _ = writeln!(

@@ -8,11 +8,12 @@
 //!
 //! [`crash_test`] runs the five phases of the full-scale train-to-train crash
 //! test on it, from the scenario file of [`scenario`]; [`study`] varies its
-//! parameters. The 1-D/3-D co-simulation is not built yet.
+//! parameters; [`cosim`] runs its two collisions on the 3-D vehicles.
 //!
 //! Units SI; x along the track in the direction of travel.
 
 pub mod brake;
+pub mod cosim;
 pub mod crash_test;
 pub mod crash_test_report;
 pub mod front_end;

@@ -117,6 +117,30 @@ impl Link {
         l
     }
 
+    /// The largest explicit (RK4) step, s, at which the link carrying force
+    /// `f` (N) between reduced mass `m_red` (kg) stays stable: 1/ω with
+    /// ω² = k/m_red (k the law's steepest stiffness) and, for the couplers'
+    /// hysteresis switch acting as a damper c = r·|F|/(2·v_switch), 2·m_red/c
+    /// (inside RK4's real-axis limit 2.78). Unbounded while unloaded.
+    pub fn stable_step(&self, f: f64, m_red: f64) -> f64 {
+        let f = f.abs();
+        if f == 0.0 {
+            return f64::INFINITY;
+        }
+        let c = match self {
+            Link::Coupler { law, .. } | Link::Buffer { law, .. } => {
+                0.5 * law.hysteresis * f / law.switch_speed
+            }
+            Link::Latched { latch, .. } => 0.5 * latch.hysteresis * f / latch.switch_speed,
+            Link::Contact { .. } | Link::Free => 0.0,
+        };
+        let mut dt = (m_red / self.max_stiffness()).sqrt();
+        if c > 0.0 {
+            dt = dt.min(2.0 * m_red / c);
+        }
+        dt
+    }
+
     /// Steepest stiffness of the link's law, N/m (0 for `Free`).
     pub fn max_stiffness(&self) -> f64 {
         match self {

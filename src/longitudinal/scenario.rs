@@ -40,6 +40,29 @@ pub struct CrashTestSpec {
     /// Integration settings.
     #[serde(default)]
     pub run: Run1dSpec,
+    /// The 3-D vehicles of the co-simulation (`--cosim`).
+    #[serde(default)]
+    pub cosim: Option<CosimSpec>,
+}
+
+/// `[cosim]`: the 3-D model of the collision phase.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CosimSpec {
+    /// Template vehicle file (relative to the scenario) of every car; its car
+    /// body's mass and inertias are scaled to each car's mass.
+    pub vehicle: String,
+    /// Height of the couplers and the fronts' line of action above rail top, m.
+    pub coupler_height_m: f64,
+    /// Longest 3-D phase, s.
+    #[serde(default = "d_cosim_max")]
+    pub max_duration_s: f64,
+    /// Wheel–rail contact (as in the collision scenarios).
+    pub wheel_rail: crate::contact::WheelRailSpec,
+}
+
+fn d_cosim_max() -> f64 {
+    5.0
 }
 
 /// `[test]`.
@@ -242,6 +265,8 @@ pub struct CrashTest {
     pub output_interval: f64,
     /// Time limit, s.
     pub max_duration: f64,
+    /// The co-simulation's 3-D set-up (None: no `[cosim]` section).
+    pub cosim: Option<std::sync::Arc<super::cosim::CosimSetup>>,
 }
 
 /// Most cars per train.
@@ -408,7 +433,12 @@ impl CrashTest {
                 "must not exceed 3600 s or 1e8 impact steps",
             ));
         }
+        let cosim = match &spec.cosim {
+            None => None,
+            Some(c) => Some(std::sync::Arc::new(cosim_setup(&ctx, c, path)?)),
+        };
         Ok(CrashTest {
+            cosim,
             name: t.name.clone(),
             file,
             impact_speed: impact / 3.6,
@@ -487,4 +517,37 @@ fn front_ends(ctx: &Ctx, f: &FrontEndSpec, path: &Path) -> Result<(PiecewiseLine
             k_unload,
         },
     ))
+}
+
+/// Compile the `[cosim]` section.
+fn cosim_setup(ctx: &Ctx, c: &CosimSpec, path: &Path) -> Result<super::cosim::CosimSetup> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let vpath = dir.join(&c.vehicle);
+    if !vpath.exists() {
+        return Err(ctx.err(
+            "cosim.vehicle",
+            format!("vehicle file {} not found", vpath.display()),
+        ));
+    }
+    let vehicle: crate::spec::vehicle::VehicleSpec = load_toml(&vpath)?;
+    let h = ctx.positive("cosim.coupler_height_m", c.coupler_height_m)?;
+    if h > vehicle.geometry.carbody_height_m {
+        return Err(ctx.err(
+            "cosim.coupler_height_m",
+            "must lie below the template's car-body height",
+        ));
+    }
+    let max_duration = ctx.positive("cosim.max_duration_s", c.max_duration_s)?;
+    if max_duration > 60.0 {
+        return Err(ctx.err("cosim.max_duration_s", "must not exceed 60 s"));
+    }
+    let contact =
+        crate::contact::WheelRailModel::from_spec(&c.wheel_rail, dir, &path.display().to_string())?;
+    Ok(super::cosim::CosimSetup {
+        vehicle,
+        vehicle_file: vpath.display().to_string(),
+        contact,
+        coupler_height: h,
+        max_duration,
+    })
 }

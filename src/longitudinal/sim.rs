@@ -208,27 +208,8 @@ impl Sim1d {
         let m = &self.train.masses;
         let mut dt = f64::INFINITY;
         for (i, link) in self.train.links.iter().enumerate() {
-            let f = forces[i].abs();
-            if f == 0.0 {
-                continue;
-            }
             let m_red = m[i] * m[i + 1] / (m[i] + m[i + 1]);
-            let (k, c) = match link {
-                Link::Coupler { law, .. } | Link::Buffer { law, .. } => (
-                    law.solid_stiffness,
-                    0.5 * law.hysteresis * f / law.switch_speed,
-                ),
-                Link::Contact { crush, .. } => (crush.max_stiffness(), 0.0),
-                Link::Latched { crush, latch, .. } => (
-                    crush.max_stiffness().max(latch.solid_stiffness),
-                    0.5 * latch.hysteresis * f / latch.switch_speed,
-                ),
-                Link::Free => (0.0, 0.0),
-            };
-            dt = dt.min((m_red / k).sqrt());
-            if c > 0.0 {
-                dt = dt.min(2.0 * m_red / c);
-            }
+            dt = dt.min(link.stable_step(forces[i], m_red));
         }
         for (i, b) in self.brakes.iter().enumerate() {
             if let Some(b) = b {
