@@ -485,6 +485,8 @@ pub fn run_with(
         }
     }
     ledger_err = ledger_err.max((sim.ledger(&s) - e0).abs());
+    // Events found after a 3-D window carry their own (earlier) time.
+    events.sort_by(|a, b| a.0.total_cmp(&b.0));
     if let Some(r) = rec {
         r.events = events.clone();
     }
