@@ -92,6 +92,7 @@ fn benches(c: &mut Criterion) {
     for (name, law) in [
         ("creep_per_patch_she", CreepLawKind::ShenHedrickElkins),
         ("creep_per_patch_polach", CreepLawKind::Polach),
+        ("creep_per_patch_fastsim", CreepLawKind::Fastsim),
     ] {
         let prm = CreepParams {
             law,

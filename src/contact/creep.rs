@@ -1,6 +1,6 @@
 //! Tangential contact laws: creep forces from creepages, saturated at the Coulomb
 //! limit μN. ref: \[Kalker1990\] (linear coefficients), \[SHE1983\] and \[Polach1999\]
-//! (saturation); docs/references.md.
+//! (saturation), \[Kalker1982\] (FASTSIM, in [`super::fastsim`]); docs/references.md.
 //!
 //! Frame of a patch: t1 along the rolling direction in the tangent plane, t2 = n × t1,
 //! n the contact normal pointing from the rail into the wheel. Creepages (wheel
@@ -30,6 +30,8 @@ pub enum CreepLawKind {
     Polach,
     /// Regularised Coulomb: F = −μN·s/√(|s|² + s_reg²), spin ignored.
     Coulomb,
+    /// Kalker's simplified theory, FASTSIM ([`super::fastsim`]).
+    Fastsim,
 }
 
 /// Parameters of the tangential law shared by all patches.
@@ -74,6 +76,9 @@ pub fn creep_forces(
     match p.law {
         CreepLawKind::ShenHedrickElkins => she(p.shear_modulus, mu, n, a, b, xi, eta, phi),
         CreepLawKind::Polach => polach(p.shear_modulus, mu, n, a, b, xi, eta, phi),
+        CreepLawKind::Fastsim => {
+            super::fastsim::fastsim(p.shear_modulus, mu, n, a, b, xi, eta, phi)
+        }
         CreepLawKind::Coulomb => {
             let d = (xi * xi + eta * eta + p.coulomb_reg * p.coulomb_reg).sqrt();
             CreepForces {

@@ -39,6 +39,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod creep;
+pub mod fastsim;
 pub mod geometry;
 pub mod ground;
 pub mod hertz;

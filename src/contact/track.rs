@@ -108,7 +108,8 @@ impl Default for WheelSpec {
 pub struct ContactLawSpec {
     /// Wheel–rail friction coefficient μ (per scenario).
     pub friction: f64,
-    /// Tangential law: `shen_hedrick_elkins` (default), `polach`, `coulomb`.
+    /// Tangential law: `shen_hedrick_elkins` (default), `polach`, `coulomb`,
+    /// `fastsim` (Kalker's simplified theory).
     pub creep_law: CreepLawKind,
     /// Shear modulus of wheel and rail steel, GPa.
     pub shear_modulus_gpa: f64,
