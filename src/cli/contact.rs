@@ -4,9 +4,12 @@
 
 use crate::contact::loader::load_profile;
 use crate::contact::profile::ProfileKind;
-use crate::contact::quasistatic::{equivalent_conicity, main_patch, solve, QuasiStaticInput};
+use crate::contact::quasistatic::{
+    equivalent_conicity, main_patch, solve, solve_rolling, QuasiStaticInput,
+};
 use crate::contact::track::WheelRailSpec;
 use crate::contact::wheelset::{WheelContact, WheelRailModel};
+use crate::contact::CreepLawKind;
 use crate::error::Error;
 use serde_json::json;
 use std::path::PathBuf;
@@ -39,6 +42,19 @@ pub struct Args {
     /// overridden by --wheel/--rail.
     #[arg(long)]
     pub track: Option<PathBuf>,
+    /// Rolling speed, km/h: > 0 solves the rolling wheelset (creepages from the
+    /// kinematics, spin free unless --traction-n, vertical balance with the
+    /// normal and tangential forces); 0 (default) places it without creep.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub speed_kmh: f64,
+    /// Longitudinal force the wheelset transmits (drive positive), N: the
+    /// contact forces' moment about the axle then balances traction·r0.
+    #[arg(long, allow_hyphen_values = true)]
+    pub traction_n: Option<f64>,
+    /// Creep law, overriding the track file: shen_hedrick_elkins, polach,
+    /// coulomb, fastsim.
+    #[arg(long)]
+    pub creep_law: Option<String>,
     /// Sweep the lateral shift FROM:TO:STEP (mm) instead of one position.
     #[arg(long, allow_hyphen_values = true)]
     pub sweep_lateral: Option<String>,
@@ -93,9 +109,23 @@ fn patch_json(w: &WheelContact) -> Vec<serde_json::Value> {
                 "b_mm": p.hertz.b * 1e3,
                 "pmax_mpa": p.hertz.p0 * 1e-6,
                 "rolling_radius_mm": p.geom.rolling_radius * 1e3,
+                "creepage": {"longitudinal": p.creepage[0], "lateral": p.creepage[1], "spin_per_m": p.creepage[2]},
+                "creep_force_contact_n": {"fx": p.creep.fx, "fy": p.creep.fy},
+                "spin_moment_nm": p.creep.mz,
+                "force_track_n": {"x": p.force.x, "y": p.force.y, "z": p.force.z},
             })
         })
         .collect()
+}
+
+/// Per wheel: P (vertical), Q (lateral) and L/V = |Q|/P.
+fn wheel_json(w: &WheelContact) -> serde_json::Value {
+    json!({
+        "patches": patch_json(w),
+        "p_vertical_n": w.p_vertical,
+        "q_lateral_n": w.q_lateral,
+        "l_over_v": if w.p_vertical > 0.0 { w.q_lateral / w.p_vertical } else { f64::NAN },
+    })
 }
 
 /// Run `derail contact`.
@@ -143,6 +173,37 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         spec.contact.friction = mu;
     }
+    if !(args.speed_kmh.is_finite() && (0.0..=600.0).contains(&args.speed_kmh)) {
+        return Err(input_err(
+            "--speed-kmh",
+            format!("must be between 0 and 600 km/h, got {}", args.speed_kmh),
+        ));
+    }
+    if let Some(t) = args.traction_n {
+        if !t.is_finite() || t.abs() > 10.0 * args.load_n {
+            return Err(input_err(
+                "--traction-n",
+                format!("must be finite and within ±10 wheel loads, got {t}"),
+            ));
+        }
+        if args.speed_kmh == 0.0 {
+            return Err(input_err("--traction-n", "needs --speed-kmh above 0"));
+        }
+    }
+    if let Some(law) = &args.creep_law {
+        spec.contact.creep_law = match law.as_str() {
+            "shen_hedrick_elkins" => CreepLawKind::ShenHedrickElkins,
+            "polach" => CreepLawKind::Polach,
+            "coulomb" => CreepLawKind::Coulomb,
+            "fastsim" => CreepLawKind::Fastsim,
+            other => {
+                return Err(input_err(
+                    "--creep-law",
+                    format!("unknown law `{other}`; expected shen_hedrick_elkins, polach, coulomb or fastsim"),
+                ))
+            }
+        };
+    }
     let wheel = load_profile(&args.wheel, ProfileKind::Wheel)?;
     let rail = load_profile(&args.rail, ProfileKind::Rail)?;
     let file = args
@@ -153,18 +214,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let model = WheelRailModel::from_profiles(&spec, &wheel, &rail, &file)?;
     let yaw = args.yaw_mrad * 1e-3;
     let load = args.load_n;
-    // The wheelset at lateral shift `y_mm`, yaw and load of the command, rolling-free.
+    // The wheelset at lateral shift `y_mm`, yaw and load of the command:
+    // without creep at speed 0, rolling (spin free or driven) above.
+    let speed = args.speed_kmh / 3.6;
+    let traction = args.traction_n.unwrap_or(0.0);
     let place = |y_mm: f64| {
-        solve(
-            &model,
-            &QuasiStaticInput {
-                lateral: y_mm * 1e-3,
-                yaw,
-                load,
-                speed: 0.0,
-                spin: 0.0,
-            },
-        )
+        let inp = QuasiStaticInput {
+            lateral: y_mm * 1e-3,
+            yaw,
+            load,
+            speed,
+            spin: 0.0,
+        };
+        if speed > 0.0 {
+            solve_rolling(&model, &inp, traction)
+        } else {
+            solve(&model, &inp)
+        }
     };
 
     if let Some(sw) = &args.sweep_lateral {
@@ -238,7 +304,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let v = json!({
             "lateral_mm": y,
             "roll_mrad": e.roll * 1e3,
-            "wheels": {"left": patch_json(wl), "right": patch_json(wr)},
+            "speed_kmh": args.speed_kmh,
+            "spin_rad_per_s": e.kinematics.angular_velocity.norm(),
+            "wheelset_force_track_n": {"x": e.contact.force.x, "y": e.contact.force.y, "z": e.contact.force.z},
+            "wheels": {"left": wheel_json(wl), "right": wheel_json(wr)},
         });
         outln!("{}", serde_json::to_string_pretty(&v)?);
     } else {
@@ -253,12 +322,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             e.z * 1e3,
             e.roll * 1e3
         );
+        if speed > 0.0 {
+            outln!(
+                "rolling at {} km/h, spin {:.4} rad/s (V/r0 {:.4}); net force on the wheelset x {:.1} N, y {:.1} N",
+                args.speed_kmh,
+                e.kinematics.angular_velocity.norm(),
+                speed / model.geometry.r0,
+                e.contact.force.x,
+                e.contact.force.y
+            );
+        }
         for (name, w) in [("left", wl), ("right", wr)] {
             outln!(
-                "{name} wheel: {} patch(es), P = {:.1} N, Q = {:.1} N",
+                "{name} wheel: {} patch(es), P = {:.1} N, Q = {:.1} N, L/V = {:.4}",
                 w.n_patches,
                 w.p_vertical,
-                w.q_lateral
+                w.q_lateral,
+                w.q_lateral / w.p_vertical
             );
             for p in w.patches() {
                 outln!(
@@ -271,6 +351,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     p.hertz.p0 * 1e-6,
                     p.geom.rolling_radius * 1e3
                 );
+                if speed > 0.0 {
+                    outln!(
+                        "      creepage xi {:+.4e} eta {:+.4e} spin {:+.4e} 1/m; Fx {:+9.1} N Fy {:+9.1} N (contact frame), Mz {:+.3} N·m; track x {:+9.1} y {:+9.1} z {:+9.1} N",
+                        p.creepage[0],
+                        p.creepage[1],
+                        p.creepage[2],
+                        p.creep.fx,
+                        p.creep.fy,
+                        p.creep.mz,
+                        p.force.x,
+                        p.force.y,
+                        p.force.z
+                    );
+                }
             }
         }
         let mu = model.friction;

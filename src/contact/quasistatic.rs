@@ -262,3 +262,41 @@ pub fn equivalent_conicity(model: &WheelRailModel, amp: f64, load: f64) -> Resul
     }
     Ok(sum * (2.0 * std::f64::consts::PI / m as f64) / (std::f64::consts::PI * amp))
 }
+
+/// Solve the rolling wheelset: as [`solve`] (height and roll so each wheel
+/// carries `inp.load` vertically, with the normal **and** tangential forces),
+/// with the spin about the axle free: the contact forces' moment about the
+/// axle balances the drive torque `traction·r0` (0: a free wheelset, no net
+/// creep torque). `inp.speed` must be positive; `inp.spin` is the start value
+/// (0: rolling, V/r0).
+pub fn solve_rolling(
+    model: &WheelRailModel,
+    inp: &QuasiStaticInput,
+    traction: f64,
+) -> Result<Equilibrium> {
+    if !(inp.speed > 0.0) {
+        return Err(Error::Run(
+            "quasi-static rolling: the speed must be positive".into(),
+        ));
+    }
+    let r0 = model.geometry.r0;
+    let w0 = if inp.spin > 0.0 {
+        inp.spin
+    } else {
+        inp.speed / r0
+    };
+    // Torque of the contact forces about the axle plus the drive torque: it
+    // falls as the spin grows (a faster-spinning wheel is pushed back).
+    let residual = |w: f64| -> f64 {
+        let q = QuasiStaticInput { spin: w, ..*inp };
+        match solve(model, &q) {
+            Ok(e) => {
+                let axle = e.kinematics.orientation * Vector3::y();
+                e.contact.moment.dot(&axle) + traction * r0
+            }
+            Err(_) => f64::NAN,
+        }
+    };
+    let w = decreasing_root(residual, w0, 1e-5 * w0, 1e-11 * w0, "spin")?;
+    solve(model, &QuasiStaticInput { spin: w, ..*inp })
+}
