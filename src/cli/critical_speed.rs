@@ -163,7 +163,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 })
             })
             .collect();
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&json!({
                 "vehicle": args.vehicle.display().to_string(),
@@ -177,19 +177,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
         return Ok(());
     }
-    println!(
+    outln!(
         "critical speed of {} (kick {} m/s per wheelset, {} s runs, dt {} s)",
         args.vehicle.display(),
         args.kick_m_s,
         args.duration_s,
         setup.dt
     );
-    println!(
+    outln!(
         "  {:>9}  {:>10}  {:>10}  verdict",
-        "km/h", "early mm", "late mm"
+        "km/h",
+        "early mm",
+        "late mm"
     );
     for t in &res.trials {
-        println!(
+        outln!(
             "  {:>9.1}  {:>10.3}  {:>10.3}  {}",
             t.speed * 3.6,
             t.early_amplitude * 1e3,
@@ -198,18 +200,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     match (res.stable_m_s, res.unstable_m_s) {
-        (Some(a), Some(b)) => println!(
+        (Some(a), Some(b)) => outln!(
             "critical speed {:.1} km/h (decays at {:.1}, sustained at {:.1} km/h)",
             0.5 * (a + b) * 3.6,
             a * 3.6,
             b * 3.6
         ),
-        (None, Some(b)) => println!(
+        (None, Some(b)) => outln!(
             "below the bracket: already sustained at {:.1} km/h",
             b * 3.6
         ),
-        (Some(a), None) => println!("above the bracket: still decays at {:.1} km/h", a * 3.6),
-        (None, None) => println!("no result"),
+        (Some(a), None) => outln!("above the bracket: still decays at {:.1} km/h", a * 3.6),
+        (None, None) => outln!("no result"),
     }
     Ok(())
 }

@@ -70,29 +70,29 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "suspension_deflection_m": deflections.iter().map(|(n, d)| (n.clone(), [d.x, d.y, d.z])).collect::<std::collections::BTreeMap<_, _>>(),
             "step": {"dt_s": rule.dt, "dt_stable_s": rule.dt_stable, "limiting_element": rule.limiting_element, "method": "rk4"},
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "static equilibrium of {}  (total mass {:.1} kg, weight {:.1} N)",
         args.vehicle.display(),
         model.total_mass(),
         model.total_mass() * 9.81
     );
     for (vi, v) in model.vehicles.iter().enumerate() {
-        println!("\n{}: wheel loads, N (left, right)", v.name);
+        outln!("\n{}: wheel loads, N (left, right)", v.name);
         for (i, [l, r]) in sup.wheel_loads(vi).iter().enumerate() {
-            println!("  ws{}  {:>10.1}  {:>10.1}", i + 1, l, r);
+            outln!("  ws{}  {:>10.1}  {:>10.1}", i + 1, l, r);
         }
-        println!("  car body CG height {:.4} m", state.bodies[v.carbody].r.z);
+        outln!("  car body CG height {:.4} m", state.bodies[v.carbody].r.z);
     }
-    println!("\nbody heights (CG above rail top), m");
+    outln!("\nbody heights (CG above rail top), m");
     for (b, s) in model.bodies.iter().zip(&state.bodies) {
-        println!("  {:<16} {:.5}", b.name, s.r.z);
+        outln!("  {:<16} {:.5}", b.name, s.r.z);
     }
-    println!("\nsuspension deflections from the levelled/free position (x, y, z), mm");
+    outln!("\nsuspension deflections from the levelled/free position (x, y, z), mm");
     for (n, d) in &deflections {
-        println!(
+        outln!(
             "  {:<36} {:>8.3} {:>8.3} {:>8.3}",
             n,
             d.x * 1e3,
@@ -100,7 +100,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             d.z * 1e3
         );
     }
-    println!(
+    outln!(
         "\nexplicit step rule (RK4): |λ|max = {:.0} 1/s set by {}; stable below {:.2e} s; default step {:.1e} s",
         rule.lambda_max, rule.limiting_element, rule.dt_stable, rule.dt
     );

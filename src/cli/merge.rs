@@ -118,7 +118,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> crate::Result<Manifest> {
 /// Run the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let m = merge(&args.dirs, &args.out)?;
-    println!(
+    outln!(
         "merged {} shard(s) of sweep {} into {}",
         args.dirs.len(),
         m.runner,

@@ -5,6 +5,26 @@
 
 use clap::{Parser, Subcommand};
 
+/// `println!` for the subcommands: a closed pipe (`| head`) is not an error
+/// (the rest of the output is dropped, the command finishes its files), any
+/// other write failure (a full disk) returns an output error (exit 1) instead
+/// of panicking. Use inside functions returning `anyhow::Result`.
+macro_rules! outln {
+    () => {
+        $crate::cli::write_stdout(format_args!("\n"))?
+    };
+    ($($t:tt)*) => {
+        $crate::cli::write_stdout(format_args!("{}\n", format_args!($($t)*)))?
+    };
+}
+
+/// `print!` for the subcommands, as [`outln!`] without the newline.
+macro_rules! out {
+    ($($t:tt)*) => {
+        $crate::cli::write_stdout(format_args!($($t)*))?
+    };
+}
+
 pub mod contact;
 pub mod crash_test;
 pub mod critical_speed;
@@ -83,6 +103,17 @@ pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
         Command::Doe(a) => doe::run(a),
         Command::Rsm(a) => rsm::run(a),
         Command::CrashTest(a) => crash_test::run(a),
+    }
+}
+
+/// Write formatted output to stdout (see `outln!`).
+pub fn write_stdout(args: std::fmt::Arguments) -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_fmt(args).and_then(|_| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(crate::Error::output(std::path::Path::new("<stdout>"), e).into()),
+        Ok(()) => Ok(()),
     }
 }
 

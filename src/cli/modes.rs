@@ -28,22 +28,24 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .filter(|m| m.freq_hz <= args.max_hz)
         .collect();
     if args.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&json!({ "modes": shown }))?
         );
         return Ok(());
     }
-    println!(
+    outln!(
         "modes of {} about static equilibrium (up to {} Hz)",
         args.vehicle.display(),
         args.max_hz
     );
-    println!("  {:>8}  {:>8}  label", "freq Hz", "damping");
+    outln!("  {:>8}  {:>8}  label", "freq Hz", "damping");
     for m in &shown {
-        println!(
+        outln!(
             "  {:>8.3}  {:>8.3}  {}",
-            m.freq_hz, m.damping_ratio, m.label
+            m.freq_hz,
+            m.damping_ratio,
+            m.label
         );
     }
     Ok(())

@@ -67,7 +67,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let csv = st.csv();
         write_atomic(&csv_path, csv.as_bytes())?;
         write_atomic(&svg_path, svg::study(&st).as_bytes())?;
-        print!("{csv}");
+        out!("{csv}");
         eprintln!("wrote {} and {}", csv_path.display(), svg_path.display());
         return Ok(());
     }
@@ -87,9 +87,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         planar::mcap::write(path, &model, &rec, &summary)?;
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        outln!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
-        print!("{}", summary.text());
+        out!("{}", summary.text());
     }
     Ok(())
 }

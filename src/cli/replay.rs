@@ -93,12 +93,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     if args.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&Value::Object(report.clone()))?
         );
     } else {
-        print_text(&report);
+        print_text(&report)?;
     }
     if failed > 0 {
         return Err(Error::Run(format!(
@@ -110,28 +110,28 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn print_text(r: &serde_json::Map<String, Value>) {
+fn print_text(r: &serde_json::Map<String, Value>) -> anyhow::Result<()> {
     if let Some(rec) = r.get("recovered") {
-        println!(
+        outln!(
             "recovered {} messages into {} (input stopped early: {})",
             rec["messages"],
             rec["to"].as_str().unwrap_or(""),
             rec["input_stopped_early"].as_str().unwrap_or("no")
         );
     }
-    println!("{}", r["file"].as_str().unwrap_or(""));
+    outln!("{}", r["file"].as_str().unwrap_or(""));
     let range = |v: &Value| match v.as_array() {
         Some(a) if a.len() == 2 => format!("{} .. {} s", a[0], a[1]),
         _ => "-".into(),
     };
-    println!(
+    outln!(
         "  {} messages, time {}",
         r["messages"],
         range(&r["time_range_s"])
     );
     if let Some(ts) = r["topics"].as_array() {
         for t in ts {
-            println!(
+            outln!(
                 "  {:<32} {:>8}  {:<28} {}",
                 t["topic"].as_str().unwrap_or(""),
                 t["messages"],
@@ -142,20 +142,20 @@ fn print_text(r: &serde_json::Map<String, Value>) {
     }
     if let Some(c) = r.get("summary_check") {
         let rs = &r["recomputed_summary"];
-        println!(
+        outln!(
             "  recomputed from {} samples: derailed {}, mode {}",
             rs["samples"],
             rs["derailed"],
             rs["mode"].as_str().unwrap_or("")
         );
         if c["stored"] == false {
-            println!("  no stored summary to check against (truncated run?)");
+            outln!("  no stored summary to check against (truncated run?)");
         } else if c["agrees"] == true {
-            println!("  stored summary: agrees");
+            outln!("  stored summary: agrees");
         } else if let Some(ms) = c["mismatches"].as_array() {
-            println!("  stored summary DISAGREES:");
+            outln!("  stored summary DISAGREES:");
             for m in ms {
-                println!(
+                outln!(
                     "    {}: stored {}, recomputed {}",
                     m["field"].as_str().unwrap_or(""),
                     m["stored"],
@@ -165,6 +165,7 @@ fn print_text(r: &serde_json::Map<String, Value>) {
         }
     }
     if let Some(files) = r.get("csv").and_then(Value::as_array) {
-        println!("  wrote {} CSV file(s)", files.len());
+        outln!("  wrote {} CSV file(s)", files.len());
     }
+    Ok(())
 }

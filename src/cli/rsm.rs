@@ -153,10 +153,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "fit": accuracy_json(&rep.fit),
             "holdout": rep.holdout.as_ref().map(accuracy_json),
         });
-        println!("{}", serde_json::to_string(&j)?);
+        outln!("{}", serde_json::to_string(&j)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "rsm: {} ~ polynomial of order {} in {} ({what}: {} rows, {} fitted, {} held out)",
         spec.output,
         spec.order,
@@ -166,9 +166,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         rep.holdout_rows.len()
     );
     match &s.stepwise {
-        None => println!("  terms: all {} of order {}", s.candidates, spec.order),
+        None => outln!("  terms: all {} of order {}", s.candidates, spec.order),
         Some(r) => {
-            println!(
+            outln!(
                 "  terms: {} kept of {} (stepwise, partial F test, alpha = {}):",
                 s.terms.len(),
                 s.candidates,
@@ -176,27 +176,27 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             );
             for st in &r.steps {
                 let sign = if st.added { '+' } else { '-' };
-                println!(
+                outln!(
                     "    {sign} {:<14} F = {:.4e}, p = {:.3e}",
-                    st.term, st.f, st.p_value
+                    st.term,
+                    st.f,
+                    st.p_value
                 );
             }
             if r.stopped_by_guard {
-                println!("    (stopped by the cycling guard, not converged)");
+                outln!("    (stopped by the cycling guard, not converged)");
             }
         }
     }
-    println!(
-        "  inputs scaled to s = 2(x - lo)/(hi - lo) - 1 in [-1, 1] (lo/hi of the fitted rows):"
-    );
+    outln!("  inputs scaled to s = 2(x - lo)/(hi - lo) - 1 in [-1, 1] (lo/hi of the fitted rows):");
     for (n, sc) in inputs.iter().zip(&s.scaling) {
-        println!("    {n}: lo = {}, hi = {}", sc.lo, sc.hi);
+        outln!("    {n}: lo = {}, hi = {}", sc.lo, sc.hi);
     }
-    println!("  coefficients (for the scaled inputs):");
+    outln!("  coefficients (for the scaled inputs):");
     for (n, c) in names.iter().zip(&s.coefficients) {
-        println!("    {n:<16} {c:+.12e}");
+        outln!("    {n:<16} {c:+.12e}");
     }
-    println!("{}", accuracy_line("fit     ", &rep.fit));
+    outln!("{}", accuracy_line("fit     ", &rep.fit));
     match &rep.holdout {
         Some(h) => {
             let lines: Vec<String> = rep
@@ -210,14 +210,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             } else {
                 ""
             };
-            println!("{}", accuracy_line("held-out", h));
-            println!(
+            outln!("{}", accuracy_line("held-out", h));
+            outln!(
                 "    (fraction {}: CSV lines {}{more})",
                 rep.holdout_fraction,
                 lines.join(", ")
             );
         }
-        None => println!("  held-out: none (fraction {})", rep.holdout_fraction),
+        None => outln!("  held-out: none (fraction {})", rep.holdout_fraction),
     }
     Ok(())
 }

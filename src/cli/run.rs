@@ -65,30 +65,34 @@ impl Observer for Progress<'_> {
     }
 }
 
-fn print_summary(s: &RunSummary) {
-    println!(
+fn print_summary(s: &RunSummary) -> anyhow::Result<()> {
+    outln!(
         "collision {}: θ0 = {}°, v0 = {} km/h",
-        s.scenario, s.angle_deg, s.speed_kmh
+        s.scenario,
+        s.angle_deg,
+        s.speed_kmh
     );
     if s.derailed {
-        println!(
+        outln!(
             "  DERAILED: mode {} (of the first derailed wheelset), first {} at t = {:.4} s",
             s.mode.as_str(),
             s.first_derailed.as_deref().unwrap_or("?"),
             s.derail_time_s.unwrap_or(f64::NAN)
         );
     } else {
-        println!("  not derailed (mode none)");
+        outln!("  not derailed (mode none)");
     }
-    println!("  wheel             max DC  max lift mm  max lateral mm");
+    outln!("  wheel             max DC  max lift mm  max lateral mm");
     for w in &s.wheels {
         let dc = w
             .max_dc
             .map(|d| format!("{d:6.3}"))
             .unwrap_or_else(|| "     -".into());
-        println!(
+        outln!(
             "  {:<16} {dc}  {:>10.2}  {:>13.2}",
-            w.id, w.max_lift_mm, w.max_lateral_mm
+            w.id,
+            w.max_lift_mm,
+            w.max_lateral_mm
         );
     }
     for w in &s.wheelsets {
@@ -101,7 +105,7 @@ fn print_summary(s: &RunSummary) {
             ),
             _ => String::new(),
         };
-        println!(
+        outln!(
             "  {:<16} max WLRR {}{verdict}",
             w.id,
             w.max_wlrr
@@ -110,14 +114,14 @@ fn print_summary(s: &RunSummary) {
         );
     }
     let e = &s.energy;
-    println!("  energy: initial kinetic {:.3} MJ; absorbed train {:.3} MJ (absorbers {:.3}, structure {:.3}), obstacle {:.3} MJ; friction {:.3} MJ (interface {:.3}, ground {:.3}); damping {:.3} MJ; wheel-rail {:.3} MJ; balance error {:.3} %", e.initial_kinetic_j / 1e6, e.absorbed_train_j / 1e6, e.absorbed_absorbers_j / 1e6, e.absorbed_structure_j / 1e6, e.absorbed_obstacle_j / 1e6, e.friction_j / 1e6, e.interface_friction_j / 1e6, e.ground_friction_j / 1e6, e.damping_j / 1e6, e.wheel_rail_j / 1e6, e.balance_error_rel * 100.0);
+    outln!("  energy: initial kinetic {:.3} MJ; absorbed train {:.3} MJ (absorbers {:.3}, structure {:.3}), obstacle {:.3} MJ; friction {:.3} MJ (interface {:.3}, ground {:.3}); damping {:.3} MJ; wheel-rail {:.3} MJ; balance error {:.3} %", e.initial_kinetic_j / 1e6, e.absorbed_train_j / 1e6, e.absorbed_absorbers_j / 1e6, e.absorbed_structure_j / 1e6, e.absorbed_obstacle_j / 1e6, e.friction_j / 1e6, e.interface_friction_j / 1e6, e.ground_friction_j / 1e6, e.damping_j / 1e6, e.wheel_rail_j / 1e6, e.balance_error_rel * 100.0);
     let i = &s.impact;
     let strokes: Vec<String> = i
         .regions
         .iter()
         .map(|r| format!("{} {:.3} m", r.name, r.absorber_stroke_m))
         .collect();
-    println!(
+    outln!(
         "  crush: absorbers {}; structure {:.3} m ({:.0} % of the cab, {:.3} m of the saloon end); obstacle face up to {:.3} m deep, sides/top {:.3} m",
         strokes.join(", "),
         i.structure_stroke_m,
@@ -126,7 +130,7 @@ fn print_summary(s: &RunSummary) {
         i.obstacle_max_crush_m,
         i.obstacle_max_side_crush_m
     );
-    println!(
+    outln!(
         "  interface force on the train: peak {:.2} MN (backward {:.2}, lateral {:.2}, up {:.2}, down {:.2} MN), vertical impulse {:.1} kN·s, contact {:.3} s",
         i.peak_force_n / 1e6,
         i.peak_longitudinal_n / 1e6,
@@ -136,18 +140,24 @@ fn print_summary(s: &RunSummary) {
         i.vertical_impulse_n_s / 1e3,
         i.contact_time_s
     );
-    println!(
+    outln!(
         "  final speeds: head car {:.2} m/s, obstacle {:.2} m/s",
-        s.final_speed_train_m_s, s.final_speed_obstacle_m_s
+        s.final_speed_train_m_s,
+        s.final_speed_obstacle_m_s
     );
-    println!(
+    outln!(
         "  DC > limit: {} samples, WLRR > limit: {} samples",
-        s.dc_exceedances, s.wlrr_exceedances
+        s.dc_exceedances,
+        s.wlrr_exceedances
     );
-    println!(
+    outln!(
         "  {} steps of {:.1e} s, {:.3} s simulated in {:.2} s wall",
-        s.steps, s.dt_s, s.simulated_s, s.wall_s
+        s.steps,
+        s.dt_s,
+        s.simulated_s,
+        s.wall_s
     );
+    Ok(())
 }
 
 /// Run the subcommand.
@@ -198,9 +208,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     // Clear the progress line before the summary.
     eprint!("\r{:60}\r", "");
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        outln!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
-        print_summary(&summary);
+        print_summary(&summary)?;
     }
     Ok(())
 }

@@ -85,23 +85,25 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.json {
         let mut j = summary;
         j["ride_down"] = serde_json::to_value(&rd)?;
-        println!("{}", serde_json::to_string(&j)?);
+        outln!("{}", serde_json::to_string(&j)?);
     } else {
-        println!("{}", c.name);
-        println!(
+        outln!("{}", c.name);
+        outln!(
             "  cars derailed (past the POD): {} of {}",
-            out.cars_derailed, m.n_cars
+            out.cars_derailed,
+            m.n_cars
         );
-        println!(
+        outln!(
             "  stop time: {:.2} s, stop distance: {:.1} m",
-            out.stop_time_s, out.stop_distance_m
+            out.stop_time_s,
+            out.stop_distance_m
         );
-        println!("  end: {:?}; brake delay {:.2} s", out.end, c.brake_delay_s);
+        outln!("  end: {:?}; brake delay {:.2} s", out.end, c.brake_delay_s);
         if let Some((d, r, f)) = c.blockage {
-            println!("  blockage: {f:.1} kip after {d:.2} s, {r:.2} s ramp");
+            outln!("  blockage: {f:.1} kip after {d:.2} s, {r:.2} s ramp");
         }
         if let Some(p) = &args.out {
-            println!("  ride-down written to {}", p.display());
+            outln!("  ride-down written to {}", p.display());
         }
     }
     Ok(())

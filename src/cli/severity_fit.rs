@@ -132,20 +132,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "accepted": res.accepted,
             "mae": report,
         });
-        println!("{}", serde_json::to_string(&j)?);
+        outln!("{}", serde_json::to_string(&j)?);
     } else {
-        println!(
+        outln!(
             "severity-fit: {} ({} derailments used, {} outliers removed)",
             args.train_type.as_str(),
             rows.len(),
             outliers
         );
         for (n, v) in laws::NAMES.iter().zip(res.laws.to_array()) {
-            println!("  {n:<14} = {v:.6e}");
+            outln!("  {n:<14} = {v:.6e}");
         }
-        println!("  objective (MAE of continuous prediction): {:.3} cars (start {:.3}); {} of {} proposals accepted", res.objective, res.start_objective, res.accepted, args.iterations);
-        print!("{}", report.to_text());
-        println!(
+        outln!("  objective (MAE of continuous prediction): {:.3} cars (start {:.3}); {} of {} proposals accepted", res.objective, res.start_objective, res.accepted, args.iterations);
+        out!("{}", report.to_text());
+        outln!(
             "  wrote {}/{{predicted_vs_observed.csv, scatter.svg, laws.toml}}",
             args.out.display()
         );

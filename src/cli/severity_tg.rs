@@ -77,22 +77,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "log_likelihood": fitm.log_likelihood,
             "mae": report,
         });
-        println!("{}", serde_json::to_string(&j)?);
+        outln!("{}", serde_json::to_string(&j)?);
     } else {
-        println!(
+        outln!(
             "severity-tg: truncated geometric, logit link ({} derailments, {} outliers removed)",
             rows.len(),
             outliers
         );
         for (n, c) in tg::COVARIATES.iter().zip(&fitm.coefficients) {
-            println!("  {n:<14} = {c:.6e}");
+            outln!("  {n:<14} = {c:.6e}");
         }
-        println!(
+        outln!(
             "  log-likelihood: {:.4} ({} Newton iterations)",
-            fitm.log_likelihood, fitm.iterations
+            fitm.log_likelihood,
+            fitm.iterations
         );
-        print!("{}", report.to_text());
-        println!(
+        out!("{}", report.to_text());
+        outln!(
             "  wrote {}/predicted_vs_observed.csv (median prediction)",
             args.out.display()
         );

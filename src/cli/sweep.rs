@@ -163,7 +163,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     journal.remove()?;
     let runs = result.grid.len() + result.refine.len();
     let reused = cache.len().min(runs);
-    println!(
+    outln!(
         "sweep {}: {} angles, {} runs ({} grid, {} refinement; {} reused{}), {:.2} s wall on {} threads",
         plan.manifest.runner,
         result.boundaries.len(),
@@ -176,8 +176,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         threads
     );
     for b in &result.boundaries {
-        println!("  {:>6}°  {}", b.angle_deg, b.note);
+        outln!("  {:>6}°  {}", b.angle_deg, b.note);
     }
-    println!("results in {}", dir.display());
+    outln!("results in {}", dir.display());
     Ok(())
 }
