@@ -31,6 +31,8 @@ const GAUSS: [f64; 2] = [0.211_324_865_405_187_1, 0.788_675_134_594_812_9];
 /// FASTSIM creep forces on the wheel (patch frame) for normal force `n` (N),
 /// semi-axes `a` (rolling direction), `b` (m), shear modulus `g` (Pa),
 /// friction `mu`, creepages `xi`, `eta` and spin `phi` (1/m). Allocation-free.
+/// Never inlined: it keeps the small laws' dispatch in `creep_forces` small.
+#[inline(never)]
 #[allow(clippy::too_many_arguments)]
 pub fn fastsim(
     g: f64,
