@@ -12,7 +12,15 @@ fn derail() -> Command {
 const COMMANDS: [&[&str]; 3] = [
     &["severity", "--case", "scenarios/severity/aliceville.toml"],
     &["crash-test", "--scenario", "scenarios/train-to-train.toml"],
-    &["doe", "--vars", "n=1:8,m=30:60", "--levels", "20", "--method", "hammersley"],
+    &[
+        "doe",
+        "--vars",
+        "n=1:8,m=30:60",
+        "--levels",
+        "20",
+        "--method",
+        "hammersley",
+    ],
 ];
 
 /// Contract: with stdout a pipe whose reader has gone (`| head -c 0`), the
@@ -42,7 +50,10 @@ fn a_full_disk_is_an_output_error() {
         return;
     }
     for args in COMMANDS {
-        let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
         let o = derail().args(args).stdout(full).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(!err.contains("panicked"), "{args:?}: {err}");

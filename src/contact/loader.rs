@@ -181,6 +181,21 @@ pub fn parse_simpack(text: &str, file: &str, name: String, kind: ProfileKind) ->
     Ok(Profile { name, kind, points })
 }
 
+/// Largest |coordinate| a profile point may have, mm: a wheel or rail
+/// profile spans a few hundred millimetres (this also catches files in
+/// metres or micrometres read as millimetres, and overflowing values that
+/// would break the tables built from the profile).
+pub const MAX_COORDINATE_MM: f64 = 1000.0;
+
+/// A coordinate for a message: plain, or in e-notation when huge.
+fn short(v: f64) -> String {
+    if v.abs() >= 1e6 {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 fn check_points(p: &Profile, file: &str) -> Result<()> {
     if p.points.len() < 4 {
         return Err(Error::input(
@@ -189,6 +204,23 @@ fn check_points(p: &Profile, file: &str) -> Result<()> {
             format!(
                 "a profile needs at least 4 points, found {}",
                 p.points.len()
+            ),
+        ));
+    }
+    if let Some((i, q)) = p
+        .points
+        .iter()
+        .enumerate()
+        .find(|(_, q)| q[0].abs() > MAX_COORDINATE_MM || q[1].abs() > MAX_COORDINATE_MM)
+    {
+        return Err(Error::input(
+            file,
+            "-",
+            format!(
+                "point {} ({}, {}) lies more than {MAX_COORDINATE_MM} mm from the origin; profile coordinates are in mm and span a few hundred mm",
+                i + 1,
+                short(q[0]),
+                short(q[1])
             ),
         ));
     }
@@ -210,6 +242,20 @@ mod tests {
             .points
             .iter()
             .any(|q| (q[0] + 35.0).abs() < 1e-9 && (q[1] + 28.0).abs() < 1e-9));
+    }
+
+    /// Contract: a point far outside any wheel or rail (an abscissa of 1e308,
+    /// which once overflowed the tables built from the profile) is refused
+    /// naming the file and the point, not read.
+    #[test]
+    fn a_point_beyond_a_metre_is_refused() {
+        let text = "-40 1\n-20 0\n0 0\n1e308 0\n30 -1\n";
+        let p = parse_two_column(text, "w.txt", "w".into(), ProfileKind::Wheel);
+        let m = match p.and_then(|p| check_points(&p, "w.txt")) {
+            Ok(()) => panic!("accepted"),
+            Err(e) => e.to_string(),
+        };
+        assert!(m.contains("w.txt") && m.contains("point 4"), "{m}");
     }
 
     /// Contract: a bad number names the file and the line.
