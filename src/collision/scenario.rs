@@ -11,6 +11,7 @@ use crate::analysis::equilibrium;
 use crate::contact::WheelRailModel;
 use crate::criteria::CriteriaSpec;
 use crate::dynamics::kinematics::Attachment;
+use crate::elements::coupler::AxialSpecValues;
 use crate::elements::{Coupler, CouplerLaw, EndContact, EndContactLaw, EndWall};
 use crate::error::{Error, Result};
 use crate::model::compile::{add_train, CarEnds, ModelBuilder};
@@ -149,27 +150,21 @@ impl Scenario {
         let mut b = ModelBuilder::new();
         let ends = add_train(&mut b, &train_path)?;
         let c = &spec.couplers;
-        let law = CouplerLaw {
-            tension_force: ctx.positive("couplers.tension_force_n", c.tension_force_n)?,
-            tension_stroke: ctx.positive("couplers.tension_stroke_m", c.tension_stroke_m)?,
-            compression_force: ctx
-                .positive("couplers.compression_force_n", c.compression_force_n)?,
-            compression_stroke: ctx
-                .positive("couplers.compression_stroke_m", c.compression_stroke_m)?,
-            solid_stiffness: ctx.positive(
-                "couplers.solid_stiffness_n_per_m",
-                c.solid_stiffness_n_per_m,
-            )?,
-            hysteresis: {
-                let h = ctx.non_negative("couplers.hysteresis", c.hysteresis)?;
-                if h >= 1.0 {
-                    return Err(ctx.err("couplers.hysteresis", "must be below 1"));
-                }
-                h
+        let axial = CouplerLaw::axial_from_spec(
+            &ctx,
+            "couplers",
+            &AxialSpecValues {
+                tension_force_n: c.tension_force_n,
+                tension_stroke_m: c.tension_stroke_m,
+                compression_force_n: c.compression_force_n,
+                compression_stroke_m: c.compression_stroke_m,
+                solid_stiffness_n_per_m: c.solid_stiffness_n_per_m,
+                hysteresis: c.hysteresis,
+                tube_force_n: c.tube_force_n,
+                tube_stroke_m: c.tube_stroke_m,
             },
-            switch_speed: 0.01,
-            tube_force: ctx.non_negative("couplers.tube_force_n", c.tube_force_n)?,
-            tube_stroke: ctx.non_negative("couplers.tube_stroke_m", c.tube_stroke_m)?,
+        )?;
+        let law = CouplerLaw {
             swing_horizontal: ctx
                 .positive("couplers.swing_horizontal_deg", c.swing_horizontal_deg)?
                 .to_radians(),
@@ -180,6 +175,7 @@ impl Scenario {
                 "couplers.swing_stop_stiffness_n_m_per_rad",
                 c.swing_stop_stiffness_n_m_per_rad,
             )?,
+            ..axial
         };
         ctx.finite("couplers.height_m", c.height_m)?;
         for i in 1..ends.len() {

@@ -49,7 +49,69 @@ pub struct CouplerLaw {
     pub swing_stiffness: f64,
 }
 
+/// The axial parameters of a coupler as a scenario file gives them (SI: N,
+/// m, N/m; hysteresis 0…1), for [`CouplerLaw::axial_from_spec`].
+#[derive(Debug, Clone, Copy)]
+pub struct AxialSpecValues {
+    /// Buffer tension: maximum force, N.
+    pub tension_force_n: f64,
+    /// Buffer tension: maximum stroke, m.
+    pub tension_stroke_m: f64,
+    /// Buffer compression: maximum force, N.
+    pub compression_force_n: f64,
+    /// Buffer compression: maximum stroke, m.
+    pub compression_stroke_m: f64,
+    /// Stiffness once the buffer bottoms out, N/m.
+    pub solid_stiffness_n_per_m: f64,
+    /// Fraction of the elastic force lost on unloading.
+    pub hysteresis: f64,
+    /// Crush tube: plateau force, N.
+    pub tube_force_n: f64,
+    /// Crush tube: stroke, m.
+    pub tube_stroke_m: f64,
+}
+
 impl CouplerLaw {
+    /// Check and compile a coupler's axial parameters, the keys named
+    /// `<prefix>.tension_force_n` and so on in `ctx`'s file: forces, strokes
+    /// and the solid stiffness positive, hysteresis in [0, 1), the tube's
+    /// force and stroke not negative; loading/unloading switch at 0.01 m/s.
+    /// No swing stops (limits π, stiffness 0): the 3-D scenario sets its own.
+    pub fn axial_from_spec(
+        ctx: &crate::spec::validate::Ctx,
+        prefix: &str,
+        v: &AxialSpecValues,
+    ) -> crate::error::Result<CouplerLaw> {
+        let key = |k: &str| format!("{prefix}.{k}");
+        // Checked in the order the keys are listed (the first bad one is named).
+        let tension_force = ctx.positive(&key("tension_force_n"), v.tension_force_n)?;
+        let tension_stroke = ctx.positive(&key("tension_stroke_m"), v.tension_stroke_m)?;
+        let compression_force = ctx.positive(&key("compression_force_n"), v.compression_force_n)?;
+        let compression_stroke =
+            ctx.positive(&key("compression_stroke_m"), v.compression_stroke_m)?;
+        let solid_stiffness =
+            ctx.positive(&key("solid_stiffness_n_per_m"), v.solid_stiffness_n_per_m)?;
+        let hysteresis = ctx.non_negative(&key("hysteresis"), v.hysteresis)?;
+        if hysteresis >= 1.0 {
+            return Err(ctx.err(&key("hysteresis"), "must be below 1"));
+        }
+        let law = CouplerLaw {
+            tension_force,
+            tension_stroke,
+            compression_force,
+            compression_stroke,
+            solid_stiffness,
+            hysteresis,
+            switch_speed: 0.01,
+            tube_force: ctx.non_negative(&key("tube_force_n"), v.tube_force_n)?,
+            tube_stroke: ctx.non_negative(&key("tube_stroke_m"), v.tube_stroke_m)?,
+            swing_horizontal: std::f64::consts::PI,
+            swing_vertical: std::f64::consts::PI,
+            swing_stiffness: 0.0,
+        };
+        Ok(law)
+    }
+
     /// Elastic buffer force (tension positive) at buffer stroke `s`.
     #[inline]
     pub fn elastic(&self, s: f64) -> f64 {

@@ -112,6 +112,17 @@ pub struct Recording {
     pub events: Vec<(f64, String)>,
 }
 
+impl Recording {
+    /// Append one sample: the state's time, positions and speeds, and the
+    /// links' forces.
+    pub fn push(&mut self, s: &State1d, forces: &[f64]) {
+        self.times.push(s.t);
+        self.x.extend_from_slice(&s.x);
+        self.v.extend_from_slice(&s.v);
+        self.force.extend_from_slice(forces);
+    }
+}
+
 /// Names of the vehicles, front first.
 pub fn vehicle_names(n: usize) -> Vec<String> {
     let mut names = vec!["braking car".to_string()];
@@ -143,11 +154,6 @@ pub fn build(ct: &CrashTest) -> (Sim1d, State1d, Layout) {
     masses.extend(ct.car_masses.iter().rev());
     masses.extend(ct.car_masses.iter());
     masses.push(ct.traction_mass);
-    let coupler = || Link::Coupler {
-        law: ct.coupler.clone(),
-        rest: ct.car_length,
-        slack: ct.coupler_slack,
-    };
     let mut links = Vec::with_capacity(2 * n + 1);
     links.push(Link::Free);
     for i in 1..=2 * n {
@@ -157,7 +163,7 @@ pub fn build(ct: &CrashTest) -> (Sim1d, State1d, Layout) {
                 rest: ct.car_length,
             }
         } else {
-            coupler()
+            ct.coupled_link()
         });
     }
     let train = Train1d {
@@ -251,10 +257,7 @@ pub fn run_with(
     loop {
         if let Some(r) = rec.as_deref_mut() {
             if s.t >= next_sample - 1e-12 || phase > 5 {
-                r.times.push(s.t);
-                r.x.extend_from_slice(&s.x);
-                r.v.extend_from_slice(&s.v);
-                r.force.extend_from_slice(&forces);
+                r.push(&s, &forces);
                 next_sample += ct.output_interval;
             }
         }
@@ -314,12 +317,7 @@ pub fn run_with(
                     ),
                 ));
             }
-            let coupler = Link::Coupler {
-                law: ct.coupler.clone(),
-                rest: ct.car_length,
-                slack: ct.coupler_slack,
-            };
-            sim.set_link(&mut s, b, coupler);
+            sim.set_link(&mut s, b, ct.coupled_link());
             coupled_at = Some(s.t);
             fine_until = s.t + SETTLE;
             events.push((s.t, "the braking car couples to the trains".into()));
@@ -377,10 +375,7 @@ pub fn run_with(
                     if let Some(setup) = &cosim_setup {
                         let mut sample = |st: &State1d, f: &[f64]| {
                             if let Some(r) = rec.as_deref_mut() {
-                                r.times.push(st.t);
-                                r.x.extend_from_slice(&st.x);
-                                r.v.extend_from_slice(&st.v);
-                                r.force.extend_from_slice(f);
+                                r.push(st, f);
                             }
                         };
                         let report = super::cosim::impact(
@@ -427,18 +422,11 @@ pub fn run_with(
                     if coupled_at.is_none() && closing > 0.0 && gap < closing * COSIM_LEAD {
                         let mut sample = |st: &State1d, f: &[f64]| {
                             if let Some(r) = rec.as_deref_mut() {
-                                r.times.push(st.t);
-                                r.x.extend_from_slice(&st.x);
-                                r.v.extend_from_slice(&st.v);
-                                r.force.extend_from_slice(f);
+                                r.push(st, f);
                             }
                         };
                         let window = super::cosim::Window::Coupling {
-                            coupler: Link::Coupler {
-                                law: ct.coupler.clone(),
-                                rest: ct.car_length,
-                                slack: ct.coupler_slack,
-                            },
+                            coupler: ct.coupled_link(),
                         };
                         let report = super::cosim::impact(
                             setup,

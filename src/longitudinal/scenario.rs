@@ -6,7 +6,7 @@ use super::brake::BrakeShoe;
 use super::front_end;
 use super::model::Traction;
 use crate::collision::nose::{Mount, Nose};
-use crate::elements::coupler::CouplerLaw;
+use crate::elements::coupler::{AxialSpecValues, CouplerLaw};
 use crate::elements::crush::CrushLaw;
 use crate::error::{Error, Result};
 // The dotted-key overrides of the planar scenarios, the same `--set` syntax.
@@ -273,6 +273,16 @@ pub struct CrashTest {
 pub const MAX_CARS: usize = 50;
 
 impl CrashTest {
+    /// The link between two coupled vehicles: the coupler law at the
+    /// mass-point spacing, with its dead band.
+    pub fn coupled_link(&self) -> super::model::Link {
+        super::model::Link::Coupler {
+            law: self.coupler.clone(),
+            rest: self.car_length,
+            slack: self.coupler_slack,
+        }
+    }
+
     /// Load and compile a scenario file.
     pub fn load(path: &Path) -> Result<CrashTest> {
         let spec: CrashTestSpec = load_toml(path)?;
@@ -351,33 +361,21 @@ impl CrashTest {
         }
         let car_length = ctx.positive("trains.car_length_m", tr.car_length_m)?;
         let c = &spec.couplers;
-        let coupler = CouplerLaw {
-            tension_force: ctx.positive("couplers.tension_force_n", c.tension_force_n)?,
-            tension_stroke: ctx.positive("couplers.tension_stroke_m", c.tension_stroke_m)?,
-            compression_force: ctx
-                .positive("couplers.compression_force_n", c.compression_force_n)?,
-            compression_stroke: ctx
-                .positive("couplers.compression_stroke_m", c.compression_stroke_m)?,
-            solid_stiffness: ctx.positive(
-                "couplers.solid_stiffness_n_per_m",
-                c.solid_stiffness_n_per_m,
-            )?,
-            hysteresis: {
-                let h = ctx.non_negative("couplers.hysteresis", c.hysteresis)?;
-                if h >= 1.0 {
-                    return Err(ctx.err("couplers.hysteresis", "must be below 1"));
-                }
-                h
+        // The 3-D scenario's axial law and checks; no swing in 1-D.
+        let coupler = CouplerLaw::axial_from_spec(
+            &ctx,
+            "couplers",
+            &AxialSpecValues {
+                tension_force_n: c.tension_force_n,
+                tension_stroke_m: c.tension_stroke_m,
+                compression_force_n: c.compression_force_n,
+                compression_stroke_m: c.compression_stroke_m,
+                solid_stiffness_n_per_m: c.solid_stiffness_n_per_m,
+                hysteresis: c.hysteresis,
+                tube_force_n: c.tube_force_n,
+                tube_stroke_m: c.tube_stroke_m,
             },
-            // The 3-D scenario's switch speed (collision::scenario).
-            switch_speed: 0.01,
-            tube_force: ctx.non_negative("couplers.tube_force_n", c.tube_force_n)?,
-            tube_stroke: ctx.non_negative("couplers.tube_stroke_m", c.tube_stroke_m)?,
-            // No swing in 1-D.
-            swing_horizontal: std::f64::consts::PI,
-            swing_vertical: std::f64::consts::PI,
-            swing_stiffness: 0.0,
-        };
+        )?;
         let coupler_slack = ctx.non_negative("couplers.slack_m", c.slack_m)?;
         if coupler_slack > 0.5 * car_length {
             return Err(ctx.err("couplers.slack_m", "must be less than half the car length"));
