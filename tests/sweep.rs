@@ -51,6 +51,7 @@ fn manifest(kind: SyntheticKind) -> Manifest {
         mcap: "none".into(),
         early_stop: true,
         shard: None,
+        inputs: vec![],
     }
 }
 
@@ -374,6 +375,122 @@ fn bad_sweep_options_are_input_errors() {
         assert_eq!(o.status.code(), Some(2), "{flag} {value}");
         assert!(String::from_utf8_lossy(&o.stderr).contains(flag), "{flag}");
     }
+}
+
+/// Contract: out-of-range grids and options are refused (exit 2, naming the
+/// flag) before the output directory is created, so nothing is half-written
+/// and the corrected command is not blocked by a journal: speeds beyond the
+/// 500 km/h a run accepts, angles beyond ±90°, a step that gives more than
+/// 100 000 values, a refinement bracket below 0.001 km/h, zero threads.
+#[test]
+fn options_are_checked_before_the_directory_is_touched() {
+    let root = tmp("precheck");
+    for (flag, value) in [
+        ("--speeds", "90:600:100"),
+        ("--angles", "100:100:5"),
+        ("--angles", "0:45:1e-300"),
+        ("--refine-kmh", "1e-300"),
+        ("--threads", "0"),
+    ] {
+        let out = root.join("x");
+        let arg = format!("{flag}={value}");
+        let o = derail(&[
+            "sweep",
+            "--synthetic",
+            "monotone",
+            "--out",
+            out.to_str().unwrap(),
+            &arg,
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}: {err}");
+        assert!(err.contains(flag), "{flag}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(!out.exists(), "{flag} {value} created the directory");
+    }
+}
+
+/// Contract: a directory holding a finished sweep is refused (exit 2, files
+/// untouched); `--force` clears what the sweep owns (results, plots, mcap/,
+/// including a stale log of the earlier sweep) and leaves other files alone,
+/// and gives the same files as a sweep into a fresh directory.
+#[test]
+fn a_finished_directory_is_refused_unless_forced() {
+    let root = tmp("force");
+    let (dir, fresh) = (root.join("d"), root.join("fresh"));
+    assert!(sweep_cli(&dir, &[]).status.success());
+    assert!(sweep_cli(&fresh, &[]).status.success());
+    let stale = dir.join("mcap").join("stale.mcap");
+    std::fs::create_dir_all(stale.parent().unwrap()).unwrap();
+    std::fs::write(&stale, b"old").unwrap();
+    let grid_before = std::fs::read(dir.join(store::GRID)).unwrap();
+    let o = sweep_cli(&dir, &["--speeds", "50:250:20"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--force") && err.contains("finished"), "{err}");
+    assert_eq!(std::fs::read(dir.join(store::GRID)).unwrap(), grid_before);
+    assert!(stale.exists());
+    let mine = root.join("d").join("notes.txt");
+    std::fs::write(&mine, b"mine").unwrap();
+    let o = sweep_cli(&dir, &["--force"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!stale.exists() && mine.exists());
+    std::fs::remove_file(&mine).unwrap();
+    assert_same_files(&fresh, &dir);
+}
+
+/// Contract: `sweep.json` lists the scenario and every file it reads with a
+/// content hash; `--resume` after one of them changed (here the nose file, two
+/// levels below the scenario) is refused, naming that file. Runs the real
+/// scenario on one cell (0°, 50 km/h) from a copy of the shipped files.
+#[test]
+fn resume_refuses_a_changed_input_file() {
+    let root = tmp("inputs");
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for sub in ["scenarios", "vehicles"] {
+        std::fs::create_dir_all(root.join(sub)).unwrap();
+        for e in std::fs::read_dir(repo.join(sub)).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_file() {
+                std::fs::copy(&p, root.join(sub).join(p.file_name().unwrap())).unwrap();
+            }
+        }
+    }
+    let scenario = root.join("scenarios/en15227-obstacle.toml");
+    let out = root.join("out");
+    let args = |extra: &[&str]| {
+        let mut a = vec![
+            "sweep",
+            "--scenario",
+            scenario.to_str().unwrap(),
+            "--angles",
+            "0:0:5",
+            "--speeds",
+            "50:50:10",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        derail(&a)
+    };
+    assert!(args(&[]).status.success());
+    let manifest = std::fs::read_to_string(out.join(store::MANIFEST)).unwrap();
+    assert!(manifest.contains("hst-head-nose.toml") && manifest.contains("fnv1a64"));
+    assert!(
+        args(&["--resume"]).status.success(),
+        "unchanged inputs resume"
+    );
+    let nose = root.join("vehicles/hst-head-nose.toml");
+    let mut text = std::fs::read_to_string(&nose).unwrap();
+    text.push_str("\n# edited\n");
+    std::fs::write(&nose, text).unwrap();
+    let o = args(&["--resume"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("hst-head-nose.toml") && err.contains("changed"),
+        "{err}"
+    );
 }
 
 // ------------------------------------------------------------------ replay

@@ -76,7 +76,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> crate::Result<Manifest> {
                 return Err(Error::input(
                     &where_,
                     "-",
-                    "shard of a different sweep (parameters differ)",
+                    format!(
+                        "shard of a different sweep: {}",
+                        b.differences(&whole).join("; ")
+                    ),
                 ))
             }
             Some(_) => {}

@@ -6,6 +6,7 @@ use crate::sweep::grid::Shard;
 use crate::sweep::store::{self, Cache, Journal, Manifest};
 use crate::sweep::synthetic::{SyntheticKind, SyntheticRunner};
 use crate::sweep::{execute, CellRunner, Context, Plan};
+use crate::util::input_files::{recording, InputFile};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -38,8 +39,12 @@ pub struct Args {
     #[arg(long)]
     pub threads: Option<usize>,
     /// Continue an interrupted sweep in --out (finished runs are reused).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "force")]
     pub resume: bool,
+    /// Start afresh in an --out that holds a sweep (finished or interrupted):
+    /// clears the files the sweep owns there (results, plots, journal, mcap/).
+    #[arg(long)]
+    pub force: bool,
     /// Run only shard I of N (0-based), split by angle; combine with `derail merge`.
     #[arg(long)]
     pub shard: Option<String>,
@@ -55,14 +60,17 @@ pub struct Args {
     pub synthetic_delay_ms: u64,
 }
 
-fn runner(args: &Args) -> crate::Result<(String, Box<dyn CellRunner>)> {
+/// The runner, its name for the manifest, and the input files it read.
+type Runner = (String, Box<dyn CellRunner>, Vec<InputFile>);
+
+fn runner(args: &Args) -> crate::Result<Runner> {
     if let Some(name) = &args.synthetic {
         let kind = SyntheticKind::parse(name)?;
         let r = SyntheticRunner {
             kind,
             delay: Duration::from_millis(args.synthetic_delay_ms),
         };
-        return Ok((format!("synthetic:{}", kind.name()), Box::new(r)));
+        return Ok((format!("synthetic:{}", kind.name()), Box::new(r), vec![]));
     }
     let path = args.scenario.as_ref().expect("clap requires --scenario");
     if !path.exists() {
@@ -72,8 +80,9 @@ fn runner(args: &Args) -> crate::Result<(String, Box<dyn CellRunner>)> {
             "no such file",
         ));
     }
-    let r = crate::sweep::collision::collision_runner(path, !args.no_early_stop)?;
-    Ok((path.display().to_string(), Box::new(r)))
+    let (r, inputs) =
+        recording(|| crate::sweep::collision::collision_runner(path, !args.no_early_stop));
+    Ok((path.display().to_string(), Box::new(r?), inputs))
 }
 
 /// Progress bar on stderr with ETA (hidden when stderr is not a terminal).
@@ -96,7 +105,10 @@ fn resume_cache(dir: &Path, manifest: &Manifest) -> crate::Result<(Cache, usize)
             return Err(Error::input(
                 dir.join(store::MANIFEST).display().to_string(),
                 "-",
-                "--resume with different sweep parameters than the interrupted run",
+                format!(
+                    "--resume of a different sweep than the one in the directory: {}",
+                    old.differences(manifest).join("; ")
+                ),
             ));
         }
     }
@@ -107,7 +119,10 @@ fn resume_cache(dir: &Path, manifest: &Manifest) -> crate::Result<(Cache, usize)
 
 /// Run the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let (runner_name, runner) = runner(&args)?;
+    let (runner_name, runner, inputs) = runner(&args)?;
+    if args.threads == Some(0) {
+        return Err(Error::input("--threads", "-", "must be at least 1").into());
+    }
     let shard = match &args.shard {
         Some(s) => Some(Shard::parse(s)?).filter(|s| s.count > 1),
         None => None,
@@ -122,25 +137,38 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         mcap: args.mcap.clone(),
         early_stop: !args.no_early_stop,
         shard: shard.map(|s| s.spelling()),
+        inputs,
     };
     let plan = Plan::from_manifest(&manifest)?;
     let dir = &args.out;
-    std::fs::create_dir_all(dir).map_err(|e| Error::output(dir, e))?;
-    let (cache, journaled) = if args.resume {
-        resume_cache(dir, &manifest)?
-    } else {
-        if dir.join(store::JOURNAL).exists() {
+    // Checked before the directory is touched: nothing is written on refusal.
+    if !args.resume && !args.force {
+        let held = if dir.join(store::JOURNAL).exists() {
+            Some(format!("an interrupted sweep ({})", store::JOURNAL))
+        } else if dir.join(store::MANIFEST).exists() {
+            Some(format!("a finished sweep ({})", store::MANIFEST))
+        } else {
+            None
+        };
+        if let Some(what) = held {
             return Err(Error::input(
                 "--out",
                 "-",
                 format!(
-                    "{} holds an interrupted sweep ({}); pass --resume or remove it",
-                    dir.display(),
-                    store::JOURNAL
+                    "{} holds {what}; pass --resume to continue it, --force to replace it, or choose another --out",
+                    dir.display()
                 ),
             )
             .into());
         }
+    }
+    if args.force {
+        store::clear_owned(dir)?;
+    }
+    std::fs::create_dir_all(dir).map_err(|e| Error::output(dir, e))?;
+    let (cache, journaled) = if args.resume {
+        resume_cache(dir, &manifest)?
+    } else {
         (Cache::new(), 0)
     };
     store::write_manifest(dir, &manifest)?;

@@ -256,6 +256,30 @@ impl Observer for NoObserver {
     }
 }
 
+/// The collision angles a run accepts, degrees (`flag` names the option).
+pub fn check_angle(flag: &str, angle_deg: f64) -> Result<()> {
+    if !angle_deg.is_finite() || angle_deg.abs() > 90.0 {
+        return Err(Error::input(
+            flag,
+            "-",
+            format!("angle must be within ±90°, got {angle_deg}"),
+        ));
+    }
+    Ok(())
+}
+
+/// The impact speeds a run accepts, km/h (`flag` names the option).
+pub fn check_speed(flag: &str, speed_kmh: f64) -> Result<()> {
+    if !speed_kmh.is_finite() || !(0.0..=500.0).contains(&speed_kmh) {
+        return Err(Error::input(
+            flag,
+            "-",
+            format!("speed must be between 0 and 500 km/h, got {speed_kmh}"),
+        ));
+    }
+    Ok(())
+}
+
 /// The initial state: settled train at speed, obstacle turned by θ0 about z,
 /// resting on its ground with its reference point (the impacted face's centre)
 /// on the track centre line plus the lateral offset, and moved along the track
@@ -267,20 +291,8 @@ pub fn initial_state(
     angle_deg: f64,
     speed_kmh: f64,
 ) -> Result<State> {
-    if !angle_deg.is_finite() || angle_deg.abs() > 90.0 {
-        return Err(Error::input(
-            "--angle-deg",
-            "-",
-            format!("angle must be within ±90°, got {angle_deg}"),
-        ));
-    }
-    if !speed_kmh.is_finite() || !(0.0..=500.0).contains(&speed_kmh) {
-        return Err(Error::input(
-            "--speed-kmh",
-            "-",
-            format!("speed must be between 0 and 500 km/h, got {speed_kmh}"),
-        ));
-    }
+    check_angle("--angle-deg", angle_deg)?;
+    check_speed("--speed-kmh", speed_kmh)?;
     let mut s = sc
         .settled
         .clone()

@@ -22,7 +22,7 @@ use std::path::Path;
 /// else as two-column text. `kind` says what the caller expects.
 pub fn load_profile(path: &Path, kind: ProfileKind) -> Result<Profile> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
+    let text = crate::util::input_files::read_text(path)
         .map_err(|e| Error::input(&file, "-", format!("cannot read file: {e}")))?;
     let ext = path
         .extension()

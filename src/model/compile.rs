@@ -134,7 +134,7 @@ pub fn load_model(path: &Path) -> Result<Model> {
 /// Returns where each car's ends are.
 pub fn add_train(builder: &mut ModelBuilder, path: &Path) -> Result<Vec<CarEnds>> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
+    let text = crate::util::input_files::read_text(path)
         .map_err(|e| Error::input(&file, "-", format!("cannot read file: {e}")))?;
     let value: toml::Value = parse_toml(&text, &file)?;
     let mut ends = Vec::new();

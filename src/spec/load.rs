@@ -7,7 +7,7 @@ use std::path::Path;
 /// Read and parse a TOML file into `T`. Unknown keys are errors when `T` says
 /// `#[serde(deny_unknown_fields)]` (every spec struct does).
 pub fn load_toml<T: DeserializeOwned>(path: &Path) -> Result<T> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
+    let text = crate::util::input_files::read_text(path).map_err(|e| {
         Error::input(
             path.display().to_string(),
             "-",

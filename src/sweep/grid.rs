@@ -53,10 +53,12 @@ impl Range {
         if r.step <= 0.0 {
             return Err(bad(format!("STEP must be positive, got {}", r.step)));
         }
-        if r.count() > MAX_VALUES {
+        // Counted in f64 first: `0:45:1e-300` would saturate the integer count
+        // and wrap to zero values.
+        let n = ((r.to - r.from) / r.step + LAST_STEP_SLACK).floor() + 1.0;
+        if n > MAX_VALUES as f64 {
             return Err(bad(format!(
-                "{text:?} has {} values, more than {MAX_VALUES}",
-                r.count()
+                "{text:?} has {n:.3e} values, more than {MAX_VALUES}"
             )));
         }
         Ok(r)

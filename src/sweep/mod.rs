@@ -24,6 +24,7 @@ pub mod png;
 pub mod store;
 pub mod synthetic;
 
+use crate::collision::run::{check_angle, check_speed};
 use crate::error::{Error, Result};
 use boundary::{AngleBoundary, BoundaryParams};
 use grid::{Range, Shard};
@@ -68,6 +69,11 @@ impl McapPolicy {
     }
 }
 
+/// The finest bisection bracket, km/h: 1 m/h, far below the speed resolution
+/// any scenario has; `--refine-kmh 1e-300` would otherwise bisect ~1000 times
+/// per angle.
+pub const MIN_REFINE_KMH: f64 = 0.001;
+
 /// A validated sweep plan.
 #[derive(Debug, Clone)]
 pub struct Plan {
@@ -92,11 +98,23 @@ impl Plan {
     pub fn from_manifest(m: &Manifest) -> Result<Plan> {
         let a = Range::parse("--angles", &m.angles)?;
         let s = Range::parse("--speeds", &m.speeds)?;
-        if !(m.refine_kmh > 0.0 && m.refine_kmh.is_finite()) {
+        // Every cell is checked here, before an output directory is touched
+        // (not when its run starts).
+        let (angles, speeds) = (a.values(), s.values());
+        for &x in &angles {
+            check_angle("--angles", x)?;
+        }
+        for &x in &speeds {
+            check_speed("--speeds", x)?;
+        }
+        if !(m.refine_kmh >= MIN_REFINE_KMH && m.refine_kmh.is_finite()) {
             return Err(Error::input(
                 "--refine-kmh",
                 "-",
-                format!("must be positive, got {}", m.refine_kmh),
+                format!(
+                    "must be at least {MIN_REFINE_KMH} km/h (and finite), got {}",
+                    m.refine_kmh
+                ),
             ));
         }
         if !m.start_kmh.is_finite() {
@@ -108,8 +126,8 @@ impl Plan {
         };
         Ok(Plan {
             manifest: m.clone(),
-            angles: a.values(),
-            speeds: s.values(),
+            angles,
+            speeds,
             speed_step: s.step,
             shard,
             params: BoundaryParams {

@@ -13,6 +13,7 @@
 use super::boundary::AngleBoundary;
 use super::outcome::{num, CellOutcome, OUTCOME_COLUMNS, OUTCOME_FIELDS};
 use crate::error::{Error, Result};
+use crate::util::input_files::InputFile;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::io::Write;
@@ -56,6 +57,89 @@ pub struct Manifest {
     pub early_stop: bool,
     /// `I/N`, or None for a whole sweep (and for a merged one).
     pub shard: Option<String>,
+    /// The scenario and every file it read, with their content hashes: a
+    /// `--resume` or a merge refuses when any of them changed.
+    #[serde(default)]
+    pub inputs: Vec<InputFile>,
+}
+
+impl Manifest {
+    /// What differs between `self` (on disk) and `new`, one phrase per field,
+    /// empty when the two are the same sweep.
+    pub fn differences(&self, new: &Manifest) -> Vec<String> {
+        let mut d = Vec::new();
+        let mut field = |name: &str, a: String, b: String| {
+            if a != b {
+                d.push(format!("{name} {a} → {b}"));
+            }
+        };
+        field("format", self.format.to_string(), new.format.to_string());
+        field("runner", self.runner.clone(), new.runner.clone());
+        field("--angles", self.angles.clone(), new.angles.clone());
+        field("--speeds", self.speeds.clone(), new.speeds.clone());
+        field("--refine-kmh", num(self.refine_kmh), num(new.refine_kmh));
+        field("--start-kmh", num(self.start_kmh), num(new.start_kmh));
+        field("--mcap", self.mcap.clone(), new.mcap.clone());
+        field(
+            "early stop",
+            self.early_stop.to_string(),
+            new.early_stop.to_string(),
+        );
+        field(
+            "--shard",
+            format!("{:?}", self.shard),
+            format!("{:?}", new.shard),
+        );
+        for f in &new.inputs {
+            match self.inputs.iter().find(|o| o.path == f.path) {
+                None => d.push(format!("input {} was not read before", f.path)),
+                Some(o) if o != f => d.push(format!(
+                    "input {} changed (content hash {} → {})",
+                    f.path, o.fnv1a64, f.fnv1a64
+                )),
+                Some(_) => {}
+            }
+        }
+        for o in &self.inputs {
+            if !new.inputs.iter().any(|f| f.path == o.path) {
+                d.push(format!("input {} is no longer read", o.path));
+            }
+        }
+        d
+    }
+}
+
+/// Every file and directory a sweep writes into its output directory (what
+/// `--force` clears; anything else in the directory is left alone).
+pub const OWNED: [&str; 10] = [
+    MANIFEST,
+    JOURNAL,
+    GRID,
+    REFINE,
+    BOUNDARY_CSV,
+    BOUNDARY_JSON,
+    TIMING,
+    "boundary.svg",
+    "boundary.png",
+    "mcap",
+];
+
+/// Remove what a sweep owns in `dir` (see [`OWNED`]), including their
+/// `.partial` leftovers.
+pub fn clear_owned(dir: &Path) -> Result<()> {
+    for name in OWNED {
+        for p in [dir.join(name), dir.join(format!("{name}.partial"))] {
+            let r = if p.is_dir() {
+                std::fs::remove_dir_all(&p)
+            } else if p.exists() {
+                std::fs::remove_file(&p)
+            } else {
+                Ok(())
+            };
+            r.map_err(|e| Error::output(&p, e))?;
+        }
+    }
+    Ok(())
 }
 
 /// Kind of run.

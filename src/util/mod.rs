@@ -1,5 +1,7 @@
-//! Small shared utilities: piecewise-linear tables and a seeded random generator.
+//! Small shared utilities: piecewise-linear tables, a seeded random generator,
+//! input files read with a content hash.
 
+pub mod input_files;
 pub mod rng;
 pub mod table;
 
