@@ -98,12 +98,14 @@ fn boundary_of_monotone_outcome() {
             Mode::Climbing
         };
         assert_eq!(b.mode, want);
+        assert_eq!(b.censored, derail::sweep::boundary::Censoring::Exact);
     }
     assert_eq!(r.refine.len(), 40);
 }
 
-/// Contract: an outcome that never derails reports an empty critical speed and
-/// "none up to 250 km/h" in boundary.csv, with no refinement runs.
+/// Contract: an outcome that never derails reports no critical speed, and in
+/// boundary.csv the top of the range censored as `none_up_to` with mode
+/// `none`, with no refinement runs.
 #[test]
 fn boundary_of_never_derailing_outcome() {
     let r = sweep(SyntheticKind::Never, 1, &tmp("never"));
@@ -114,14 +116,15 @@ fn boundary_of_never_derailing_outcome() {
     assert!(r.refine.is_empty());
     let csv = store::boundary_csv(&r.boundaries);
     assert!(
-        csv.starts_with("angle_deg,critical_speed_kmh,mode\n0,,none up to 250 km/h\n"),
+        csv.starts_with("angle_deg,critical_speed_kmh,censored,mode\n0,250,none_up_to,none\n"),
         "{csv}"
     );
     assert_eq!(csv.lines().count(), 11);
 }
 
 /// Contract: an outcome that always derails has its critical speed at the bottom
-/// of the range (50 km/h), nothing to bisect below it, and says so.
+/// of the range (50 km/h), nothing to bisect below it, and says so: censored
+/// `at_or_below` in boundary.csv, the mode alone in the mode column.
 #[test]
 fn boundary_of_always_derailing_outcome() {
     let r = sweep(SyntheticKind::Always, 2, &tmp("always"));
@@ -132,6 +135,12 @@ fn boundary_of_always_derailing_outcome() {
         assert!(b.note.contains("at or below 50"), "{}", b.note);
         assert!(!b.non_monotone);
     }
+    let csv = store::boundary_csv(&r.boundaries);
+    let row = csv.lines().nth(1).unwrap();
+    assert!(
+        row == "0,50,at_or_below,jumping" || row == "0,50,at_or_below,climbing",
+        "{row}"
+    );
 }
 
 /// Contract: for an outcome derailing in [lo, lo + 25) and again from hi, the
@@ -773,7 +782,10 @@ fn plots_are_well_formed() {
 /// replay recomputes a derailed verdict from the logged wheel series and every
 /// field agrees with the summary the run stored, the per-wheelset verdict
 /// included. The first derailed wheelset climbs while its unloaded partner
-/// wheel meets the verdict (the case the per-wheelset mode exists for).
+/// wheel meets the verdict (the case the per-wheelset mode exists for). The
+/// same run made again on another thread writes a bit-identical file (no wall
+/// time in the stored summary), as `--mcap all` promises across threads and
+/// shards.
 #[test]
 fn replay_agrees_with_a_real_collision_log() {
     use derail::sweep::collision::collision_runner;
@@ -782,7 +794,14 @@ fn replay_agrees_with_a_real_collision_log() {
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/en15227-obstacle.toml");
     let mut runner = collision_runner(&scenario, true).unwrap();
     runner.duration_s = Some(0.5);
-    let s = runner.summary(40.0, 67.5, Some(&path)).unwrap();
+    let again = dir.join("again.mcap");
+    let s = std::thread::scope(|scope| {
+        let other = scope.spawn(|| runner.summary(40.0, 67.5, Some(&again)).unwrap());
+        let s = runner.summary(40.0, 67.5, Some(&path)).unwrap();
+        other.join().unwrap();
+        s
+    });
+    assert!(std::fs::read(&path).unwrap() == std::fs::read(&again).unwrap());
     assert!(s.derailed && s.stopped_early);
     let file = derail::output::McapFile::open(&path).unwrap();
     let r = derail::replay::recompute(&file).unwrap().unwrap();
@@ -796,6 +815,7 @@ fn replay_agrees_with_a_real_collision_log() {
         .unwrap();
     assert_ne!(first.mode_wheel, first.derail_wheel);
     let stored = file.metadata_json("summary").unwrap();
+    assert!(stored.get("wall_s").is_none());
     for key in [
         "derail_wheel",
         "mode",

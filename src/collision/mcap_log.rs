@@ -27,7 +27,7 @@ use super::run::{Observer, RunSummary};
 use super::scenario::Scenario;
 use crate::criteria::{Monitor, WheelSample};
 use crate::dynamics::energy::ledger;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::output::foxglove::{
     Color, FrameTransform, FrameTransforms, Log, LogLevel, Pose, Quaternion, SceneEntity,
     SceneUpdate, TriangleListPrimitive,
@@ -287,7 +287,13 @@ impl McapObserver {
     /// Finish the file with the summary as metadata and rename it into place.
     pub fn finish(mut self, summary: &RunSummary) -> Result<()> {
         let mut log = self.log.take().expect("open log");
-        log.write_metadata_json("summary", summary)?;
+        // The wall time is the one thing about a run that is not deterministic:
+        // left out, the file is bit-identical across thread counts and shards.
+        let mut v = serde_json::to_value(summary).map_err(|e| Error::Run(e.to_string()))?;
+        if let Some(m) = v.as_object_mut() {
+            m.remove("wall_s");
+        }
+        log.write_metadata_json("summary", &v)?;
         log.finish()?;
         Ok(())
     }

@@ -44,6 +44,32 @@ impl Default for BoundaryParams {
     }
 }
 
+/// How a critical speed is bounded by the speed range (what `boundary.csv`'s
+/// `censored` column says).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Censoring {
+    /// Bracketed: a safe speed below, refined to `refine_kmh`.
+    Exact,
+    /// The lowest speed of the range already derails: the critical speed is
+    /// at or below it.
+    AtOrBelow,
+    /// No speed of the range derails: the critical speed, if any, is above the
+    /// top of the range (the speed column then holds the top).
+    NoneUpTo,
+}
+
+impl Censoring {
+    /// The CSV/JSON spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Censoring::Exact => "exact",
+            Censoring::AtOrBelow => "at_or_below",
+            Censoring::NoneUpTo => "none_up_to",
+        }
+    }
+}
+
 /// The boundary at one angle.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AngleBoundary {
@@ -53,6 +79,8 @@ pub struct AngleBoundary {
     pub critical_speed_kmh: Option<f64>,
     /// Mode of the run at the critical speed (`none` if it never derails).
     pub mode: Mode,
+    /// Whether the critical speed is bracketed or censored by the range.
+    pub censored: Censoring,
     /// Lowest derailing grid speed, km/h.
     pub grid_critical_kmh: Option<f64>,
     /// What the classic stepping procedure from `start_kmh` gives, km/h.
@@ -120,6 +148,7 @@ pub fn search(
         angle_deg,
         critical_speed_kmh: None,
         mode: Mode::None,
+        censored: Censoring::NoneUpTo,
         grid_critical_kmh: first.map(|i| speeds[i]),
         classic_kmh: classic_i.map(|i| speeds[i]),
         safe_below_kmh: None,
@@ -160,6 +189,11 @@ pub fn search(
         }
         b.safe_below_kmh = Some(lo);
     }
+    b.censored = if i0 == 0 {
+        Censoring::AtOrBelow
+    } else {
+        Censoring::Exact
+    };
     b.refinement_speeds_kmh.sort_by(f64::total_cmp);
     b.critical_speed_kmh = Some(hi);
     b.mode = hi_out.mode;

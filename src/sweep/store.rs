@@ -414,24 +414,21 @@ pub fn load_results(dir: &Path, cache: &mut Cache) -> Result<Option<Manifest>> {
     Ok(Some(manifest))
 }
 
-/// `boundary.csv`: `angle_deg,critical_speed_kmh,mode`; an angle that never
-/// derails has an empty speed and `none up to V km/h`.
+/// `boundary.csv`: `angle_deg,critical_speed_kmh,censored,mode`. `censored`
+/// is `exact` (bracketed by a safe speed below), `at_or_below` (the lowest
+/// speed of the range derails) or `none_up_to` (nothing derails; the speed
+/// column holds the top of the range and the mode is `none`).
 pub fn boundary_csv(b: &[AngleBoundary]) -> String {
-    let mut s = String::from("angle_deg,critical_speed_kmh,mode\n");
+    let mut s = String::from("angle_deg,critical_speed_kmh,censored,mode\n");
     for a in b {
-        match a.critical_speed_kmh {
-            Some(v) => s.push_str(&format!(
-                "{},{},{}\n",
-                num(a.angle_deg),
-                num(v),
-                a.mode.as_str()
-            )),
-            None => s.push_str(&format!(
-                "{},,none up to {} km/h\n",
-                num(a.angle_deg),
-                num(a.top_kmh)
-            )),
-        }
+        let speed = a.critical_speed_kmh.unwrap_or(a.top_kmh);
+        s.push_str(&format!(
+            "{},{},{},{}\n",
+            num(a.angle_deg),
+            num(speed),
+            a.censored.as_str(),
+            a.mode.as_str()
+        ));
     }
     s
 }
