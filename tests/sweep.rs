@@ -742,6 +742,103 @@ fn replay_of_truncated_and_corrupted_files() {
     assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"));
 }
 
+/// Contract: a flipped byte inside one chunk of a ten-chunk log (flushes every
+/// 20 ms of 200 ms) costs only that chunk: `--recover` resynchronises past it,
+/// keeps every other chunk's messages (at least 80 % of the 600, at most one
+/// chunk's 60 lost, at least one chunk after the damage kept: the last message
+/// time is the log's end), names the skipped byte range, and writes a valid file.
+/// Bytes appended after the end magic are an input error for `replay`
+/// (naming the count), and `--recover` copies the whole valid file.
+#[test]
+fn recover_resynchronises_past_a_corrupt_chunk_and_reports_trailing_bytes() {
+    let dir = tmp("replay-resync");
+    let path = dir.join("run.mcap");
+    write_log(&path, hand_summary());
+    let bytes = std::fs::read(&path).unwrap();
+    let total = derail::output::McapFile::open(&path)
+        .unwrap()
+        .message_count();
+    // The fifth chunk record (opcode 0x06), walking top-level record lengths.
+    let mut chunks = Vec::new();
+    let mut pos = 8;
+    while pos + 9 <= bytes.len() {
+        let len = u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().unwrap()) as usize;
+        if bytes[pos] == 0x06 {
+            chunks.push((pos, pos + 9 + len));
+        }
+        if bytes[pos] == 0x0f {
+            break;
+        }
+        pos += 9 + len;
+    }
+    assert!(chunks.len() >= 8, "{} chunks", chunks.len());
+    let (start, end) = chunks[4];
+    let mut bad = bytes.clone();
+    bad[(start + end) / 2] ^= 0x5a;
+    let corrupt = dir.join("corrupt.mcap");
+    std::fs::write(&corrupt, &bad).unwrap();
+    let fixed = dir.join("fixed.mcap");
+    let o = derail(&[
+        "replay",
+        corrupt.to_str().unwrap(),
+        "--recover",
+        fixed.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rec = &v["recovered"];
+    let n = rec["messages"].as_u64().unwrap();
+    assert!(
+        n >= total * 8 / 10 && n >= total - 60 && n < total,
+        "{n} of {total}"
+    );
+    assert_eq!(rec["skipped"].as_array().unwrap().len(), 1, "{rec}");
+    assert!(rec["skipped"][0].as_str().unwrap().starts_with("bytes "));
+    assert!(
+        (rec["last_time_s"].as_f64().unwrap() - 0.199).abs() < 1e-9,
+        "{rec}"
+    );
+    let o = derail(&["replay", fixed.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rs = &v["recomputed_summary"];
+    let (steps, missing) = (
+        rs["samples"].as_u64().unwrap(),
+        rs["steps_missing_on_some_wheels"].as_u64().unwrap(),
+    );
+    // 200 steps logged; the lost chunk's steps are either gone from every
+    // wheel or left out and counted.
+    assert!(
+        (160..200).contains(&steps) && steps + missing <= 200,
+        "{steps} {missing}"
+    );
+
+    let mut appended = bytes.clone();
+    appended.extend_from_slice(b"garbage after the end");
+    let tail = dir.join("tail.mcap");
+    std::fs::write(&tail, &appended).unwrap();
+    let o = derail(&["replay", tail.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("21 bytes after the end magic"), "{err}");
+    let fixed_tail = dir.join("fixed-tail.mcap");
+    let o = derail(&[
+        "replay",
+        tail.to_str().unwrap(),
+        "--recover",
+        fixed_tail.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["recovered"]["messages"].as_u64(), Some(total));
+    assert!(v["recovered"]["input_stopped_early"]
+        .as_str()
+        .unwrap()
+        .contains("after the end magic"));
+}
+
 /// Contract: boundary.png is a PNG of 800 × 560 px whose chunk CRCs check, and
 /// boundary.svg carries the legend entries for outcomes, line and markers.
 #[test]

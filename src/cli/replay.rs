@@ -41,6 +41,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     "metadata_records": r.metadata_records,
                     "last_time_s": r.last_time_s,
                     "input_stopped_early": r.stopped_early,
+                    "skipped": r.skipped,
+                    "lost_undeclared_messages": r.lost_undeclared,
                 }),
             );
             out.clone()
@@ -71,10 +73,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(r) = recompute(&file)? {
         let stored = file.metadata_json("summary");
         let check = match &stored {
+            // With steps missing (a recovered gap) the maxima and counts cover
+            // fewer steps than the run's: the comparison is shown, not judged.
             Some(s) => {
                 let m = compare(s, &r);
-                failed = m.len();
-                json!({ "stored": true, "agrees": m.is_empty(), "mismatches": m })
+                let conclusive = r.steps_missing_on_some_wheels == 0;
+                if conclusive {
+                    failed = m.len();
+                }
+                json!({ "stored": true, "agrees": m.is_empty(), "conclusive": conclusive, "mismatches": m })
             }
             None => json!({ "stored": false }),
         };
@@ -118,6 +125,15 @@ fn print_text(r: &serde_json::Map<String, Value>) -> anyhow::Result<()> {
             rec["to"].as_str().unwrap_or(""),
             rec["input_stopped_early"].as_str().unwrap_or("no")
         );
+        for s in rec["skipped"].as_array().into_iter().flatten() {
+            outln!("  skipped {}", s.as_str().unwrap_or(""));
+        }
+        if rec["lost_undeclared_messages"].as_u64().unwrap_or(0) > 0 {
+            outln!(
+                "  {} messages lost with their channel's declaration",
+                rec["lost_undeclared_messages"]
+            );
+        }
     }
     outln!("{}", r["file"].as_str().unwrap_or(""));
     let range = |v: &Value| match v.as_array() {
@@ -148,10 +164,19 @@ fn print_text(r: &serde_json::Map<String, Value>) -> anyhow::Result<()> {
             rs["derailed"],
             rs["mode"].as_str().unwrap_or("")
         );
+        let missing = rs["steps_missing_on_some_wheels"].as_u64().unwrap_or(0);
+        if missing > 0 {
+            outln!("  {missing} steps left out: not every wheel topic has them (a recovered gap)");
+        }
         if c["stored"] == false {
             outln!("  no stored summary to check against (truncated run?)");
         } else if c["agrees"] == true {
             outln!("  stored summary: agrees");
+        } else if c["conclusive"] == false {
+            outln!(
+                "  stored summary: differs in {} field(s), not judged (steps missing)",
+                c["mismatches"].as_array().map_or(0, Vec::len)
+            );
         } else if let Some(ms) = c["mismatches"].as_array() {
             outln!("  stored summary DISAGREES:");
             for m in ms {

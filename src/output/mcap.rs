@@ -11,7 +11,7 @@
 //!   simulation time or [`McapOptions::flush_every_messages`] messages. Each flush
 //!   hands the bytes to the operating system, so a process killed at any moment
 //!   leaves every message written before the last flush readable (see
-//!   [`crate::output::reader::recover`]). There is no `fsync`: data survives a
+//!   [`crate::output::recover::recover`]). There is no `fsync`: data survives a
 //!   killed process, not a power cut.
 //! - Dropping an unfinished log (an error return, a panic) closes the open chunk
 //!   and leaves the `.partial` file without a footer: all its messages are

@@ -6,7 +6,9 @@
 //! - [`foxglove`]: serde types for `foxglove.FrameTransforms`, `foxglove.SceneUpdate`
 //!   and `foxglove.Log`, with their JSON schemas and small builders.
 //! - [`reader`]: [`McapFile`], a validating reader (chunk CRCs, record-length limit,
-//!   clean errors on corrupt input), and [`recover`] for truncated files.
+//!   clean errors on corrupt input, bytes after the end reported);
+//! - [`recover`]: salvage a truncated, damaged or appended-to file, past
+//!   corrupt chunks.
 //! - [`csv`]: export topics to CSV (one column per JSON leaf).
 //! - [`svg`]: a dependency-free SVG chart writer (axes, polylines, markers,
 //!   cells, legend) for result plots.
@@ -54,10 +56,10 @@ pub mod csv;
 pub mod foxglove;
 pub mod mcap;
 pub mod reader;
+pub mod recover;
 pub mod svg;
 
 pub use self::foxglove::FoxgloveSchema;
 pub use self::mcap::{flat_schema, ChannelId, Decimator, FinishStats, McapLog, McapOptions};
-pub use self::reader::{
-    recover, McapFile, Messages, ReadOptions, RecoverReport, TopicInfo, TopicMessage,
-};
+pub use self::reader::{McapFile, Messages, ReadOptions, TopicInfo, TopicMessage};
+pub use self::recover::{recover, RecoverReport};

@@ -1,12 +1,12 @@
 //! Reading MCAP run logs back: [`McapFile`] (topics, counts, time range, metadata,
-//! messages as JSON) and [`recover`] (salvage a truncated file).
+//! messages as JSON); salvaging damaged files is [`super::recover`]'s.
 //!
 //! Every read is a linear pass through the mcap crate's sans-io reader with chunk
 //! CRCs checked *before* any record of a chunk is used, the data-section and
 //! summary CRCs checked, and a record-length limit so a corrupt length field cannot
 //! make us allocate gigabytes. Anything wrong with a file (bad magic, a flipped
-//! byte, a cut-off end, a message on an undeclared channel, statistics that
-//! disagree with the data) is an [`Error::Input`] naming the file, never a panic:
+//! byte, a cut-off end, bytes after the end magic, a message on an undeclared
+//! channel, statistics that disagree with the data) is an [`Error::Input`] naming the file, never a panic:
 //! the decoding step additionally runs under `catch_unwind`, so even a bug in a
 //! dependency surfaces as an error.
 //!
@@ -16,7 +16,7 @@
 
 use std::collections::{BTreeMap, HashSet};
 use std::fs::File;
-use std::io::{BufReader, BufWriter, Read};
+use std::io::{BufReader, Read};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -25,7 +25,7 @@ use ::mcap::records::{self, op, MessageHeader, Record};
 use ::mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use ::mcap::McapError;
 
-use super::mcap::{ns_to_secs, partial_path};
+use super::mcap::ns_to_secs;
 use crate::error::{Error, Result};
 
 /// Options for reading.
@@ -112,7 +112,7 @@ pub struct McapFile {
 // ---------------------------------------------------------------- scanning
 
 /// What one step of the linear pass produced.
-enum Item {
+pub(super) enum Item {
     Header(records::Header),
     Schema {
         id: u16,
@@ -132,7 +132,7 @@ enum Item {
 }
 
 /// Why a pass stopped before the end of a valid file.
-enum Stop {
+pub(super) enum Stop {
     /// The file ends early (a killed writer, a partial copy).
     Truncated,
     /// Anything else, with the reason.
@@ -140,7 +140,7 @@ enum Stop {
 }
 
 impl Stop {
-    fn describe(&self) -> String {
+    pub(super) fn describe(&self) -> String {
         match self {
             Stop::Truncated => "file ends early (no footer: the writer did not finish)".to_string(),
             Stop::Corrupt(r) => format!("corrupt MCAP: {r}"),
@@ -169,6 +169,7 @@ impl Scanner {
             .with_validate_chunk_crcs(true)
             .with_validate_data_section_crc(true)
             .with_validate_summary_section_crc(true)
+            .with_check_finishes_after_end_magic(true)
             .with_record_length_limit(options.record_length_limit);
         Ok(Scanner {
             src: BufReader::with_capacity(64 * 1024, file),
@@ -204,6 +205,27 @@ impl Scanner {
             }
         }
         true // ran to the end without a footer
+    }
+
+    /// How many bytes follow the end magic, walking the top-level record
+    /// lengths to the footer (`None` when the walk does not reach one).
+    fn bytes_after_end_magic(&mut self) -> Option<u64> {
+        use std::io::{Seek, SeekFrom};
+        let file = self.src.get_mut();
+        let size = file.seek(SeekFrom::End(0)).ok()?;
+        let mut pos = ::mcap::MAGIC.len() as u64;
+        let mut head = [0u8; 9];
+        while pos + 9 <= size {
+            file.seek(SeekFrom::Start(pos)).ok()?;
+            file.read_exact(&mut head).ok()?;
+            let len = u64::from_le_bytes(head[1..].try_into().expect("8 bytes"));
+            let end = pos.checked_add(9)?.checked_add(len)?;
+            if head[0] == op::FOOTER {
+                return size.checked_sub(end + ::mcap::MAGIC.len() as u64);
+            }
+            pos = end;
+        }
+        None
     }
 
     /// The next record of interest, `None` at the end of a valid file.
@@ -244,6 +266,14 @@ impl Scanner {
                         Stop::Corrupt(e.to_string())
                     }))
                 }
+                Err(McapError::BytesAfterEndMagic) => {
+                    let extra = self
+                        .bytes_after_end_magic()
+                        .map_or("bytes".to_string(), |n| format!("{n} bytes"));
+                    return Some(Err(Stop::Corrupt(format!(
+                        "{extra} after the end magic (something was appended to a finished file; `recover` copies the valid part)"
+                    ))));
+                }
                 Err(e) => return Some(Err(Stop::Corrupt(e.to_string()))),
             };
             match event {
@@ -258,46 +288,45 @@ impl Scanner {
                     };
                     self.reader.notify_read(read);
                 }
-                LinearReadEvent::Record { opcode, data } => {
-                    let item = match opcode {
-                        op::DATA_END => Item::DataEnd,
-                        op::FOOTER => Item::Footer,
-                        op::HEADER
-                        | op::SCHEMA
-                        | op::CHANNEL
-                        | op::MESSAGE
-                        | op::METADATA
-                        | op::STATISTICS => match ::mcap::parse_record(opcode, data) {
-                            Ok(Record::Header(h)) => Item::Header(h),
-                            Ok(Record::Schema { header, data }) => Item::Schema {
-                                id: header.id,
-                                name: header.name,
-                                encoding: header.encoding,
-                                data: data.into_owned(),
-                            },
-                            Ok(Record::Channel(c)) => Item::Channel(c),
-                            Ok(Record::Message { header, data }) => Item::Message {
-                                header,
-                                data: data.into_owned(),
-                            },
-                            Ok(Record::Metadata(m)) => Item::Metadata(m),
-                            Ok(Record::Statistics(s)) => Item::Statistics(s),
-                            Ok(_) => continue,
-                            Err(e) => {
-                                return Some(Err(Stop::Corrupt(format!(
-                                    "record {opcode:#04x}: {e}"
-                                ))))
-                            }
-                        },
-                        // Indexes, attachments, summary offsets: not needed for a
-                        // linear read; their bytes are still covered by the CRCs.
-                        _ => continue,
-                    };
-                    return Some(Ok(item));
-                }
+                LinearReadEvent::Record { opcode, data } => match record_item(opcode, data) {
+                    Some(item) => return Some(item),
+                    None => continue,
+                },
             }
         }
     }
+}
+
+/// The [`Item`] a record of the linear pass stands for; `None` for records a
+/// linear read does not need (indexes, attachments, summary offsets: their
+/// bytes are still covered by the CRCs).
+pub(super) fn record_item(opcode: u8, data: &[u8]) -> Option<std::result::Result<Item, Stop>> {
+    let item = match opcode {
+        op::DATA_END => Item::DataEnd,
+        op::FOOTER => Item::Footer,
+        op::HEADER | op::SCHEMA | op::CHANNEL | op::MESSAGE | op::METADATA | op::STATISTICS => {
+            match ::mcap::parse_record(opcode, data) {
+                Ok(Record::Header(h)) => Item::Header(h),
+                Ok(Record::Schema { header, data }) => Item::Schema {
+                    id: header.id,
+                    name: header.name,
+                    encoding: header.encoding,
+                    data: data.into_owned(),
+                },
+                Ok(Record::Channel(c)) => Item::Channel(c),
+                Ok(Record::Message { header, data }) => Item::Message {
+                    header,
+                    data: data.into_owned(),
+                },
+                Ok(Record::Metadata(m)) => Item::Metadata(m),
+                Ok(Record::Statistics(s)) => Item::Statistics(s),
+                Ok(_) => return None,
+                Err(e) => return Some(Err(Stop::Corrupt(format!("record {opcode:#04x}: {e}")))),
+            }
+        }
+        _ => return None,
+    };
+    Some(Ok(item))
 }
 
 // ---------------------------------------------------------------- McapFile
@@ -604,172 +633,4 @@ impl Iterator for Messages {
         }
         None
     }
-}
-
-// ---------------------------------------------------------------- recover
-
-/// What [`recover`] salvaged.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RecoverReport {
-    /// Messages copied.
-    pub messages: u64,
-    /// Channels copied.
-    pub channels: usize,
-    /// Metadata records copied.
-    pub metadata_records: usize,
-    /// Log time of the last message copied, s.
-    pub last_time_s: Option<f64>,
-    /// Why reading the input stopped before a valid end (`None`: it was complete).
-    pub stopped_early: Option<String>,
-}
-
-/// Salvage `input` (typically a killed run's `.partial`, without footer) into a
-/// valid, indexed MCAP at `output`: every schema, channel, metadata record and
-/// message of every complete, CRC-valid chunk before the first problem, with
-/// their original ids, sequence numbers and times. Written to `output.partial`,
-/// renamed when done. A complete input is simply copied.
-pub fn recover(input: impl AsRef<Path>, output: impl AsRef<Path>) -> Result<RecoverReport> {
-    let (input, output) = (input.as_ref(), output.as_ref());
-    let tmp = partial_path(output);
-    let result = recover_into(input, &tmp);
-    match result {
-        Ok(report) => {
-            std::fs::rename(&tmp, output).map_err(|e| Error::output(output, e))?;
-            Ok(report)
-        }
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(e)
-        }
-    }
-}
-
-fn recover_into(input: &Path, tmp: &Path) -> Result<RecoverReport> {
-    let in_name = input.display().to_string();
-    let mut scanner = Scanner::open(input, &ReadOptions::default())?;
-    // A file whose first record cannot be read holds nothing worth a new file.
-    let first = match scanner.next() {
-        Some(Ok(item)) => item,
-        Some(Err(stop)) => {
-            return Err(Error::input(
-                &in_name,
-                "-",
-                format!("nothing to recover: {}", stop.describe()),
-            ))
-        }
-        None => {
-            return Err(Error::input(
-                &in_name,
-                "-",
-                "nothing to recover: empty file",
-            ))
-        }
-    };
-    let profile = match &first {
-        Item::Header(h) => h.profile.clone(),
-        _ => String::new(),
-    };
-    let out_err = |e: &dyn std::fmt::Display| Error::output(tmp, e);
-    let file = File::create(tmp).map_err(|e| out_err(&e))?;
-    let mut writer = ::mcap::WriteOptions::new()
-        .compression(Some(::mcap::Compression::Zstd))
-        .compression_threads(0)
-        .profile(profile)
-        .create(BufWriter::with_capacity(64 * 1024, file))
-        .map_err(|e| out_err(&e))?;
-    let mut report = RecoverReport {
-        messages: 0,
-        channels: 0,
-        metadata_records: 0,
-        last_time_s: None,
-        stopped_early: None,
-    };
-    let mut schemas: HashSet<u16> = HashSet::new();
-    let mut channels: HashSet<u16> = HashSet::new();
-    let mut in_summary = false;
-    let mut pending = Some(first);
-    loop {
-        let item = match pending.take().map(Ok).or_else(|| scanner.next()) {
-            None => break,
-            Some(Ok(item)) => item,
-            Some(Err(stop)) => {
-                report.stopped_early = Some(format!(
-                    "{} after {} complete messages",
-                    stop.describe(),
-                    report.messages
-                ));
-                break;
-            }
-        };
-        // Inconsistent records end the salvage like corruption does.
-        let mut inconsistent = |reason: String| {
-            report.stopped_early = Some(format!(
-                "corrupt MCAP: {reason} after {} complete messages",
-                report.messages
-            ));
-        };
-        match item {
-            Item::Header(_) | Item::Statistics(_) | Item::Footer => {}
-            Item::DataEnd => in_summary = true,
-            _ if in_summary => {}
-            Item::Schema {
-                id,
-                name,
-                encoding,
-                data,
-            } => {
-                if id == 0 {
-                    inconsistent("schema with id 0".into());
-                    break;
-                }
-                writer
-                    .add_schema_with_id(id, &name, &encoding, &data)
-                    .map_err(|e| out_err(&e))?;
-                schemas.insert(id);
-            }
-            Item::Channel(c) => {
-                if c.schema_id != 0 && !schemas.contains(&c.schema_id) {
-                    inconsistent(format!(
-                        "channel `{}` refers to unknown schema {}",
-                        c.topic, c.schema_id
-                    ));
-                    break;
-                }
-                writer
-                    .add_channel_with_id(
-                        c.id,
-                        c.schema_id,
-                        &c.topic,
-                        &c.message_encoding,
-                        &c.metadata,
-                    )
-                    .map_err(|e| out_err(&e))?;
-                if channels.insert(c.id) {
-                    report.channels += 1;
-                }
-            }
-            Item::Message { header, data } => {
-                if !channels.contains(&header.channel_id) {
-                    inconsistent(format!(
-                        "message on undeclared channel {}",
-                        header.channel_id
-                    ));
-                    break;
-                }
-                writer
-                    .write_to_known_channel(&header, &data)
-                    .map_err(|e| out_err(&e))?;
-                report.messages += 1;
-                report.last_time_s = Some(ns_to_secs(header.log_time));
-            }
-            Item::Metadata(m) => {
-                writer.write_metadata(&m).map_err(|e| out_err(&e))?;
-                report.metadata_records += 1;
-            }
-        }
-    }
-    writer.finish().map_err(|e| out_err(&e))?;
-    let sink = writer.into_inner();
-    sink.into_inner().map_err(|e| out_err(&e.error()))?;
-    Ok(report)
 }

@@ -31,7 +31,7 @@ use crate::output::mcap::ns_to_secs;
 use crate::output::McapFile;
 use serde::Serialize;
 use serde_json::Value;
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap, HashSet};
 
 /// Tolerance on the derailment time: log times are whole nanoseconds, s.
 const TIME_TOLERANCE_S: f64 = 1e-9;
@@ -43,6 +43,10 @@ pub struct Recomputed {
     pub samples: usize,
     /// The log ended mid-step (a salvaged file); that step was left out.
     pub incomplete_last_step: bool,
+    /// Steps before the last replayed one that some wheel topics lack (a file
+    /// recovered past a corrupt chunk): left out, so the maxima and the
+    /// verdict cover only the steps every wheel has.
+    pub steps_missing_on_some_wheels: usize,
     /// Verdict.
     pub derailed: bool,
     /// Mode.
@@ -197,20 +201,55 @@ pub fn recompute(file: &McapFile) -> Result<Option<Recomputed>> {
             }
         }
     }
-    // A salvaged log may end mid-step (some wheels logged, others not): replay
-    // the common prefix only.
-    let longest = series.iter().map(Vec::len).max().unwrap_or(0);
-    let n = series.iter().map(Vec::len).min().unwrap_or(0);
-    for (i, s) in series.iter().enumerate() {
-        let id = &monitor.wheels[i].id;
-        if s[..n].iter().zip(&series[0]).any(|(a, b)| a.0 != b.0) || longest > n + 1 {
+    // A salvaged log may end mid-step, or miss a corrupt chunk's steps on some
+    // wheels: replay the steps every wheel topic has, and say how many others
+    // were left out.
+    let mut count: BTreeMap<u64, usize> = BTreeMap::new();
+    for s in &mut series {
+        s.sort_by_key(|x| x.0);
+        for (t, _) in s.iter() {
+            *count.entry(*t).or_default() += 1;
+        }
+    }
+    let common: HashSet<u64> = count
+        .iter()
+        .filter(|(_, &c)| c == series.len())
+        .map(|(&t, _)| t)
+        .collect();
+    let last_common = common.iter().copied().max();
+    let partial_before = count
+        .iter()
+        .filter(|(t, &c)| c < series.len() && Some(**t) < last_common)
+        .count();
+    let partial_after = count
+        .iter()
+        .filter(|(t, &c)| c < series.len() && last_common.is_none_or(|l| **t > l))
+        .count();
+    for (i, s) in series.iter_mut().enumerate() {
+        let before = s.len();
+        s.retain(|x| common.contains(&x.0));
+        if s.len() != common.len() {
+            let id = &monitor.wheels[i].id;
             return Err(Error::input(
                 &name,
                 format!("/wheels/{id}"),
-                "wheel topics do not share the same sample times (one sample per step expected)",
+                format!(
+                    "a wheel topic repeats a sample time ({before} samples, {} distinct steps); one sample per step expected",
+                    common.len()
+                ),
             ));
         }
     }
+    if partial_after > 1 {
+        return Err(Error::input(
+            &name,
+            "/wheels",
+            format!(
+                "wheel topics do not share the same sample times: {partial_after} steps after the last common one (one sample per step expected)"
+            ),
+        ));
+    }
+    let n = common.len();
     let mut samples = vec![WheelSample::default(); series.len()];
     for k in 0..n {
         for (slot, s) in samples.iter_mut().zip(&series) {
@@ -220,7 +259,8 @@ pub fn recompute(file: &McapFile) -> Result<Option<Recomputed>> {
     }
     Ok(Some(Recomputed {
         samples: n,
-        incomplete_last_step: longest > n,
+        incomplete_last_step: partial_after > 0,
+        steps_missing_on_some_wheels: partial_before,
         derailed: monitor.derailed,
         mode: monitor.mode,
         derail_time_s: monitor.derail_time,
