@@ -4,7 +4,7 @@
 use clap::Parser;
 
 fn main() {
-    let cli = derail::cli::Cli::parse();
+    let cli = derail::cli::Cli::parse_from(derail::cli::join_negative_values(std::env::args_os()));
     match derail::cli::dispatch(cli.command) {
         Ok(()) => {}
         Err(e) => {

@@ -33,6 +33,7 @@ pub mod equilibrium;
 pub mod merge;
 pub mod modes;
 pub mod planar;
+pub mod progress;
 pub mod replay;
 pub mod rsm;
 pub mod run;
@@ -40,6 +41,36 @@ pub mod severity;
 pub mod severity_fit;
 pub mod severity_tg;
 pub mod sweep;
+
+/// Let negative numbers follow a flag without `=`: `--angles -10:10:10` becomes
+/// `--angles=-10:10:10`. An argument that starts with `-` and a digit or a
+/// point can never be a flag (no flag is named by a digit), so it is joined to
+/// the long flag before it; a flag that takes no value then reports the value
+/// as unexpected, as it would any other.
+pub fn join_negative_values(
+    args: impl IntoIterator<Item = std::ffi::OsString>,
+) -> Vec<std::ffi::OsString> {
+    let mut out: Vec<std::ffi::OsString> = Vec::new();
+    for a in args {
+        let negative = a.to_str().is_some_and(|s| {
+            s.len() > 1
+                && s.starts_with('-')
+                && s[1..].starts_with(|c: char| c.is_ascii_digit() || c == '.')
+        });
+        let after_flag = out
+            .last()
+            .and_then(|p| p.to_str())
+            .is_some_and(|p| p.starts_with("--") && p.len() > 2 && !p.contains('='));
+        if negative && after_flag {
+            let last = out.last_mut().expect("checked");
+            last.push("=");
+            last.push(&a);
+        } else {
+            out.push(a);
+        }
+    }
+    out
+}
 
 /// derail: rail-vehicle collision and derailment solver.
 #[derive(Debug, Parser)]

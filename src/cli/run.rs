@@ -1,6 +1,7 @@
 //! `derail run`: one collision of the scenario's train with its obstacle at a
 //! given angle and speed; readable summary or JSON, optional MCAP log.
 
+use crate::cli::progress::TimeTicker;
 use crate::collision::forces::CollisionForces;
 use crate::collision::mcap_log::McapObserver;
 use crate::collision::run::{NoObserver, Observer, RunOptions, RunSummary};
@@ -33,11 +34,11 @@ pub struct Args {
     pub json: bool,
 }
 
-/// Progress on stderr (at most every 0.5 s of wall time), then delegates.
+/// Progress on stderr ([`TimeTicker`]: a redrawn line on a terminal, plain
+/// lines with an ETA otherwise), then delegates.
 struct Progress<'a> {
     inner: &'a mut dyn Observer,
-    duration: f64,
-    last: std::time::Instant,
+    ticker: TimeTicker,
 }
 
 impl Observer for Progress<'_> {
@@ -51,15 +52,8 @@ impl Observer for Progress<'_> {
         monitor: &Monitor,
         due: bool,
     ) -> crate::Result<()> {
-        if self.last.elapsed().as_secs_f64() > 0.5 {
-            eprint!(
-                "\r  t = {:.3} / {:.3} s{}",
-                state.t,
-                self.duration,
-                if monitor.derailed { "  (derailed)" } else { "" }
-            );
-            self.last = std::time::Instant::now();
-        }
+        let note = if monitor.derailed { "  (derailed)" } else { "" };
+        self.ticker.tick(state.t, note);
         self.inner
             .sample(sc, state, ws, forces, wheels, monitor, due)
     }
@@ -187,10 +181,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let summary = {
                 let mut p = Progress {
                     inner: &mut obs,
-                    duration,
-                    last: std::time::Instant::now(),
+                    ticker: TimeTicker::new(duration),
                 };
-                run_collision(&sc, &opts, &mut p)?
+                let s = run_collision(&sc, &opts, &mut p);
+                p.ticker.finish();
+                s?
             };
             obs.finish(&summary)?;
             summary
@@ -199,14 +194,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let mut none = NoObserver;
             let mut p = Progress {
                 inner: &mut none,
-                duration,
-                last: std::time::Instant::now(),
+                ticker: TimeTicker::new(duration),
             };
-            run_collision(&sc, &opts, &mut p)?
+            let s = run_collision(&sc, &opts, &mut p);
+            p.ticker.finish();
+            s?
         }
     };
-    // Clear the progress line before the summary.
-    eprint!("\r{:60}\r", "");
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&summary)?);
     } else {

@@ -1,13 +1,13 @@
 //! `derail sweep`: the angle–speed grid, the derailment boundary per angle, plots;
 //! resumable, shardable (see `derail::sweep`).
 
+use crate::cli::progress::Bar;
 use crate::error::Error;
 use crate::sweep::grid::Shard;
 use crate::sweep::store::{self, Cache, Journal, Manifest};
 use crate::sweep::synthetic::{SyntheticKind, SyntheticRunner};
 use crate::sweep::{execute, CellRunner, Context, Plan};
 use crate::util::input_files::{recording, InputFile};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -83,17 +83,6 @@ fn runner(args: &Args) -> crate::Result<Runner> {
     let (r, inputs) =
         recording(|| crate::sweep::collision::collision_runner(path, !args.no_early_stop));
     Ok((path.display().to_string(), Box::new(r?), inputs))
-}
-
-/// Progress bar on stderr with ETA (hidden when stderr is not a terminal).
-pub fn progress(len: u64) -> ProgressBar {
-    let pb = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
-    if let Ok(style) =
-        ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed} elapsed, ETA {eta}")
-    {
-        pb.set_style(style);
-    }
-    pb
 }
 
 /// Load what `dir` already holds for a resume, checking it is the same sweep.
@@ -176,32 +165,38 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let journal = Journal::open(dir)?;
-    let pb = progress(plan.expected_runs());
+    let bar = Bar::new(plan.expected_runs(), "runs");
+    let pb = &bar.pb;
     let wall = Instant::now();
     let ctx = Context {
         runner: runner.as_ref(),
         cache: &cache,
         journal: Some(&journal),
-        progress: &pb,
+        progress: pb,
         dir,
     };
     let result = execute(&plan, &ctx, threads)?;
-    pb.finish_and_clear();
+    bar.finish();
     store::write_results(dir, &result)?;
     journal.remove()?;
     let runs = result.grid.len() + result.refine.len();
     let reused = cache.len().min(runs);
     outln!(
-        "sweep {}: {} angles, {} runs ({} grid, {} refinement; {} reused{}), {:.2} s wall on {} threads",
+        "sweep {}: {} angles, {} runs ({} grid, {} refinement; {} reused{}), {:.2} s wall on {} {}",
         plan.manifest.runner,
         result.boundaries.len(),
         runs,
         result.grid.len(),
         result.refine.len(),
         reused,
-        if journaled > 0 { format!(", {journaled} from the journal") } else { String::new() },
+        if journaled > 0 {
+            format!(", {journaled} from the journal")
+        } else {
+            String::new()
+        },
         wall.elapsed().as_secs_f64(),
-        threads
+        threads,
+        if threads == 1 { "thread" } else { "threads" }
     );
     for b in &result.boundaries {
         outln!("  {:>6}°  {}", b.angle_deg, b.note);

@@ -1,0 +1,117 @@
+//! CLI habits users rely on: negative numbers after a flag without `=`, and
+//! progress written as plain lines (no carriage returns) when stderr is a
+//! file or a pipe, as in a batch job's log.
+
+use std::ffi::OsString;
+use std::path::PathBuf;
+use std::process::Command;
+
+fn derail() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_derail"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("derail-habits-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// Contract: an argument that starts with `-` and a digit or a point is
+/// joined to the long flag before it (`--angles -10:10:10` →
+/// `--angles=-10:10:10`); flags, `--x=...` forms, short flags and values after
+/// positionals are left alone.
+#[test]
+fn negative_values_are_joined_to_their_flag() {
+    let os = |v: &[&str]| v.iter().map(OsString::from).collect::<Vec<_>>();
+    let j = |v: &[&str]| derail::cli::join_negative_values(os(v));
+    assert_eq!(
+        j(&["derail", "sweep", "--angles", "-10:10:10", "--json"]),
+        os(&["derail", "sweep", "--angles=-10:10:10", "--json"])
+    );
+    assert_eq!(
+        j(&["x", "--lateral-mm", "-.5"]),
+        os(&["x", "--lateral-mm=-.5"])
+    );
+    assert_eq!(j(&["x", "--a=1", "-2"]), os(&["x", "--a=1", "-2"]));
+    assert_eq!(j(&["x", "-h", "-2"]), os(&["x", "-h", "-2"]));
+    assert_eq!(j(&["x", "--a", "--b"]), os(&["x", "--a", "--b"]));
+    assert_eq!(j(&["x", "--a", "-b"]), os(&["x", "--a", "-b"]));
+}
+
+/// Contract: `derail sweep --angles -10:10:10` runs (three angles, −10 first
+/// in boundary.csv), and the summary says "1 thread", not "1 threads".
+#[test]
+fn a_negative_range_needs_no_equals_sign() {
+    let out = tmp("neg");
+    let o = derail()
+        .args(["sweep", "--synthetic", "monotone", "--angles", "-10:10:10"])
+        .args(["--speeds", "50:250:50", "--threads", "1", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert!(o.status.success(), "{stderr}");
+    assert!(stdout.contains("on 1 thread\n"), "{stdout}");
+    let csv = std::fs::read_to_string(out.join("boundary.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 4, "{csv}");
+    assert!(csv.lines().nth(1).unwrap().starts_with("-10,"), "{csv}");
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+/// Contract: with stderr a pipe, a sweep's progress is plain lines
+/// `k/n runs, … elapsed, ETA …` at the interval set by
+/// `DERAIL_PROGRESS_EVERY_S` (here 0.1 s over a run of about 1.5 s: several
+/// lines), with no carriage return.
+#[test]
+fn sweep_progress_is_plain_lines_in_a_log() {
+    let out = tmp("progress");
+    let o = derail()
+        .env("DERAIL_PROGRESS_EVERY_S", "0.1")
+        .args(["sweep", "--synthetic", "monotone", "--angles", "0:10:10"])
+        .args(["--speeds", "50:250:10", "--threads", "2"])
+        .args(["--synthetic-delay-ms", "25", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(!stderr.contains('\r'), "{stderr:?}");
+    let lines: Vec<&str> = stderr.lines().filter(|l| l.contains(" runs, ")).collect();
+    assert!(lines.len() >= 3, "{stderr}");
+    assert!(
+        lines
+            .iter()
+            .all(|l| l.contains(" elapsed, ETA ") && l.contains('/')),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+/// Contract: with stderr a pipe, `derail run` reports simulated time as plain
+/// lines `t = … / … s, … elapsed, ETA …`, no carriage return (0°, 50 km/h,
+/// 0.6 s simulated, lines every 0.05 s of wall time).
+#[test]
+fn run_progress_is_plain_lines_in_a_log() {
+    let scenario = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/en15227-obstacle.toml"
+    );
+    let o = derail()
+        .env("DERAIL_PROGRESS_EVERY_S", "0.05")
+        .args(["run", "--scenario", scenario, "--angle-deg", "0"])
+        .args(["--speed-kmh", "50", "--duration-s", "0.6"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(!stderr.contains('\r'), "{stderr:?}");
+    let lines: Vec<&str> = stderr.lines().filter(|l| l.starts_with("t = ")).collect();
+    assert!(!lines.is_empty(), "{stderr}");
+    assert!(
+        lines.iter().all(|l| l.contains(" elapsed, ETA ")),
+        "{stderr}"
+    );
+}
