@@ -109,6 +109,19 @@ pub struct CollisionForces {
 }
 
 impl CollisionForces {
+    /// What external coupling `i` of [`ExternalForces::couplings`] is, for
+    /// messages (the step rule names external couplings by index).
+    pub fn coupling_name(&self, model: &Model, i: usize) -> String {
+        let n_wheel = self.wheel_rail.couplings(model).len();
+        if i < n_wheel {
+            format!("wheel–rail contact {}", i / 2)
+        } else if i < n_wheel + 2 {
+            "nose–obstacle interface (regularised normal/friction)".to_string()
+        } else {
+            "obstacle ground contact (obstacle.ground, obstacle.mass_kg)".to_string()
+        }
+    }
+
     /// Forces for `sc`, with an undeformed obstacle.
     pub fn new(sc: &Scenario) -> Self {
         let n = sc.nose.regions.len();

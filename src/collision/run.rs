@@ -256,6 +256,58 @@ impl Observer for NoObserver {
     }
 }
 
+/// The step and the duration of a run (`duration_s`: the `--duration-s`
+/// override, else the scenario's), checked: the duration positive and finite,
+/// and at most [`MAX_STEPS`] steps of the stable step. A model whose stable
+/// step is tiny (a mass of 1e-30 kg, a stiffness of 1e308 N/m) would crawl for
+/// days; it is refused up front, naming the element that sets the step.
+pub fn step_and_duration(
+    sc: &Scenario,
+    forces: &CollisionForces,
+    duration_s: Option<f64>,
+) -> Result<(f64, f64)> {
+    let rule = step_size::for_model(&sc.model, &forces.couplings(&sc.model), Method::Rk4);
+    let dt = if sc.run.dt_s > 0.0 {
+        sc.run.dt_s
+    } else {
+        rule.dt
+    };
+    let duration = duration_s.unwrap_or(sc.run.duration_s);
+    if !(duration > 0.0 && duration.is_finite()) {
+        return Err(Error::input(
+            "--duration-s",
+            "-",
+            format!("duration must be positive, got {duration}"),
+        ));
+    }
+    let dt_needed = dt.min(rule.dt);
+    if duration / dt_needed > MAX_STEPS {
+        return Err(Error::input(
+            &sc.file,
+            "-",
+            format!(
+                "{duration} s at the stable step of {dt_needed:.3e} s set by element `{}` is more than {MAX_STEPS:e} steps: shorten the duration ({}), or check that element's stiffness, damping and the masses it joins",
+                limiting_name(sc, forces, &rule.limiting_element),
+                if duration_s.is_some() { "--duration-s" } else { "run.duration_s" }
+            ),
+        ));
+    }
+    Ok((dt, duration))
+}
+
+/// The step rule's element name, with external couplings (`external[i]`)
+/// named by what they are.
+fn limiting_name(sc: &Scenario, forces: &CollisionForces, name: &str) -> String {
+    name.strip_prefix("external[")
+        .and_then(|r| r.strip_suffix(']'))
+        .and_then(|i| i.parse::<usize>().ok())
+        .map_or(name.to_string(), |i| forces.coupling_name(&sc.model, i))
+}
+
+/// Most steps a run may take (as the planar and severity models): beyond it
+/// the input, not the solver, is at fault.
+pub const MAX_STEPS: f64 = 1.0e8;
+
 /// The collision angles a run accepts, degrees (`flag` names the option).
 pub fn check_angle(flag: &str, angle_deg: f64) -> Result<()> {
     if !angle_deg.is_finite() || angle_deg.abs() > 90.0 {
@@ -380,24 +432,11 @@ pub fn run(sc: &Scenario, opts: &RunOptions, observer: &mut dyn Observer) -> Res
     let mut forces = CollisionForces::new(sc);
     let mut state = initial_state(sc, &forces, opts.angle_deg, opts.speed_kmh)?;
     let n_ext = forces.n_internal();
-    let rule = step_size::for_model(&sc.model, &forces.couplings(&sc.model), Method::Rk4);
-    let dt = if sc.run.dt_s > 0.0 {
-        sc.run.dt_s
-    } else {
-        rule.dt
-    };
+    let (dt, duration) = step_and_duration(sc, &forces, opts.duration_s)?;
     let integ = Integrator {
         method: Method::Rk4,
         dt,
     };
-    let duration = opts.duration_s.unwrap_or(sc.run.duration_s);
-    if !(duration > 0.0 && duration.is_finite()) {
-        return Err(Error::input(
-            "--duration-s",
-            "-",
-            format!("duration must be positive, got {duration}"),
-        ));
-    }
     let mut ws = Workspace::with_external(&sc.model, n_ext);
     derivative(&sc.model, &mut forces, &state, &mut ws.eval, &mut ws.k[0]);
     let e0 = ledger(&sc.model, &state, &ws.eval);

@@ -12,7 +12,7 @@ use super::outcome::CellOutcome;
 use super::CellRunner;
 use crate::collision::forces::CollisionForces;
 use crate::collision::mcap_log::McapObserver;
-use crate::collision::run::{run, NoObserver, RunOptions, RunSummary};
+use crate::collision::run::{run, step_and_duration, NoObserver, RunOptions, RunSummary};
 use crate::collision::Scenario;
 use crate::error::Result;
 use std::path::Path;
@@ -28,9 +28,13 @@ pub struct CollisionRunner {
 }
 
 /// Compile `scenario_path` into a runner (input errors name the file and key).
+/// A scenario beyond the step limit is refused here, before a sweep touches
+/// its output directory.
 pub fn collision_runner(scenario_path: &Path, early_stop: bool) -> Result<CollisionRunner> {
+    let scenario = Scenario::load(scenario_path)?;
+    step_and_duration(&scenario, &CollisionForces::new(&scenario), None)?;
     Ok(CollisionRunner {
-        scenario: Scenario::load(scenario_path)?,
+        scenario,
         early_stop,
         duration_s: None,
     })

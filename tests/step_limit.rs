@@ -1,0 +1,100 @@
+//! Inputs that make the stable step tiny (or the run absurdly long) are
+//! refused before the run starts, naming the element that sets the step,
+//! instead of being accepted and crawling for days.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+/// A copy of the shipped scenario and vehicles with one line of the scenario
+/// replaced (`from` → `to`), so relative paths keep working.
+fn mutated(name: &str, from: &str, to: &str) -> PathBuf {
+    let root = std::env::temp_dir().join(format!("derail-step-{}-{name}", std::process::id()));
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for sub in ["scenarios", "vehicles"] {
+        std::fs::create_dir_all(root.join(sub)).unwrap();
+        for e in std::fs::read_dir(repo.join(sub)).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_file() {
+                std::fs::copy(&p, root.join(sub).join(p.file_name().unwrap())).unwrap();
+            }
+        }
+    }
+    let path = root.join("scenarios/en15227-obstacle.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains(from), "{from}");
+    std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+    path
+}
+
+fn run(scenario: &Path, extra: &[&str]) -> (Option<i32>, String, Duration) {
+    let t = Instant::now();
+    let o = Command::new(env!("CARGO_BIN_EXE_derail"))
+        .args(["run", "--scenario", scenario.to_str().unwrap()])
+        .args(["--angle-deg", "30", "--speed-kmh", "80"])
+        .args(extra)
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+        t.elapsed(),
+    )
+}
+
+/// Contract: an obstacle of 1e-30 kg, a ground stiffness of 1e308 N/m and a
+/// coupler solid stiffness of 1e308 N/m (each accepted by the key checks: they
+/// are positive and finite) are refused with exit 2 within 20 s, the message
+/// naming the element that sets the step and the 1e8-step limit, and a sweep
+/// of them is refused before its output directory is created; so is
+/// `--duration-s 1e9` on the shipped scenario, naming the flag.
+#[test]
+fn a_run_beyond_the_step_limit_is_refused_up_front() {
+    let cases = [
+        (
+            "mass",
+            "mass_kg = 15000.0",
+            "mass_kg = 1e-30",
+            "obstacle ground contact",
+        ),
+        (
+            "ground",
+            "stiffness_n_per_m = 1.0e8            # ASSUMPTION: per box corner",
+            "stiffness_n_per_m = 1e308 # per box corner",
+            "obstacle ground contact",
+        ),
+        (
+            "coupler",
+            "solid_stiffness_n_per_m = 1.0e8",
+            "solid_stiffness_n_per_m = 1e308",
+            "coupler1",
+        ),
+    ];
+    for (name, from, to, element) in cases {
+        let path = mutated(name, from, to);
+        let (code, err, took) = run(&path, &[]);
+        assert_eq!(code, Some(2), "{name}: {err}");
+        assert!(
+            err.contains(element) && err.contains("1e8 steps"),
+            "{name}: {err}"
+        );
+        assert!(took < Duration::from_secs(20), "{name}: {took:?}");
+        // A sweep refuses it before its output directory exists.
+        let out = path.parent().unwrap().join("sweep-out");
+        let o = Command::new(env!("CARGO_BIN_EXE_derail"))
+            .args(["sweep", "--scenario", path.to_str().unwrap(), "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{name}");
+        assert!(!out.exists(), "{name}: the sweep created its directory");
+        std::fs::remove_dir_all(path.parent().unwrap().parent().unwrap()).unwrap();
+    }
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/en15227-obstacle.toml");
+    let (code, err, _) = run(&shipped, &["--duration-s", "1e9"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("--duration-s") && err.contains("1e8 steps"),
+        "{err}"
+    );
+}
