@@ -529,7 +529,8 @@ fn killed_writer_is_recovered() {
 
 /// Contract: one corrupted byte inside a chunk's compressed data gives a clean
 /// `Error::Input` (exit code 2) naming the file, never a panic; `recover` on the
-/// damaged file keeps exactly the messages of the chunk before it (20).
+/// damaged file skips that chunk only and keeps the messages of the chunks
+/// before and after it (40 of 60), listing one skipped byte range.
 #[test]
 fn corrupted_chunk_is_a_clean_error() {
     let dir = scratch("corrupt");
@@ -550,13 +551,11 @@ fn corrupted_chunk_is_a_clean_error() {
         "{text}"
     );
     let report = recover(&bad, dir.join("salvaged.mcap")).unwrap();
-    assert_eq!(report.messages, 20);
-    assert_eq!(
-        McapFile::open(dir.join("salvaged.mcap"))
-            .unwrap()
-            .message_count(),
-        20
-    );
+    assert_eq!(report.messages, 40);
+    assert_eq!(report.skipped.len(), 1, "{:?}", report.skipped);
+    let salvaged = McapFile::open(dir.join("salvaged.mcap")).unwrap();
+    assert_eq!(salvaged.message_count(), 40);
+    assert_eq!(salvaged.time_range_s(), Some((0.0, 0.059)));
 }
 
 /// Contract: flipping any single byte of a small valid file never panics or
