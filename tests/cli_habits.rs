@@ -115,3 +115,41 @@ fn run_progress_is_plain_lines_in_a_log() {
         "{stderr}"
     );
 }
+
+/// Contract: numbers that would make a command meaningless or endless are
+/// refused up front (exit 2, naming the flag): `modes --max-hz nan` (listed
+/// nothing), `severity-fit --time-step-s 1e-9` (6e11 steps per ride-down).
+#[test]
+fn unusable_numbers_are_refused() {
+    let repo = env!("CARGO_MANIFEST_DIR");
+    let cases: [(Vec<String>, &str); 2] = [
+        (
+            vec![
+                "modes".into(),
+                "--vehicle".into(),
+                format!("{repo}/vehicles/hst-head.toml"),
+                "--max-hz".into(),
+                "nan".into(),
+            ],
+            "--max-hz",
+        ),
+        (
+            vec![
+                "severity-fit".into(),
+                "--data".into(),
+                format!("{repo}/scenarios/severity/synthetic-manifest.csv"),
+                "--train-type".into(),
+                "manifest".into(),
+                "--time-step-s".into(),
+                "1e-9".into(),
+            ],
+            "--time-step-s",
+        ),
+    ];
+    for (args, flag) in cases {
+        let o = derail().args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(flag), "{err}");
+    }
+}

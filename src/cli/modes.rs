@@ -21,6 +21,14 @@ pub struct Args {
 
 /// Run the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if args.max_hz.is_nan() || args.max_hz <= 0.0 {
+        return Err(crate::Error::input(
+            "--max-hz",
+            "-",
+            format!("must be a positive frequency, got {}", args.max_hz),
+        )
+        .into());
+    }
     let (model, mut support, state) = super::equilibrium::settle(&args.vehicle)?;
     let all = modes(&model, &mut support, &state)?;
     let shown: Vec<_> = all

@@ -47,6 +47,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         )
         .into());
     }
+    let max_time = Settings::default().max_time_s;
+    if max_time / args.time_step_s > 1e8 {
+        return Err(crate::Error::input(
+            "--time-step-s",
+            "-",
+            format!(
+                "{} s gives more than 1e8 steps per ride-down of up to {max_time} s (the limit `severity` applies too)",
+                args.time_step_s
+            ),
+        )
+        .into());
+    }
     if args.iterations == 0 {
         return Err(crate::Error::input("--iterations", "-", "must be at least 1").into());
     }
