@@ -19,6 +19,7 @@ fn plan() -> Plan {
         mcap: "none".into(),
         early_stop: true,
         shard: None,
+        sets: vec![],
         inputs: vec![],
     })
     .unwrap()

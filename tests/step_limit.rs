@@ -1,6 +1,7 @@
 //! Inputs that make the stable step tiny (or the run absurdly long) are
 //! refused before the run starts, naming the element that sets the step,
-//! instead of being accepted and crawling for days.
+//! instead of being accepted and crawling for days; and `--set` overrides,
+//! which reach the same checks.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -97,4 +98,44 @@ fn a_run_beyond_the_step_limit_is_refused_up_front() {
         err.contains("--duration-s") && err.contains("1e8 steps"),
         "{err}"
     );
+}
+
+/// Contract: `--set KEY=VALUE` reaches the scenario for `run` and `sweep`
+/// (an obstacle of 1e-30 kg set on the command line is refused like one in
+/// the file; an unknown key is an input error naming it and "with --set");
+/// a sweep records its overrides in sweep.json and `--resume` with other
+/// overrides is refused, naming `--set`.
+#[test]
+fn set_overrides_reach_run_and_sweep() {
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/en15227-obstacle.toml");
+    let (code, err, _) = run(&shipped, &["--set", "obstacle.mass_kg=1e-30"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("obstacle ground contact"), "{err}");
+    let (code, err, _) = run(&shipped, &["--set", "obstacle.no_such_key=1"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("with --set") && err.contains("no_such_key"),
+        "{err}"
+    );
+    let out = std::env::temp_dir().join(format!("derail-set-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let sweep = |set: &str, extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_derail"))
+            .args(["sweep", "--scenario", shipped.to_str().unwrap()])
+            .args(["--angles", "0:0:5", "--speeds", "50:50:10", "--set", set])
+            .args(extra)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let o = sweep("run.duration_s=0.2", &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let manifest = std::fs::read_to_string(out.join("sweep.json")).unwrap();
+    assert!(manifest.contains("run.duration_s=0.2"), "{manifest}");
+    let o = sweep("run.duration_s=0.3", &["--resume"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--set"), "{err}");
+    std::fs::remove_dir_all(&out).unwrap();
 }

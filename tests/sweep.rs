@@ -51,6 +51,7 @@ fn manifest(kind: SyntheticKind) -> Manifest {
         mcap: "none".into(),
         early_stop: true,
         shard: None,
+        sets: vec![],
         inputs: vec![],
     }
 }

@@ -32,6 +32,10 @@ pub struct Args {
     /// Print JSON instead of a readable summary.
     #[arg(long)]
     pub json: bool,
+    /// Override a scenario key by dotted path, e.g. `--set obstacle.mass_kg=20000`
+    /// (repeatable; values are TOML).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
 }
 
 /// Progress on stderr ([`TimeTicker`]: a redrawn line on a terminal, plain
@@ -156,7 +160,7 @@ fn print_summary(s: &RunSummary) -> anyhow::Result<()> {
 
 /// Run the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let sc = Scenario::load(&args.scenario)?;
+    let sc = Scenario::load_with_sets(&args.scenario, &args.sets)?;
     let opts = RunOptions {
         angle_deg: args.angle_deg,
         speed_kmh: args.speed_kmh,

@@ -51,6 +51,11 @@ pub struct Args {
     /// Run every cell for the scenario's full duration (no early stop).
     #[arg(long)]
     pub no_early_stop: bool,
+    /// Override a scenario key by dotted path, e.g. `--set obstacle.mass_kg=20000`
+    /// (repeatable; values are TOML; recorded in sweep.json, so a resume
+    /// must give the same).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
     /// Testing aid: replace the physics by a closed-form outcome function
     /// (monotone, never, always, non-monotone).
     #[arg(long, hide = true)]
@@ -80,8 +85,9 @@ fn runner(args: &Args) -> crate::Result<Runner> {
             "no such file",
         ));
     }
-    let (r, inputs) =
-        recording(|| crate::sweep::collision::collision_runner(path, !args.no_early_stop));
+    let (r, inputs) = recording(|| {
+        crate::sweep::collision::collision_runner_with_sets(path, !args.no_early_stop, &args.sets)
+    });
     Ok((path.display().to_string(), Box::new(r?), inputs))
 }
 
@@ -126,6 +132,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         mcap: args.mcap.clone(),
         early_stop: !args.no_early_stop,
         shard: shard.map(|s| s.spelling()),
+        sets: args.sets.clone(),
         inputs,
     };
     let plan = Plan::from_manifest(&manifest)?;

@@ -16,6 +16,7 @@ use crate::elements::{Coupler, CouplerLaw, EndContact, EndContactLaw, EndWall};
 use crate::error::{Error, Result};
 use crate::model::compile::{add_train, CarEnds, ModelBuilder};
 use crate::model::{Body, BodyKind, Model};
+use crate::spec::load::load_toml_with_sets;
 use crate::spec::load_toml;
 use crate::spec::nose::NoseFileSpec;
 use crate::spec::scenario::{EndContactSpec, RunSpec, ScenarioSpec};
@@ -135,8 +136,15 @@ fn add_end_contacts(
 impl Scenario {
     /// Load and compile a scenario file.
     pub fn load(path: &Path) -> Result<Scenario> {
+        Self::load_with_sets(path, &[])
+    }
+
+    /// Load with `--set KEY=VALUE` overrides applied to the scenario file's
+    /// keys (dotted paths, e.g. `obstacle.mass_kg=20000`; the vehicle files
+    /// it names are read as they are).
+    pub fn load_with_sets(path: &Path, sets: &[String]) -> Result<Scenario> {
         let file = path.display().to_string();
-        let spec: ScenarioSpec = load_toml(path)?;
+        let spec: ScenarioSpec = load_toml_with_sets(path, sets)?;
         let ctx = Ctx::new(&file);
         let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         let train_path: PathBuf = dir.join(&spec.scenario.train);

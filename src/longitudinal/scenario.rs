@@ -8,10 +8,8 @@ use super::model::Traction;
 use crate::collision::nose::{Mount, Nose};
 use crate::elements::coupler::{AxialSpecValues, CouplerLaw};
 use crate::elements::crush::CrushLaw;
-use crate::error::{Error, Result};
-// The dotted-key overrides of the planar scenarios, the same `--set` syntax.
-use crate::planar::spec as sets;
-use crate::spec::load::{load_toml, parse_toml};
+use crate::error::Result;
+use crate::spec::load::{load_toml, load_toml_with_sets, parse_toml};
 use crate::spec::nose::NoseFileSpec;
 use crate::spec::validate::Ctx;
 use crate::util::PiecewiseLinear;
@@ -303,25 +301,7 @@ impl CrashTest {
 
     /// The parsed spec of a scenario file with `--set` overrides applied.
     pub fn spec_with_sets(path: &Path, sets: &[String]) -> Result<CrashTestSpec> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::input(&file, "-", format!("cannot read file: {e}")))?;
-        if sets.is_empty() {
-            return parse_toml(&text, &file);
-        }
-        let mut tree = sets::parse_tree(&text, &file)?;
-        for s in sets {
-            let (k, v) = sets::split_assignment("--set", s)?;
-            sets::apply_set(&mut tree, &k, sets::parse_value(&v))?;
-        }
-        serde_path_to_error::deserialize(tree).map_err(|e| {
-            let key = e.path().to_string();
-            Error::input(
-                format!("{file} (with --set)"),
-                key,
-                e.into_inner().message().to_string(),
-            )
-        })
+        load_toml_with_sets(path, sets)
     }
 
     /// Compile a parsed spec read from `path`.

@@ -7,6 +7,7 @@
 //! SI happens once, in [`super::model::Model::compile`].
 
 use crate::error::{Error, Result};
+pub use crate::spec::overrides::{apply_set, parse_tree, parse_value, split_assignment};
 use serde::Deserialize;
 
 /// Whole scenario file.
@@ -252,24 +253,6 @@ pub struct RolloverSpec {
     pub filter_s: Option<f64>,
 }
 
-/// Parse scenario text into its TOML value tree (syntax errors name the line).
-pub fn parse_tree(text: &str, file: &str) -> Result<toml::Value> {
-    text.parse::<toml::Table>()
-        .map(toml::Value::Table)
-        .map_err(|e| {
-            let loc = e
-                .span()
-                .map(|s| {
-                    format!(
-                        " (line {})",
-                        text[..s.start.min(text.len())].matches('\n').count() + 1
-                    )
-                })
-                .unwrap_or_default();
-            Error::input(file, "-", format!("{}{loc}", e.message()))
-        })
-}
-
 /// Deserialise a value tree into a [`ScenarioSpec`]; errors name `file` and the key path.
 pub fn from_tree(tree: toml::Value, file: &str) -> Result<ScenarioSpec> {
     serde_path_to_error::deserialize(tree).map_err(|e| {
@@ -281,91 +264,4 @@ pub fn from_tree(tree: toml::Value, file: &str) -> Result<ScenarioSpec> {
         };
         Error::input(file, key, e.into_inner().message().to_string())
     })
-}
-
-/// Split `KEY=VALUE` (as given to `--set`).
-pub fn split_assignment(opt: &str, text: &str) -> Result<(String, String)> {
-    match text.split_once('=') {
-        Some((k, v)) if !k.trim().is_empty() => Ok((k.trim().to_string(), v.trim().to_string())),
-        _ => Err(Error::input(opt, text, "expected KEY=VALUE")),
-    }
-}
-
-/// Parse a `--set` value as a TOML value; text that is not valid TOML becomes a string,
-/// so `friction.model=stribeck` works without quotes.
-pub fn parse_value(text: &str) -> toml::Value {
-    match format!("v = {text}").parse::<toml::Table>() {
-        Ok(mut t) => t
-            .remove("v")
-            .unwrap_or_else(|| toml::Value::String(text.to_string())),
-        Err(_) => toml::Value::String(text.to_string()),
-    }
-}
-
-/// Set `key` (dotted path; numeric parts index arrays) to `value` in `tree`, creating
-/// missing tables. Unknown keys are left for the deserialiser to refuse by name.
-pub fn apply_set(tree: &mut toml::Value, key: &str, value: toml::Value) -> Result<()> {
-    let parts: Vec<&str> = key.split('.').collect();
-    if parts.iter().any(|p| p.is_empty()) {
-        return Err(Error::input("--set", key, "empty component in key path"));
-    }
-    let mut cur = tree;
-    for (i, part) in parts.iter().enumerate() {
-        let last = i + 1 == parts.len();
-        cur = match cur {
-            toml::Value::Table(t) => {
-                if last {
-                    t.insert(part.to_string(), value);
-                    return Ok(());
-                }
-                t.entry(part.to_string())
-                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
-            }
-            toml::Value::Array(a) => {
-                let idx: usize = part.parse().map_err(|_| {
-                    Error::input("--set", key, format!("`{part}` must be an array index"))
-                })?;
-                let len = a.len();
-                let slot = a.get_mut(idx).ok_or_else(|| {
-                    Error::input(
-                        "--set",
-                        key,
-                        format!("index {idx} out of range (array has {len})"),
-                    )
-                })?;
-                if last {
-                    *slot = value;
-                    return Ok(());
-                }
-                slot
-            }
-            _ => {
-                return Err(Error::input(
-                    "--set",
-                    key,
-                    format!("`{}` is a value, not a table", parts[..i].join(".")),
-                ))
-            }
-        };
-    }
-    Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Contract: `--set` replaces nested values, indexes arrays, and creates tables.
-    #[test]
-    fn set_paths() {
-        let mut t = parse_tree("[a]\nb = 1\n[[c]]\nd = 2\n", "f").unwrap();
-        apply_set(&mut t, "a.b", parse_value("3.5")).unwrap();
-        apply_set(&mut t, "c.0.d", parse_value("7")).unwrap();
-        apply_set(&mut t, "e.f", parse_value("word")).unwrap();
-        assert_eq!(t["a"]["b"].as_float(), Some(3.5));
-        assert_eq!(t["c"][0]["d"].as_integer(), Some(7));
-        assert_eq!(t["e"]["f"].as_str(), Some("word"));
-        assert!(apply_set(&mut t, "a.b.x", parse_value("1")).is_err());
-        assert!(apply_set(&mut t, "c.5.d", parse_value("1")).is_err());
-    }
 }

@@ -17,6 +17,32 @@ pub fn load_toml<T: DeserializeOwned>(path: &Path) -> Result<T> {
     parse_toml(&text, &path.display().to_string())
 }
 
+/// Read a TOML file into `T` with `--set KEY=VALUE` overrides applied to its
+/// value tree first (see [`super::overrides`]). Without overrides this is
+/// [`load_toml`] (errors keep their line numbers); with them, errors name
+/// `FILE (with --set)` and the key path.
+pub fn load_toml_with_sets<T: DeserializeOwned>(path: &Path, sets: &[String]) -> Result<T> {
+    if sets.is_empty() {
+        return load_toml(path);
+    }
+    let file = path.display().to_string();
+    let text = crate::util::input_files::read_text(path)
+        .map_err(|e| Error::input(&file, "-", format!("cannot read file: {e}")))?;
+    let mut tree = super::overrides::parse_tree(&text, &file)?;
+    for s in sets {
+        let (k, v) = super::overrides::split_assignment("--set", s)?;
+        super::overrides::apply_set(&mut tree, &k, super::overrides::parse_value(&v))?;
+    }
+    serde_path_to_error::deserialize(tree).map_err(|e| {
+        let key = e.path().to_string();
+        Error::input(
+            format!("{file} (with --set)"),
+            key,
+            e.into_inner().message().to_string(),
+        )
+    })
+}
+
 /// Parse TOML text into `T`; `file` names the source in errors.
 pub fn parse_toml<T: DeserializeOwned>(text: &str, file: &str) -> Result<T> {
     let de = toml::Deserializer::new(text);

@@ -6,6 +6,7 @@
 
 pub mod load;
 pub mod nose;
+pub mod overrides;
 pub mod scenario;
 pub mod validate;
 pub mod vehicle;

@@ -31,7 +31,16 @@ pub struct CollisionRunner {
 /// A scenario beyond the step limit is refused here, before a sweep touches
 /// its output directory.
 pub fn collision_runner(scenario_path: &Path, early_stop: bool) -> Result<CollisionRunner> {
-    let scenario = Scenario::load(scenario_path)?;
+    collision_runner_with_sets(scenario_path, early_stop, &[])
+}
+
+/// [`collision_runner`] with `--set KEY=VALUE` overrides of scenario keys.
+pub fn collision_runner_with_sets(
+    scenario_path: &Path,
+    early_stop: bool,
+    sets: &[String],
+) -> Result<CollisionRunner> {
+    let scenario = Scenario::load_with_sets(scenario_path, sets)?;
     step_and_duration(&scenario, &CollisionForces::new(&scenario), None)?;
     Ok(CollisionRunner {
         scenario,

@@ -57,6 +57,9 @@ pub struct Manifest {
     pub early_stop: bool,
     /// `I/N`, or None for a whole sweep (and for a merged one).
     pub shard: Option<String>,
+    /// `--set KEY=VALUE` overrides of scenario keys, in the order given.
+    #[serde(default)]
+    pub sets: Vec<String>,
     /// The scenario and every file it read, with their content hashes: a
     /// `--resume` or a merge refuses when any of them changed.
     #[serde(default)]
@@ -90,6 +93,7 @@ impl Manifest {
             format!("{:?}", self.shard),
             format!("{:?}", new.shard),
         );
+        field("--set", self.sets.join(" "), new.sets.join(" "));
         for f in &new.inputs {
             match self.inputs.iter().find(|o| o.path == f.path) {
                 None => d.push(format!("input {} was not read before", f.path)),
