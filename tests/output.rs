@@ -711,7 +711,8 @@ fn write_path_allocates_nothing_per_message() {
 /// Contract: a topic exports to one CSV row per message: `time_s` then one column
 /// per JSON leaf (nested with `.`, arrays by index, object keys sorted);
 /// numbers parse back to exactly the logged f64; `null` is an empty cell; a string
-/// with a comma or quote is RFC 4180-quoted; a message with a new field is an error.
+/// with a comma or quote is RFC 4180-quoted; a message with a new field adds a
+/// column (the union), empty in the rows before; an unknown topic is an error.
 #[test]
 fn csv_export_round_trips_values() {
     use derail::output::csv::{csv_file_name, export_all, export_topic};
@@ -781,11 +782,22 @@ fn csv_export_round_trips_values() {
         assert_eq!(cells[4].parse::<f64>().unwrap().to_bits(), t.to_bits());
     }
     assert!(text.contains(",\"a, \"\"b\"\"\","), "quoting per RFC 4180");
-    assert!(export_topic(&file, "/bad", dir.join("bad.csv")).is_err());
-    assert!(!dir.join("bad.csv").exists() && !dir.join("bad.csv.partial").exists());
+    // A topic whose later messages have a field the first lacks: the columns
+    // are the union, the first row's `y` empty.
+    assert_eq!(
+        export_topic(&file, "/bad", dir.join("bad.csv")).unwrap(),
+        50
+    );
+    let grows = std::fs::read_to_string(dir.join("bad.csv")).unwrap();
+    let mut g = grows.lines();
+    assert_eq!(g.next(), Some("time_s,x,y"));
+    assert_eq!(g.next(), Some("0,1,"));
+    assert_eq!(g.next(), Some("0.001,1,2"));
+    assert!(!dir.join("bad.csv.partial").exists());
+    assert!(export_topic(&file, "/none", dir.join("none.csv")).is_err());
 
     let out = dir.join("all");
-    assert!(export_all(&file, &out).is_err()); // stops at /bad
+    assert_eq!(export_all(&file, &out).unwrap().len(), 3);
     let tf_csv = std::fs::read_to_string(out.join("tf.csv")).unwrap();
     assert!(tf_csv.starts_with(
         "time_s,transforms.0.child_frame_id,transforms.0.parent_frame_id,transforms.0.rotation.w,"

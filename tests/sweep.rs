@@ -883,7 +883,8 @@ fn plots_are_well_formed() {
 /// wheel meets the verdict (the case the per-wheelset mode exists for). The
 /// same run made again on another thread writes a bit-identical file (no wall
 /// time in the stored summary), as `--mcap all` promises across threads and
-/// shards.
+/// shards; every time-series topic of it exports to CSV (`/scene`, geometry,
+/// is left out).
 #[test]
 fn replay_agrees_with_a_real_collision_log() {
     use derail::sweep::collision::collision_runner;
@@ -912,6 +913,23 @@ fn replay_agrees_with_a_real_collision_log() {
         .find(|w| Some(&w.id) == s.first_derailed.as_ref())
         .unwrap();
     assert_ne!(first.mode_wheel, first.derail_wheel);
+    // Every time-series topic exports to CSV (the scene geometry does not);
+    // a wheel's CSV has a row per logged step.
+    let csv_dir = dir.join("csv");
+    let written = derail::output::csv::export_all(&file, &csv_dir).unwrap();
+    assert_eq!(written.len(), file.topics().len() - 1);
+    assert!(!csv_dir.join("scene.csv").exists());
+    let wheel = &file
+        .topics()
+        .iter()
+        .find(|t| t.topic.starts_with("/wheels/"))
+        .unwrap();
+    let rows =
+        std::fs::read_to_string(csv_dir.join(derail::output::csv::csv_file_name(&wheel.topic)))
+            .unwrap()
+            .lines()
+            .count() as u64;
+    assert_eq!(rows, 1 + wheel.message_count);
     let stored = file.metadata_json("summary").unwrap();
     assert!(stored.get("wall_s").is_none());
     for key in [
