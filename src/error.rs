@@ -52,16 +52,31 @@ fn input_message(file: &str, key: &str, reason: &str) -> String {
     }
 }
 
+/// `text` with its lines joined by `: ` (blank lines and surrounding spaces
+/// dropped); a one-line text is returned as it is.
+pub fn one_line(text: String) -> String {
+    if !text.contains('\n') {
+        return text;
+    }
+    text.lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join(": ")
+}
+
 /// Library result type.
 pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
-    /// Build an input error.
+    /// Build an input error. A reason of several lines (the toml crate's
+    /// syntax messages have two: `invalid table header` / `duplicate key …`)
+    /// is joined into one, so every error is one line.
     pub fn input(file: impl AsRef<str>, key: impl AsRef<str>, reason: impl Into<String>) -> Self {
         Error::Input {
             file: file.as_ref().to_string(),
             key: key.as_ref().to_string(),
-            reason: reason.into(),
+            reason: one_line(reason.into()),
         }
     }
 
@@ -79,5 +94,26 @@ impl Error {
             Error::Input { .. } => 2,
             _ => 1,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Contract: an input error is one line whatever its reason holds (a
+    /// TOML syntax message of two lines is joined with `: `).
+    #[test]
+    fn input_errors_are_one_line() {
+        let e = Error::input(
+            "a.toml",
+            "-",
+            "invalid table header\nduplicate key `brake` in document root (line 26)\n",
+        );
+        assert_eq!(
+            e.to_string(),
+            "a.toml: invalid table header: duplicate key `brake` in document root (line 26)"
+        );
+        assert_eq!(one_line("one".into()), "one");
     }
 }

@@ -64,42 +64,7 @@ struct Known {
 }
 
 const KNOWN_FAILING: &[Known] = &[
-    // Error contract: the error is one line.
-    Known {
-        target: "",
-        mutation: "",
-        failure: "error not one line",
-        stderr: "invalid table header\n",
-        reason: "a TOML syntax error's message from the toml crate has two lines \
-                 (`invalid table header` / `duplicate key … (line N)`): a duplicated \
-                 table, or a truncation or line swap that makes one",
-    },
-    Known {
-        target: "",
-        mutation: "",
-        failure: "error not one line",
-        stderr: "invalid floating-point number\n",
-        reason: "a TOML syntax error's message has two lines \
-                 (`invalid floating-point number` / `expected digit (line N)`)",
-    },
-    Known {
-        target: "",
-        mutation: "",
-        failure: "error not one line",
-        stderr: "invalid array\n",
-        reason:
-            "a TOML syntax error's message has two lines (`invalid array` / `expected … (line N)`)",
-    },
     // Error contract: the error names the file and key.
-    Known {
-        target: "contact profiles/",
-        mutation: "",
-        failure: "error does not name",
-        stderr: "error: command line: ",
-        reason: "a profile whose shape is refused after loading (no tread around the \
-                 taping line, no rail head, not 14 mm deep) is reported as `command line: \
-                 wheel.wheel_profile` / `track.…` with the profile's stem, not its file",
-    },
     Known {
         target: "planar --set",
         mutation: "",
@@ -109,75 +74,9 @@ const KNOWN_FAILING: &[Known] = &[
                  `consist.car.length_m`, `coupler.break_moment_nm` (and converted values) \
                  where the file and --set say `length_ft`, `break_moment_lbf_ft`",
     },
-    Known {
-        target: "vehicle vehicles/hst-3car.toml",
-        mutation: "set gap_m = 1e308",
-        failure: "error does not name",
-        stderr: "",
-        reason: "a 1e308 m gap between cars is not refused in the consist file; the \
-                 error comes later from a car file (`hst-middle.toml: secondary_links[0]: \
-                 link end points coincide`)",
-    },
-    Known {
-        target: "crash-test scenarios/train-to-train.toml",
-        mutation: "set front_end.carbody_width_m = 1e-30",
-        failure: "error does not name",
-        stderr: "hst-head-nose.toml",
-        reason: "a 1e-30 m car-body width in the scenario is reported against the nose \
-                 file (`nose.plan_profile_y_recession_m[1]: |y| = 0.4 m is outside the car \
-                 body's half width`), not against `front_end.carbody_width_m`",
-    },
     // Invalid input accepted.
-    Known {
-        target: "contact profiles",
-        mutation: "wheel and rail swapped",
-        failure: "invalid input accepted",
-        stderr: "",
-        reason: "a wheel profile given where the rail belongs (or the reverse) is not \
-                 detected: two-column files carry no kind, and no shape check tells a \
-                 flanged wheel from a rail head",
-    },
-    Known {
-        target: "contact profiles",
-        mutation: "profile as the",
-        failure: "invalid input accepted",
-        stderr: "",
-        reason: "as above: --rail given the wheel profile, --wheel given the rail profile",
-    },
-    Known {
-        target: "crash-test --doe",
-        mutation: "= \"\"",
-        failure: "invalid input accepted",
-        stderr: "",
-        reason: "an empty cell in a design row is taken as the base value (as a missing \
-                 column is) instead of being refused",
-    },
-    Known {
-        target: "vehicle vehicles/",
-        mutation: "_links[#",
-        failure: "invalid input accepted",
-        stderr: "",
-        reason: "two `secondary_links` (or `primary_links`) of a vehicle file with the \
-                 same name are accepted (car names and nose-region names are checked); \
-                 the name labels the link's axial element (src/model/compile.rs)",
-    },
     // Nothing half-written.
-    Known {
-        target: "doe",
-        mutation: "--out \"out\"",
-        failure: "left out.partial",
-        stderr: "",
-        reason: "`doe --out DIR` where DIR is a directory fails (exit 1, `Is a \
-                 directory`) and leaves DIR.partial behind",
-    },
     // Hangs.
-    Known {
-        target: "critical-speed",
-        mutation: "--duration-s \"1e308\"",
-        failure: "hang",
-        stderr: "",
-        reason: "--duration-s has a lower bound (1 s) but no upper bound: 1e308 s runs for ever",
-    },
 ];
 
 // ---------------------------------------------------------------------------
@@ -2343,26 +2242,22 @@ fn incomplete(p: &Path) -> Option<String> {
     let b = std::fs::read(p).ok()?;
     let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
     match ext {
-        "mcap" => {
-            if !(b.starts_with(MAGIC) && b.ends_with(MAGIC) && b.len() >= 2 * MAGIC.len()) {
+        "mcap"
+            if !(b.starts_with(MAGIC) && b.ends_with(MAGIC) && b.len() >= 2 * MAGIC.len()) => {
                 return Some(format!("{} bytes, no MCAP magic at both ends", b.len()));
             }
-        }
-        "csv" => {
-            if b.is_empty() || !b.ends_with(b"\n") {
+        "csv"
+            if (b.is_empty() || !b.ends_with(b"\n")) => {
                 return Some(format!("{} bytes, no newline at the end", b.len()));
             }
-        }
-        "svg" => {
-            if !String::from_utf8_lossy(&b).trim_end().ends_with("</svg>") {
+        "svg"
+            if !String::from_utf8_lossy(&b).trim_end().ends_with("</svg>") => {
                 return Some(format!("{} bytes, no </svg> at the end", b.len()));
             }
-        }
-        "json" => {
-            if serde_json::from_slice::<serde_json::Value>(&b).is_err() {
+        "json"
+            if serde_json::from_slice::<serde_json::Value>(&b).is_err() => {
                 return Some(format!("{} bytes, not valid JSON", b.len()));
             }
-        }
         _ => {}
     }
     None

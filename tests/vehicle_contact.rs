@@ -326,7 +326,7 @@ fn critical_speed_cli_rejects_bad_input_with_exit_code_2() {
     let cases: [(Vec<String>, &str); 3] = [
         (
             vec!["--kick-m-s=-1".into()],
-            "command line: --kick-m-s: must be in (0, 2]",
+            "--kick-m-s: must be in (0, 2]",
         ),
         (
             vec![
@@ -335,7 +335,7 @@ fn critical_speed_cli_rejects_bad_input_with_exit_code_2() {
                 "--max-kmh".into(),
                 "100".into(),
             ],
-            "command line: --max-kmh: must exceed --min-kmh",
+            "--max-kmh: must exceed --min-kmh",
         ),
         (
             vec![

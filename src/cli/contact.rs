@@ -64,7 +64,7 @@ pub struct Args {
 }
 
 fn input_err(key: &str, reason: impl Into<String>) -> anyhow::Error {
-    Error::input("command line", key, reason).into()
+    Error::input(key, "-", reason).into()
 }
 
 fn parse_sweep(s: &str) -> anyhow::Result<(f64, f64, f64)> {
@@ -210,7 +210,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .track
         .as_ref()
         .map(|p| p.display().to_string())
-        .unwrap_or_else(|| "command line".into());
+        .unwrap_or_else(|| "the default track set-up".into());
     let model = WheelRailModel::from_profiles(&spec, &wheel, &rail, &file)?;
     let yaw = args.yaw_mrad * 1e-3;
     let load = args.load_n;

@@ -192,6 +192,20 @@ fn doe(ct: &CrashTest, design: &Path, out: &Path) -> anyhow::Result<()> {
         .into());
     }
     let table = crate::surrogate::csv::parse_table(&file, &text, &columns)?;
+    // An empty design cell is a mistake in a design (unlike an undefined
+    // response in a sweep's grid.csv, which rsm skips).
+    if table.skipped_empty > 0 {
+        return Err(Error::input(
+            &file,
+            "-",
+            format!(
+                "{} design row(s) have an empty cell in {}; every design point needs every column",
+                table.skipped_empty,
+                columns.join(", ")
+            ),
+        )
+        .into());
+    }
     if table.rows.is_empty() {
         return Err(Error::input(&file, "-", "the design has no rows").into());
     }

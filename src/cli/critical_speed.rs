@@ -46,7 +46,7 @@ pub struct Args {
 }
 
 fn input_err(key: &str, reason: String) -> anyhow::Error {
-    Error::input("command line", key, reason).into()
+    Error::input(key, "-", reason).into()
 }
 
 /// The wheel–rail model: the scenario's `[wheel_rail]`, or the default pair at the
@@ -135,6 +135,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .ok_or_else(|| input_err("--vehicle", "the file defines no vehicle".into()))?;
     let contact = contact_model(&args, radius)?;
     let setup = RunningSetup::new(model, contact)?;
+    // Each run is duration/dt steps: beyond 1e8 (as every model) it would not end.
+    if args.duration_s / setup.dt > crate::collision::run::MAX_STEPS {
+        return Err(input_err(
+            "--duration-s",
+            format!(
+                "{} s at the {:.1e} s step is more than {:e} steps per run",
+                args.duration_s,
+                setup.dt,
+                crate::collision::run::MAX_STEPS
+            ),
+        ));
+    }
     let window = (args.duration_s / 3.0).min(1.0);
     let opts = CriticalSpeedOptions {
         disturbance: Disturbance {

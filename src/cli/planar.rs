@@ -32,14 +32,7 @@ pub struct Args {
 
 /// Write `text` to `path` via `path.partial` and a rename, so no half-written file remains.
 fn write_atomic(path: &Path, text: &[u8]) -> crate::Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".partial");
-    let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, text).map_err(|e| Error::output(path, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::output(path, e)
-    })
+    crate::output::write_atomic(path, text)
 }
 
 /// Run the subcommand.

@@ -27,14 +27,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> crate::Result<()> {
             std::fs::create_dir_all(dir).map_err(|e| Error::output(path, e))?;
         }
     }
-    let mut partial = path.as_os_str().to_owned();
-    partial.push(".partial");
-    let partial = PathBuf::from(partial);
-    std::fs::write(&partial, bytes).map_err(|e| Error::output(path, e))?;
-    std::fs::rename(&partial, path).map_err(|e| {
-        let _ = std::fs::remove_file(&partial);
-        Error::output(path, e)
-    })
+    crate::output::write_atomic(path, bytes)
 }
 
 /// What `--out` asks for, checked before the run so bad options fail fast.

@@ -93,7 +93,12 @@ pub fn parse_two_column(
         }
         points.push(parse_pair(s, file, i + 1)?);
     }
-    Ok(Profile { name, kind, points })
+    Ok(Profile {
+        name,
+        kind,
+        points,
+        source: file.to_string(),
+    })
 }
 
 /// Parse a SIMPACK-style `.prw`/`.prr` profile (see module docs).
@@ -178,7 +183,12 @@ pub fn parse_simpack(text: &str, file: &str, name: String, kind: ProfileKind) ->
             }
         }
     }
-    Ok(Profile { name, kind, points })
+    Ok(Profile {
+        name,
+        kind,
+        points,
+        source: file.to_string(),
+    })
 }
 
 /// Largest |coordinate| a profile point may have, mm: a wheel or rail
@@ -221,6 +231,80 @@ fn check_points(p: &Profile, file: &str) -> Result<()> {
                 i + 1,
                 short(q[0]),
                 short(q[1])
+            ),
+        ));
+    }
+    check_no_crossing(p, file)?;
+    check_kind(p, file)
+}
+
+/// Orientation of `c` about the line `a`→`b` (> 0 left, < 0 right).
+fn orient(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
+    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+}
+
+/// Refuse a contour that crosses itself: two points out of order (swapped
+/// rows) make the polyline double back across its own path, which no wheel
+/// or rail has. Segments sharing a point are not compared; a crossing must be
+/// proper (each segment's ends strictly on both sides of the other).
+fn check_no_crossing(p: &Profile, file: &str) -> Result<()> {
+    let q = &p.points;
+    let n = q.len();
+    for i in 0..n.saturating_sub(1) {
+        let (a, b) = (q[i], q[i + 1]);
+        let (lo_x, hi_x) = (a[0].min(b[0]), a[0].max(b[0]));
+        for j in i + 2..n - 1 {
+            let (c, d) = (q[j], q[j + 1]);
+            if c[0].max(d[0]) < lo_x || c[0].min(d[0]) > hi_x {
+                continue;
+            }
+            let (o1, o2) = (orient(a, b, c), orient(a, b, d));
+            let (o3, o4) = (orient(c, d, a), orient(c, d, b));
+            if o1 * o2 < 0.0 && o3 * o4 < 0.0 {
+                return Err(Error::input(
+                    file,
+                    "-",
+                    format!(
+                        "the profile crosses itself between points {} and {} and points {} and {}: points out of order?",
+                        i + 1,
+                        i + 2,
+                        j + 1,
+                        j + 2
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Refuse a wheel profile where a rail belongs and the reverse. In the
+/// loader's frame (vertical up) a wheel's lowest point is its flange tip,
+/// inside the contour with both ends well above it (S1002: 18 mm); a rail's
+/// highest point is its head, with both ends well below (60E1: 48 mm). A
+/// profile is refused when it shows the other kind's shape by more than 5 mm
+/// and more clearly than its own.
+fn check_kind(p: &Profile, file: &str) -> Result<()> {
+    let z = |q: &[f64; 2]| q[1];
+    let (first, last) = (z(&p.points[0]), z(&p.points[p.points.len() - 1]));
+    let max = p.points.iter().map(z).fold(f64::MIN, f64::max);
+    let min = p.points.iter().map(z).fold(f64::MAX, f64::min);
+    let hill = max - first.max(last); // both ends below the top: a rail head
+    let valley = first.min(last) - min; // both ends above the bottom: a flange
+    let (looks, depth, own) = match p.kind {
+        ProfileKind::Rail => ("a wheel (its flange tip lies", valley, hill),
+        ProfileKind::Wheel => ("a rail (its head rises", hill, valley),
+    };
+    if depth > 5.0 && depth > own {
+        let (dir, needed) = match p.kind {
+            ProfileKind::Rail => ("below", "a rail profile"),
+            ProfileKind::Wheel => ("above", "a wheel profile"),
+        };
+        return Err(Error::input(
+            file,
+            "-",
+            format!(
+                "this looks like {looks} {depth:.1} mm {dir} both ends), but {needed} is needed here: wheel and rail swapped?"
             ),
         ));
     }
@@ -276,5 +360,47 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.to_string().contains("r.prr"), "{e}");
+    }
+
+    fn shipped(name: &str) -> String {
+        std::fs::read_to_string(format!("{}/profiles/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap()
+    }
+
+    /// Contract: the shipped S1002 and 60E1 files load as their own kind and
+    /// are refused as the other (named file, "swapped"), by their shape: a
+    /// wheel's flange tip is its lowest point, a rail's head its highest.
+    #[test]
+    fn a_wheel_is_not_a_rail() {
+        let (w, r) = (shipped("s1002.txt"), shipped("60e1.txt"));
+        let ok = |t: &str, k| {
+            let p = parse_two_column(t, "f.txt", "f".into(), k).unwrap();
+            check_points(&p, "f.txt")
+        };
+        assert!(ok(&w, ProfileKind::Wheel).is_ok());
+        assert!(ok(&r, ProfileKind::Rail).is_ok());
+        for (t, k) in [(&w, ProfileKind::Rail), (&r, ProfileKind::Wheel)] {
+            let e = ok(t, k).unwrap_err().to_string();
+            assert!(e.starts_with("f.txt: ") && e.contains("swapped"), "{e}");
+        }
+    }
+
+    /// Contract: two points out of order (rows 101 and 301 swapped, or two
+    /// neighbours swapped) make the contour cross itself and are refused,
+    /// naming the points; the file in order loads.
+    #[test]
+    fn swapped_rows_are_refused() {
+        let r = shipped("60e1.txt");
+        let rows: Vec<&str> = r
+            .lines()
+            .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
+            .collect();
+        for (a, b) in [(100, 300), (200, 201)] {
+            let mut v = rows.clone();
+            v.swap(a, b);
+            let p =
+                parse_two_column(&v.join("\n"), "r.txt", "r".into(), ProfileKind::Rail).unwrap();
+            let e = check_points(&p, "r.txt").unwrap_err().to_string();
+            assert!(e.contains("crosses itself"), "{e}");
+        }
     }
 }

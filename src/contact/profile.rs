@@ -30,6 +30,9 @@ pub struct Profile {
     pub kind: ProfileKind,
     /// Ordered points `[lateral_mm, vertical_mm]`.
     pub points: Vec<[f64; 2]>,
+    /// Where it came from, for errors about its shape: the file path, or
+    /// `builtin:NAME`.
+    pub source: String,
 }
 
 // ---------------------------------------------------------------------------
@@ -114,6 +117,7 @@ pub fn s1002(step_mm: f64) -> Profile {
         name: "S1002".into(),
         kind: ProfileKind::Wheel,
         points,
+        source: "builtin:S1002".into(),
     }
 }
 
@@ -211,6 +215,7 @@ pub fn rail_60e1(step_mm: f64) -> Profile {
         name: "60E1".into(),
         kind: ProfileKind::Rail,
         points,
+        source: "builtin:60E1".into(),
     }
 }
 

@@ -266,10 +266,11 @@ impl TrackGeometry {
         let anchor = nearest(&wheel.points, 0.0);
         let run = graph_run(&wheel.points, anchor, 10.0);
         if run.len() < 4 || run[0][0] > -1.0 || run[run.len() - 1][0] < 1.0 {
-            return Err(ctx.err(
-                "wheel.wheel_profile",
+            return Err(Error::input(
+                &wheel.source,
+                "-",
                 format!(
-                    "profile `{}` has no usable tread around the taping line (lateral 0)",
+                    "wheel profile `{}` has no usable tread around the taping line (lateral 0), as {file}'s wheel.wheel_profile",
                     wheel.name
                 ),
             ));
@@ -310,9 +311,13 @@ impl TrackGeometry {
             .unwrap_or(0);
         let run = graph_run(&rot, top, 60.0);
         if run.len() < 4 {
-            return Err(ctx.err(
-                "track.rail_profile",
-                format!("profile `{}` has no usable rail head", rail.name),
+            return Err(Error::input(
+                &rail.source,
+                "-",
+                format!(
+                    "rail profile `{}` has no usable rail head, as {file}'s track.rail_profile",
+                    rail.name
+                ),
             ));
         }
         let ztop = run.iter().map(|p| p[1]).fold(f64::MIN, f64::max);
@@ -328,10 +333,11 @@ impl TrackGeometry {
             }
         }
         let lg = lg.ok_or_else(|| {
-            ctx.err(
-                "track.gauge_depth_mm",
+            Error::input(
+                &rail.source,
+                "-",
                 format!(
-                    "rail profile `{}` does not reach {} mm below its top on the gauge side",
+                    "rail profile `{}` does not reach {} mm below its top on the gauge side ({file}'s track.gauge_depth_mm)",
                     rail.name, t.gauge_depth_mm
                 ),
             )

@@ -463,8 +463,23 @@ fn front_ends(ctx: &Ctx, f: &FrontEndSpec, path: &Path) -> Result<(PiecewiseLine
     let nose_file = nose_path.display().to_string();
     let nose_ctx = Ctx::new(&nose_file);
     let nose_spec: NoseFileSpec = load_toml(&nose_path)?;
+    // Physical bounds of a rail vehicle's body (widest gauges ≈ 3.8 m wide,
+    // ≈ 5 m high), checked here so a wrong value is not reported against the
+    // nose file it is then compared with.
     let width = ctx.positive("front_end.carbody_width_m", f.carbody_width_m)?;
+    if !(1.0..=5.0).contains(&width) {
+        return Err(ctx.err(
+            "front_end.carbody_width_m",
+            format!("a car body is 1 to 5 m wide, got {width}"),
+        ));
+    }
     let height = ctx.positive("front_end.carbody_height_m", f.carbody_height_m)?;
+    if !(1.0..=6.0).contains(&height) {
+        return Err(ctx.err(
+            "front_end.carbody_height_m",
+            format!("a car body is 1 to 6 m high, got {height}"),
+        ));
+    }
     // Only the regions' fronts and crush laws are used here; the mount's
     // length just has to hold the nose.
     let mount = Mount {

@@ -128,6 +128,9 @@ pub fn load_model(path: &Path) -> Result<Model> {
     Ok(builder.build())
 }
 
+/// Largest gap between the ends of neighbouring cars of a consist, m.
+pub const MAX_CAR_GAP_M: f64 = 10.0;
+
 /// Add the cars of a vehicle or consist file to `builder`, front first: a lone
 /// vehicle centred at x = 0; a consist with the first car's front end at x = 0
 /// and each next car `gap_m` behind the one ahead.
@@ -145,6 +148,16 @@ pub fn add_train(builder: &mut ModelBuilder, path: &Path) -> Result<Vec<CarEnds>
             return Err(ctx.err("cars", "a train needs at least one car"));
         }
         ctx.non_negative("gap_m", consist.gap_m)?;
+        // Coupled car ends are centimetres to a metre or two apart.
+        if consist.gap_m > MAX_CAR_GAP_M {
+            return Err(ctx.err(
+                "gap_m",
+                format!(
+                    "coupled cars are at most {MAX_CAR_GAP_M} m apart, got {}",
+                    consist.gap_m
+                ),
+            ));
+        }
         let dir = path.parent().unwrap_or(Path::new("."));
         let mut x_front = 0.0; // front end of the next car
         for (i, car) in consist.cars.iter().enumerate() {
@@ -471,6 +484,21 @@ pub fn add_vehicle(
     car: &str,
     x_centre: f64,
 ) -> Result<()> {
+    // Link names label their elements (and what the step rule and logs
+    // report): each must be unique within its list.
+    for (list, links) in [
+        ("primary_links", &spec.primary_links),
+        ("secondary_links", &spec.secondary_links),
+    ] {
+        for (n, l) in links.iter().enumerate() {
+            if let Some(k) = links[..n].iter().position(|o| o.name == l.name) {
+                return Err(ctx.err(
+                    &format!("{list}[{n}].name"),
+                    format!("duplicate link name `{}` (also {list}[{k}])", l.name),
+                ));
+            }
+        }
+    }
     let g = &spec.geometry;
     let half_spacing = ctx.positive("geometry.half_bogie_spacing_m", g.half_bogie_spacing_m)?;
     let half_wb = ctx.positive("geometry.half_wheelbase_m", g.half_wheelbase_m)?;

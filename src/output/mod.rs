@@ -60,6 +60,27 @@ pub mod recover;
 pub mod svg;
 
 pub use self::foxglove::FoxgloveSchema;
+
+/// Write `bytes` to `path` via `path.partial` and a rename, so no
+/// half-written file is ever left: on any failure the `.partial` is removed.
+/// A `path` that is a directory is refused before anything is written. The
+/// one atomic writer of every model's outputs.
+pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> crate::Result<()> {
+    if path.is_dir() {
+        return Err(crate::Error::output(
+            path,
+            "is a directory (a file path is needed here)",
+        ));
+    }
+    let tmp = self::mcap::partial_path(path);
+    let result = std::fs::write(&tmp, bytes)
+        .map_err(|e| crate::Error::output(path, e))
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| crate::Error::output(path, e)));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
 pub use self::mcap::{flat_schema, ChannelId, Decimator, FinishStats, McapLog, McapOptions};
 pub use self::reader::{McapFile, Messages, ReadOptions, TopicInfo, TopicMessage};
 pub use self::recover::{recover, RecoverReport};

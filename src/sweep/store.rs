@@ -208,9 +208,7 @@ pub struct SweepResult {
 
 /// Write `bytes` to `path` via `path.partial` and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = crate::output::mcap::partial_path(path);
-    std::fs::write(&tmp, bytes).map_err(|e| Error::output(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| Error::output(path, e))
+    crate::output::write_atomic(path, bytes)
 }
 
 /// Write the manifest.
