@@ -63,21 +63,12 @@ struct Known {
     reason: &'static str,
 }
 
-const KNOWN_FAILING: &[Known] = &[
-    // Error contract: the error names the file and key.
-    Known {
-        target: "planar --set",
-        mutation: "",
-        failure: "error does not name",
-        stderr: "scenarios/planar/",
-        reason: "planar checks run on the SI-converted spec: the error names \
-                 `consist.car.length_m`, `coupler.break_moment_nm` (and converted values) \
-                 where the file and --set say `length_ft`, `break_moment_lbf_ft`",
-    },
-    // Invalid input accepted.
-    // Nothing half-written.
-    // Hangs.
-];
+/// Empty: the 138 failures of the harness's first run (two-line TOML errors,
+/// profile errors naming "command line", swapped wheel/rail profiles, planar
+/// errors in SI keys, duplicate link names, empty design cells, misplaced
+/// blame for 1e308/1e-30 values, a `.partial` left by `doe`, a
+/// `critical-speed` hang) are fixed; add an entry here only with its reason.
+const KNOWN_FAILING: &[Known] = &[];
 
 // ---------------------------------------------------------------------------
 // Deterministic random numbers.
@@ -2242,22 +2233,18 @@ fn incomplete(p: &Path) -> Option<String> {
     let b = std::fs::read(p).ok()?;
     let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
     match ext {
-        "mcap"
-            if !(b.starts_with(MAGIC) && b.ends_with(MAGIC) && b.len() >= 2 * MAGIC.len()) => {
-                return Some(format!("{} bytes, no MCAP magic at both ends", b.len()));
-            }
-        "csv"
-            if (b.is_empty() || !b.ends_with(b"\n")) => {
-                return Some(format!("{} bytes, no newline at the end", b.len()));
-            }
-        "svg"
-            if !String::from_utf8_lossy(&b).trim_end().ends_with("</svg>") => {
-                return Some(format!("{} bytes, no </svg> at the end", b.len()));
-            }
-        "json"
-            if serde_json::from_slice::<serde_json::Value>(&b).is_err() => {
-                return Some(format!("{} bytes, not valid JSON", b.len()));
-            }
+        "mcap" if !(b.starts_with(MAGIC) && b.ends_with(MAGIC) && b.len() >= 2 * MAGIC.len()) => {
+            return Some(format!("{} bytes, no MCAP magic at both ends", b.len()));
+        }
+        "csv" if (b.is_empty() || !b.ends_with(b"\n")) => {
+            return Some(format!("{} bytes, no newline at the end", b.len()));
+        }
+        "svg" if !String::from_utf8_lossy(&b).trim_end().ends_with("</svg>") => {
+            return Some(format!("{} bytes, no </svg> at the end", b.len()));
+        }
+        "json" if serde_json::from_slice::<serde_json::Value>(&b).is_err() => {
+            return Some(format!("{} bytes, not valid JSON", b.len()));
+        }
         _ => {}
     }
     None

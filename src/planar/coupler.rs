@@ -10,6 +10,7 @@
 //! (17.5°⁸ ≈ 9·10⁹) would give an absurd 10¹⁵ lbf·ft at the limit itself.
 
 use super::model::units;
+use super::model::Bound;
 use super::spec::CouplerSpec;
 use crate::error::Result;
 use crate::spec::validate::Ctx;
@@ -127,17 +128,24 @@ impl CouplerModel {
     /// spacing of the car ends).
     pub fn compile(ctx: &Ctx, s: &CouplerSpec) -> Result<CouplerModel> {
         use units::*;
+        // Each quantity checked as given (its unit variant's key and number),
+        // then converted to SI.
         let one = |a: (&str, Option<f64>, f64),
                    b: (&str, Option<f64>, f64),
-                   required: bool|
+                   required: bool,
+                   bound: Bound|
          -> Result<Option<f64>> {
             match (a.1, b.1) {
                 (Some(_), Some(_)) => Err(ctx.err(
                     &format!("coupler.{}", b.0),
                     format!("give only one of {}, {}", a.0, b.0),
                 )),
-                (Some(v), None) => Ok(Some(ctx.finite(&format!("coupler.{}", a.0), v)? * a.2)),
-                (None, Some(v)) => Ok(Some(ctx.finite(&format!("coupler.{}", b.0), v)? * b.2)),
+                (Some(v), None) => Ok(Some(
+                    bound.check(ctx, &format!("coupler.{}", a.0), v)? * a.2,
+                )),
+                (None, Some(v)) => Ok(Some(
+                    bound.check(ctx, &format!("coupler.{}", b.0), v)? * b.2,
+                )),
                 (None, None) if required => {
                     Err(ctx.err(&format!("coupler.{}", a.0), format!("missing (or {})", b.0)))
                 }
@@ -148,6 +156,7 @@ impl CouplerModel {
             ("length_ft", s.length_ft, FT),
             ("length_m", s.length_m, 1.0),
             true,
+            Bound::Positive,
         )?
         .unwrap_or(0.0);
         ctx.positive("coupler.length_m", length_m)?;
@@ -155,19 +164,30 @@ impl CouplerModel {
             ("dead_band_ft", s.dead_band_ft, FT),
             ("dead_band_m", s.dead_band_m, 1.0),
             true,
+            Bound::NonNegative,
         )?
         .unwrap_or(0.0);
         ctx.non_negative("coupler.dead_band_m", play)?;
         if play >= 2.0 * length_m {
+            let given = |ft: Option<f64>, a: &'static str, b: &'static str| {
+                if ft.is_some() {
+                    a
+                } else {
+                    b
+                }
+            };
+            let play_key = given(s.dead_band_ft, "dead_band_ft", "dead_band_m");
+            let length_key = given(s.length_ft, "length_ft", "length_m");
             return Err(ctx.err(
-                "coupler.dead_band_m",
-                "free play must be shorter than twice the coupler length",
+                &format!("coupler.{play_key}"),
+                format!("free play must be shorter than twice the coupler length (coupler.{length_key})"),
             ));
         }
         let k = one(
             ("stiffness_lbf_per_ft", s.stiffness_lbf_per_ft, LBF_PER_FT),
             ("stiffness_n_per_m", s.stiffness_n_per_m, 1.0),
             true,
+            Bound::Positive,
         )?
         .unwrap_or(0.0);
         ctx.positive("coupler.stiffness_n_per_m", k)?;
@@ -187,6 +207,7 @@ impl CouplerModel {
                 1.0,
             ),
             true,
+            Bound::NonNegative,
         )?
         .unwrap_or(0.0);
         ctx.non_negative("coupler.torque_slope_nm_per_deg_n", slope)?;
@@ -208,6 +229,7 @@ impl CouplerModel {
                 ("break_force_lbf", s.break_force_lbf, LBF),
                 ("break_force_n", s.break_force_n, 1.0),
                 false,
+                Bound::Positive,
             )?,
             "coupler.break_force_n",
         )?;
@@ -216,6 +238,7 @@ impl CouplerModel {
                 ("break_buff_force_lbf", s.break_buff_force_lbf, LBF),
                 ("break_buff_force_n", s.break_buff_force_n, 1.0),
                 false,
+                Bound::Positive,
             )?,
             "coupler.break_buff_force_n",
         )?;
@@ -224,6 +247,7 @@ impl CouplerModel {
                 ("break_moment_lbf_ft", s.break_moment_lbf_ft, LBF_FT),
                 ("break_moment_nm", s.break_moment_nm, 1.0),
                 false,
+                Bound::Positive,
             )?,
             "coupler.break_moment_nm",
         )?;
@@ -232,6 +256,7 @@ impl CouplerModel {
                 ("yield_force_lbf", s.yield_force_lbf, LBF),
                 ("yield_force_n", s.yield_force_n, 1.0),
                 false,
+                Bound::Positive,
             )?,
             "coupler.yield_force_n",
         )?;

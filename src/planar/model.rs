@@ -167,15 +167,44 @@ pub struct Model {
     pub lead_yaw_rate_rad_per_s: f64,
 }
 
-/// Exactly one of several unit variants of one quantity, converted to SI.
-fn pick(ctx: &Ctx, prefix: &str, opts: &[(&str, Option<f64>, f64)]) -> Result<Option<f64>> {
+/// What a quantity must be, checked on the value as the user wrote it (in
+/// the unit variant they chose), so errors quote their key and number.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Bound {
+    /// Any finite value.
+    Any,
+    /// Positive.
+    Positive,
+    /// Zero or positive.
+    NonNegative,
+}
+
+impl Bound {
+    /// Check `v` under `key`.
+    pub fn check(self, ctx: &Ctx, key: &str, v: f64) -> Result<f64> {
+        match self {
+            Bound::Any => ctx.finite(key, v),
+            Bound::Positive => ctx.positive(key, v),
+            Bound::NonNegative => ctx.non_negative(key, v),
+        }
+    }
+}
+
+/// Exactly one of several unit variants of one quantity, checked against
+/// `bound` as given, converted to SI.
+fn pick(
+    ctx: &Ctx,
+    prefix: &str,
+    opts: &[(&str, Option<f64>, f64)],
+    bound: Bound,
+) -> Result<Option<f64>> {
     let given: Vec<_> = opts.iter().filter(|o| o.1.is_some()).collect();
     match given.len() {
         0 => Ok(None),
         1 => {
             let (k, v, f) = given[0];
             let key = format!("{prefix}{k}");
-            Ok(Some(ctx.finite(&key, v.unwrap_or(0.0))? * f))
+            Ok(Some(bound.check(ctx, &key, v.unwrap_or(0.0))? * f))
         }
         _ => Err(ctx.err(
             &format!("{prefix}{}", given[1].0),
@@ -212,16 +241,19 @@ fn car_parts(ctx: &Ctx, p: &str, c: &CarSpec) -> Result<CarParts> {
                 ("length_ft", c.length_ft, FT),
                 ("length_m", c.length_m, 1.0),
             ],
+            Bound::Positive,
         )?,
         width: pick(
             ctx,
             p,
             &[("width_ft", c.width_ft, FT), ("width_m", c.width_m, 1.0)],
+            Bound::Positive,
         )?,
         mass: pick(
             ctx,
             p,
             &[("mass_lb", c.mass_lb, LB), ("mass_kg", c.mass_kg, 1.0)],
+            Bound::Positive,
         )?,
         trucks: pick(
             ctx,
@@ -230,6 +262,7 @@ fn car_parts(ctx: &Ctx, p: &str, c: &CarSpec) -> Result<CarParts> {
                 ("truck_centers_ft", c.truck_centers_ft, FT),
                 ("truck_centers_m", c.truck_centers_m, 1.0),
             ],
+            Bound::NonNegative,
         )?,
         cg: pick(
             ctx,
@@ -238,6 +271,7 @@ fn car_parts(ctx: &Ctx, p: &str, c: &CarSpec) -> Result<CarParts> {
                 ("cg_height_ft", c.cg_height_ft, FT),
                 ("cg_height_m", c.cg_height_m, 1.0),
             ],
+            Bound::Positive,
         )?,
         spacing: pick(
             ctx,
@@ -246,6 +280,7 @@ fn car_parts(ctx: &Ctx, p: &str, c: &CarSpec) -> Result<CarParts> {
                 ("contact_spacing_ft", c.contact_spacing_ft, FT),
                 ("contact_spacing_m", c.contact_spacing_m, 1.0),
             ],
+            Bound::Positive,
         )?,
         inertia: c.yaw_inertia_kg_m2,
     })
@@ -366,6 +401,7 @@ impl Model {
                 ("speed_kmh", i.speed_kmh, KMH),
                 ("speed_m_per_s", i.speed_m_per_s, 1.0),
             ],
+            Bound::NonNegative,
         )?
         .ok_or_else(|| {
             ctx.err(
@@ -385,6 +421,7 @@ impl Model {
                 ),
                 ("lead_yaw_rate_rad_per_s", i.lead_yaw_rate_rad_per_s, 1.0),
             ],
+            Bound::Any,
         )?
         .unwrap_or(0.0);
 
