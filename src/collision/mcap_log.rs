@@ -34,6 +34,7 @@ use crate::output::foxglove::{
 };
 use crate::output::mcap::{flat_schema, ChannelId, McapLog, McapOptions};
 use crate::state::{State, Workspace};
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use serde_json::json;
 use std::path::Path;
 
@@ -90,6 +91,10 @@ pub struct McapObserver {
     scene_written: bool,
     total0: Option<f64>,
     kinetic0: f64,
+    /// Wheelset bodies and their axle frame names (`/tf`), built once so the
+    /// sampling does not allocate them.
+    wheelset_bodies: Vec<usize>,
+    axle_frames: Vec<String>,
 }
 
 impl McapObserver {
@@ -214,6 +219,13 @@ impl McapObserver {
             scene_written: false,
             total0: None,
             kinetic0: 0.0,
+            wheelset_bodies: forces.wheel_rail.wheelsets.clone(),
+            axle_frames: forces
+                .wheel_rail
+                .wheelsets
+                .iter()
+                .map(|&w| axle_frame(&sc.model.bodies[w].name))
+                .collect(),
         })
     }
 
@@ -253,7 +265,7 @@ impl McapObserver {
                 let d = 2.0 * v.wheel_radius;
                 entities.push(SceneEntity::box_entity(
                     0.0,
-                    name.clone(),
+                    axle_frame(&name),
                     name,
                     Pose::new([0.0, 0.0, 0.0], Quaternion::from_rpy(0.0, 0.0, 0.0)),
                     [d, 2.0 * v.contact_half_spacing, d],
@@ -261,6 +273,7 @@ impl McapObserver {
                 ));
             }
         }
+        entities.extend(track_entities(sc, state));
         let (nose, face) = crush_entities(sc, forces, state, 0.0);
         entities.push(nose);
         entities.push(face);
@@ -351,6 +364,18 @@ impl Observer for McapObserver {
                     Quaternion::from_unit(&s.q),
                 ));
             }
+            // Each wheelset also as a non-spinning axle frame, which its box
+            // is drawn in (in its own frame it would tumble with the spin).
+            for (k, &w) in self.wheelset_bodies.iter().enumerate() {
+                let s = &state.bodies[w];
+                tf.transforms.push(FrameTransform::new(
+                    t,
+                    "track",
+                    self.axle_frames[k].as_str(),
+                    [s.r.x, s.r.y, s.r.z],
+                    Quaternion::from_unit(&axle_rotation(&s.q)),
+                ));
+            }
             log.write(self.tf, t, &tf)?;
             let lay = forces.layout;
             let z = &state.z[sc.model.n_internal..];
@@ -438,6 +463,66 @@ impl Observer for McapObserver {
 /// The nose surface (each region pushed back by its crush, in the head car's
 /// frame) and the obstacle's deformed face, sides and top (in the obstacle's
 /// frame).
+/// The frame a wheelset's box is drawn in: `<wheelset>.axle`.
+pub fn axle_frame(wheelset: &str) -> String {
+    format!("{wheelset}.axle")
+}
+
+/// A wheelset's orientation without its spin: the axle axis kept, the frame's
+/// x horizontal and square to it, z completing a right-handed frame.
+pub fn axle_rotation(q: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
+    let a = q * Vector3::y();
+    let x = a.cross(&Vector3::z());
+    if x.norm() < 1e-9 {
+        return *q; // axle vertical: no horizontal reference (never in a run)
+    }
+    let x = x.normalize();
+    let z = x.cross(&a).normalize();
+    let m = Matrix3::from_columns(&[x, a.normalize(), z]);
+    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m))
+}
+
+/// Rails (two 60E1-sized bars, 72 mm head by 172 mm high, their heads'
+/// centres 36 mm outside the gauge points, top at z = 0) and the track's ground
+/// plane (where derailed wheels land, `z_ground`), in `track`, long enough for
+/// the run: from behind the train to where the head car could go at its
+/// initial speed in the scenario's duration.
+fn track_entities<'a>(sc: &Scenario, state: &State) -> Vec<SceneEntity<'a>> {
+    let xs = state.bodies.iter().map(|b| b.r.x);
+    let (x0, x1) = xs.fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(x), b.max(x)));
+    let v = state.bodies[sc.head].v.x.abs();
+    let (from, to) = (x0 - 30.0, x1 + v * sc.run.duration_s + 30.0);
+    let (len, mid) = (to - from, 0.5 * (from + to));
+    let g = &sc.contact.geometry;
+    let y_rail = g.gauge_point + 0.036;
+    let steel = Color::rgb(0.55, 0.55, 0.6);
+    let rails = SceneEntity::box_entity(
+        0.0,
+        "track",
+        "track.rails",
+        Pose::new([mid, y_rail, -0.086], Quaternion::from_rpy(0.0, 0.0, 0.0)),
+        [len, 0.072, 0.172],
+        steel,
+    )
+    .with_box(
+        Pose::new([mid, -y_rail, -0.086], Quaternion::from_rpy(0.0, 0.0, 0.0)),
+        [len, 0.072, 0.172],
+        steel,
+    );
+    let ground = SceneEntity::box_entity(
+        0.0,
+        "track",
+        "track.ground",
+        Pose::new(
+            [mid, 0.0, g.z_ground - 0.005],
+            Quaternion::from_rpy(0.0, 0.0, 0.0),
+        ),
+        [len, 12.0, 0.01],
+        Color::rgba(0.45, 0.4, 0.33, 0.6),
+    );
+    vec![rails, ground]
+}
+
 fn crush_entities<'a>(
     sc: &'a Scenario,
     forces: &CollisionForces,
@@ -470,4 +555,29 @@ fn crush_entities<'a>(
             Color::rgb(0.7, 0.25, 0.25),
         ));
     (nose, face)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Contract: the axle frame drops the spin and keeps the rest: a wheelset
+    /// yawed by ψ = 0.1 rad and rolled by 0.02 rad, spinning by any angle
+    /// about its axle, has the same axle frame as the one not spinning, its
+    /// y axis is the axle, and its x axis is horizontal.
+    #[test]
+    fn the_axle_frame_does_not_spin() {
+        let base = UnitQuaternion::from_euler_angles(0.02, 0.0, 0.1);
+        let still = axle_rotation(&base);
+        for spin in [0.3, 1.7, -2.9, 6.0] {
+            let q = base * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), spin);
+            let a = axle_rotation(&q);
+            assert!(a.angle_to(&still) < 1e-12, "spin {spin}");
+            assert!(((a * Vector3::y()) - (q * Vector3::y())).norm() < 1e-12);
+            assert!((a * Vector3::x()).z.abs() < 1e-12);
+        }
+        // Only yaw: the axle frame is the yaw itself.
+        let yaw = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.1);
+        assert!(axle_rotation(&yaw).angle_to(&yaw) < 1e-12);
+    }
 }
