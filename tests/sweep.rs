@@ -605,6 +605,11 @@ fn replay_checks_the_per_wheelset_verdict() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let ws = &v["recomputed_summary"]["wheelsets"][0];
     assert_eq!(ws["mode_wheel"], "car1.ws1.left");
+    // Wheels are objects with the keys `derail run --json` uses.
+    let w = &v["recomputed_summary"]["wheels"][0];
+    let mut keys: Vec<&str> = w.as_object().unwrap().keys().map(|k| k.as_str()).collect();
+    keys.sort();
+    assert_eq!(keys, ["id", "max_dc", "max_lateral_mm", "max_lift_mm"]);
     assert_eq!(ws["mode_flange_contact_ms"], 44.0);
     let bad = dir.join("bad.mcap");
     let mut s = per_wheelset_summary();

@@ -30,7 +30,7 @@ pub struct RunOptions {
 }
 
 /// Per-wheel summary.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WheelSummary {
     /// `car1.ws1.left`.
     pub id: String,

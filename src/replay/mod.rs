@@ -24,7 +24,7 @@
 //! mismatch is marked as coming from the older rule (the mode of whichever wheel
 //! first passed both thresholds).
 
-use crate::collision::run::WheelsetSummary;
+use crate::collision::run::{WheelSummary, WheelsetSummary};
 use crate::criteria::{CriteriaSpec, Mode, Monitor, WheelSample};
 use crate::error::{Error, Result};
 use crate::output::mcap::ns_to_secs;
@@ -55,8 +55,9 @@ pub struct Recomputed {
     pub derail_time_s: Option<f64>,
     /// First derailed wheelset.
     pub first_derailed: Option<String>,
-    /// Per wheel: (id, max DC, max lift mm, max lateral mm).
-    pub wheels: Vec<(String, Option<f64>, f64, f64)>,
+    /// Per wheel, as `derail run --json` gives it: id, max DC, max lift mm,
+    /// max lateral mm.
+    pub wheels: Vec<WheelSummary>,
     /// Per wheelset: the run's summary of it (WLRR from the wheel loads, verdict,
     /// mode) and the max of the logged `wlrr`.
     pub wheelsets: Vec<RecomputedWheelset>,
@@ -268,13 +269,11 @@ pub fn recompute(file: &McapFile) -> Result<Option<Recomputed>> {
         wheels: monitor
             .wheels
             .iter()
-            .map(|w| {
-                (
-                    w.id.clone(),
-                    w.max_dc,
-                    w.max_lift * 1e3,
-                    w.max_lateral * 1e3,
-                )
+            .map(|w| WheelSummary {
+                id: w.id.clone(),
+                max_dc: w.max_dc,
+                max_lift_mm: w.max_lift * 1e3,
+                max_lateral_mm: w.max_lateral * 1e3,
             })
             .collect(),
         wheelsets: WheelsetSummary::from_monitor(&monitor)
@@ -358,7 +357,13 @@ pub fn compare(stored: &Value, r: &Recomputed) -> Vec<Mismatch> {
         stored.get("wlrr_exceedances"),
         r.wlrr_exceedances.into(),
     );
-    for (id, dc, lift, lat) in &r.wheels {
+    for WheelSummary {
+        id,
+        max_dc: dc,
+        max_lift_mm: lift,
+        max_lateral_mm: lat,
+    } in &r.wheels
+    {
         let w = find("wheels", id);
         let g = |k: &str| w.as_ref().and_then(|w| w.get(k)).cloned();
         check(
