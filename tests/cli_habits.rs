@@ -153,3 +153,68 @@ fn unusable_numbers_are_refused() {
         assert!(err.contains(flag), "{err}");
     }
 }
+
+/// Contract: one rule for outputs: `--out FILE.ext` is a file whose extension
+/// is checked before any work (`run --out x.csv`, which wrote MCAP bytes into
+/// a .csv, and `doe --out d.txt` are refused with exit 2 naming `--out`, and
+/// nothing is written); directories are `--out-dir` (`sweep --out-dir DIR`;
+/// `--out` stays accepted there as before).
+#[test]
+fn out_is_a_file_and_out_dir_a_directory() {
+    let dir = tmp("out-rule");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/en15227-obstacle.toml"
+    );
+    let csv = dir.join("x.csv");
+    let o = derail()
+        .args([
+            "run",
+            "--scenario",
+            scenario,
+            "--angle-deg",
+            "0",
+            "--speed-kmh",
+            "50",
+        ])
+        .arg("--out")
+        .arg(&csv)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--out") && err.contains("FILE.mcap"), "{err}");
+    assert!(!csv.exists() && !dir.join("x.csv.partial").exists());
+    let o = derail()
+        .args([
+            "doe",
+            "--vars",
+            "n=1:8",
+            "--levels",
+            "5",
+            "--method",
+            "hammersley",
+            "--out",
+        ])
+        .arg(dir.join("d.txt"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let out = dir.join("sweep");
+    let o = derail()
+        .args([
+            "sweep",
+            "--synthetic",
+            "monotone",
+            "--angles",
+            "0:10:10",
+            "--out-dir",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("boundary.csv").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

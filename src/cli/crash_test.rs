@@ -57,6 +57,7 @@ struct WithOneD<'a> {
 
 /// Run the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    crate::cli::check_out_file(args.out.as_deref(), &["mcap"])?;
     let ct = CrashTest::load_with_sets(&args.scenario, &args.sets)?;
     let single_only = args.json || args.out.is_some() || args.json_out.is_some();
     if !args.varies.is_empty() || args.doe.is_some() {

@@ -20,7 +20,7 @@ pub struct Args {
     #[arg(long, default_value = "hammersley")]
     pub method: String,
     /// Write the CSV to this file (atomically); default: standard output.
-    #[arg(long)]
+    #[arg(long, value_name = "FILE.csv")]
     pub out: Option<PathBuf>,
 }
 
@@ -52,6 +52,7 @@ pub fn design_csv(args: &Args) -> crate::Result<String> {
 
 /// Run `derail doe`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    crate::cli::check_out_file(args.out.as_deref(), &["csv"])?;
     let text = design_csv(&args)?;
     match &args.out {
         None => crate::cli::print_stdout(&text)?,

@@ -17,8 +17,8 @@ pub struct Args {
     /// Shard output directories (every shard of one sweep).
     #[arg(required = true)]
     pub dirs: Vec<PathBuf>,
-    /// Merged output directory.
-    #[arg(long)]
+    /// Merged output directory (`--out` is accepted too, as before).
+    #[arg(long = "out-dir", alias = "out", value_name = "DIR")]
     pub out: PathBuf,
 }
 

@@ -72,6 +72,38 @@ pub fn join_negative_values(
     out
 }
 
+/// The one rule for output flags: `--out FILE.ext` is a file whose extension
+/// is checked here, before any work (so `run --out x.csv` no longer writes MCAP
+/// bytes into a .csv); directories are `--out-dir DIR`.
+pub fn check_out_file(path: Option<&std::path::Path>, extensions: &[&str]) -> crate::Result<()> {
+    let Some(path) = path else { return Ok(()) };
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default();
+    if !extensions.contains(&ext.as_str()) {
+        let want: Vec<String> = extensions.iter().map(|e| format!("FILE.{e}")).collect();
+        return Err(crate::Error::input(
+            "--out",
+            "-",
+            format!(
+                "expected {}, got {} (directories are --out-dir)",
+                want.join(" or "),
+                path.display()
+            ),
+        ));
+    }
+    if path.is_dir() {
+        return Err(crate::Error::input(
+            "--out",
+            "-",
+            format!("{} is a directory; a file is needed", path.display()),
+        ));
+    }
+    Ok(())
+}
+
 /// derail: rail-vehicle collision and derailment solver.
 #[derive(Debug, Parser)]
 #[command(name = "derail", version, about, long_about = None)]

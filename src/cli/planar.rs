@@ -37,6 +37,7 @@ fn write_atomic(path: &Path, text: &[u8]) -> crate::Result<()> {
 
 /// Run the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    crate::cli::check_out_file(args.out.as_deref(), &["mcap"])?;
     let file = args.scenario.display().to_string();
     let text = std::fs::read_to_string(&args.scenario)
         .map_err(|e| Error::input(&file, "-", format!("cannot read file: {e}")))?;

@@ -27,7 +27,7 @@ pub struct Args {
     #[arg(long)]
     pub duration_s: Option<f64>,
     /// Write the time series to this MCAP file (via FILE.partial).
-    #[arg(long)]
+    #[arg(long, value_name = "FILE.mcap")]
     pub out: Option<PathBuf>,
     /// Print JSON instead of a readable summary.
     #[arg(long)]
@@ -160,6 +160,7 @@ fn print_summary(s: &RunSummary) -> anyhow::Result<()> {
 
 /// Run the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    crate::cli::check_out_file(args.out.as_deref(), &["mcap"])?;
     let sc = Scenario::load_with_sets(&args.scenario, &args.sets)?;
     let opts = RunOptions {
         angle_deg: args.angle_deg,

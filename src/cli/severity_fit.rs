@@ -29,8 +29,14 @@ pub struct Args {
     /// Keep the outliers (default: the reference's 0.1×/1.6× speed rule removes them).
     #[arg(long)]
     pub keep_outliers: bool,
-    /// Output folder for predicted_vs_observed.csv, scatter.svg and laws.toml.
-    #[arg(long, default_value = "out/severity-fit")]
+    /// Output folder for predicted_vs_observed.csv, scatter.svg and laws.toml
+    /// (`--out` is accepted too, as before).
+    #[arg(
+        long = "out-dir",
+        alias = "out",
+        value_name = "DIR",
+        default_value = "out/severity-fit"
+    )]
     pub out: PathBuf,
     /// Print the result as JSON.
     #[arg(long)]

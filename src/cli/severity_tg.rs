@@ -19,8 +19,14 @@ pub struct Args {
     /// Keep the outliers (default: removed by the same rule as severity-fit).
     #[arg(long)]
     pub keep_outliers: bool,
-    /// Output folder for predicted_vs_observed.csv.
-    #[arg(long, default_value = "out/severity-tg")]
+    /// Output folder for predicted_vs_observed.csv (`--out` is accepted too,
+    /// as before).
+    #[arg(
+        long = "out-dir",
+        alias = "out",
+        value_name = "DIR",
+        default_value = "out/severity-tg"
+    )]
     pub out: PathBuf,
     /// Print the result as JSON.
     #[arg(long)]

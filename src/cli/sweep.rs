@@ -29,8 +29,13 @@ pub struct Args {
     /// Start speed of the classic boundary procedure, km/h.
     #[arg(long, default_value_t = 110.0)]
     pub start_kmh: f64,
-    /// Output directory.
-    #[arg(long, default_value = "sweep-out")]
+    /// Output directory (`--out` is accepted too, as before).
+    #[arg(
+        long = "out-dir",
+        alias = "out",
+        value_name = "DIR",
+        default_value = "sweep-out"
+    )]
     pub out: PathBuf,
     /// Which runs write an MCAP log to DIR/mcap: none, boundary, all.
     #[arg(long, default_value = "none")]
