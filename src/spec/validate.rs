@@ -25,7 +25,7 @@ impl Ctx {
         if v.is_finite() {
             Ok(v)
         } else {
-            Err(self.err(key, format!("must be a finite number, got {v}")))
+            Err(self.err(key, format!("must be a finite number, got {}", quoted(v))))
         }
     }
 
@@ -35,7 +35,7 @@ impl Ctx {
         if v > 0.0 {
             Ok(v)
         } else {
-            Err(self.err(key, format!("must be positive, got {v}")))
+            Err(self.err(key, format!("must be positive, got {}", quoted(v))))
         }
     }
 
@@ -45,7 +45,7 @@ impl Ctx {
         if v >= 0.0 {
             Ok(v)
         } else {
-            Err(self.err(key, format!("must not be negative, got {v}")))
+            Err(self.err(key, format!("must not be negative, got {}", quoted(v))))
         }
     }
 
@@ -55,10 +55,40 @@ impl Ctx {
             if !v.is_finite() {
                 return Err(self.err(
                     &format!("{key}[{i}]"),
-                    format!("must be a finite number, got {v}"),
+                    format!("must be a finite number, got {}", quoted(*v)),
                 ));
             }
         }
         Ok(())
+    }
+}
+
+/// A number for an error message: as written for ordinary magnitudes, in
+/// e-notation below 1e-4 or from 1e9 on (a 1e-300 printed in full is a
+/// 300-digit line).
+pub fn quoted(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && a.is_finite() && !(1e-4..1e9).contains(&a) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Contract: numbers in messages stay short: e-notation below 1e-4 and
+    /// from 1e9, plain text otherwise (0, 14, -0.5 as written).
+    #[test]
+    fn quoted_numbers_stay_short() {
+        assert_eq!(quoted(-1e-300), "-1e-300");
+        assert_eq!(quoted(1e308), "1e308");
+        assert_eq!(quoted(0.0), "0");
+        assert_eq!(quoted(14.0), "14");
+        assert_eq!(quoted(-0.5), "-0.5");
+        let e = Ctx::new("f.toml").positive("a.b", -1e-300).unwrap_err();
+        assert_eq!(e.to_string(), "f.toml: a.b: must be positive, got -1e-300");
     }
 }
