@@ -125,7 +125,8 @@ fn boundary_of_never_derailing_outcome() {
 
 /// Contract: an outcome that always derails has its critical speed at the bottom
 /// of the range (50 km/h), nothing to bisect below it, and says so: censored
-/// `at_or_below` in boundary.csv, the mode alone in the mode column.
+/// `at_or_below` in boundary.csv, the mode alone in the mode column, and an
+/// open downward triangle per angle in the plot.
 #[test]
 fn boundary_of_always_derailing_outcome() {
     let r = sweep(SyntheticKind::Always, 2, &tmp("always"));
@@ -141,6 +142,15 @@ fn boundary_of_always_derailing_outcome() {
     assert!(
         row == "0,50,at_or_below,jumping" || row == "0,50,at_or_below,climbing",
         "{row}"
+    );
+    // The plot marks them as censored (open downward triangles), never with
+    // the exact critical speed's mode markers.
+    let svg = derail::sweep::plot::svg(&r);
+    assert!(svg.contains("at or below the lowest speed (censored)"));
+    assert_eq!(
+        svg.matches(r#"fill="white" stroke="#).count(),
+        10 + 1,
+        "10 angles + legend"
     );
 }
 

@@ -32,6 +32,9 @@ pub enum Marker {
     Diamond,
     /// An × (stroked).
     Cross,
+    /// An open, downward-pointing triangle (stroked): a value censored from
+    /// above ("at or below").
+    OpenDownTriangle,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -473,6 +476,16 @@ fn marker_svg(o: &mut String, marker: Marker, x: f64, y: f64, size: f64, color: 
             f(y + r),
             f(x - r),
             f(y)
+        ),
+        Marker::OpenDownTriangle => writeln!(
+            o,
+            r#"<polygon points="{},{} {},{} {},{}" fill="white" stroke="{color}" stroke-width="2"/>"#,
+            f(x),
+            f(y + r),
+            f(x + r),
+            f(y - r),
+            f(x - r),
+            f(y - r)
         ),
         Marker::Cross => writeln!(
             o,

@@ -2,11 +2,14 @@
 //! derailed by jumping, derailed by climbing), the critical-speed line joining
 //! the refined critical speeds with straight lines, broken at angles that never
 //! derail (ref: [HST-FE], docs/references.md, its sweep procedure), a marker for the
-//! mode at each critical speed, crosses at the top speed of angles that never
-//! derail, and diamonds on safe cells above a critical speed (non-monotone).
+//! mode at each critical speed, an open downward triangle where the critical
+//! speed is censored (the lowest speed already derails: "at or below"), crosses
+//! at the top speed of angles that never derail, and diamonds on safe cells
+//! above a critical speed (non-monotone).
 //! x: collision angle θ0 (degrees), y: speed (km/h). The PNG carries the same
 //! picture with numeric tick labels only (no text font); the SVG is labelled.
 
+use super::boundary::Censoring;
 use super::png::Canvas;
 use super::store::{write_atomic, SweepResult};
 use crate::criteria::Mode;
@@ -35,6 +38,7 @@ struct Scene {
     mode_climbing: Vec<(f64, f64)>,
     never: Vec<(f64, f64)>,
     odd: Vec<(f64, f64)>,
+    at_or_below: Vec<(f64, f64)>,
 }
 
 fn step(v: &mut Vec<f64>) -> f64 {
@@ -68,6 +72,7 @@ fn scene(r: &SweepResult) -> Scene {
         mode_climbing: vec![],
         never: vec![],
         odd: vec![],
+        at_or_below: vec![],
     };
     for g in &r.grid {
         let p = (g.angle_deg, g.speed_kmh);
@@ -79,6 +84,12 @@ fn scene(r: &SweepResult) -> Scene {
     }
     for b in &r.boundaries {
         match b.critical_speed_kmh {
+            // Censored from above (the lowest speed already derails): its own
+            // marker, never drawn like an exact critical speed.
+            Some(v) if b.censored == Censoring::AtOrBelow => {
+                s.line.push((b.angle_deg, v));
+                s.at_or_below.push((b.angle_deg, v));
+            }
             Some(v) => {
                 s.line.push((b.angle_deg, v));
                 match b.mode {
@@ -127,6 +138,12 @@ pub fn svg(r: &SweepResult) -> String {
         LINE,
         Marker::Square,
         &s.mode_climbing,
+    );
+    c.scatter(
+        "critical at or below the lowest speed (censored)",
+        LINE,
+        Marker::OpenDownTriangle,
+        &s.at_or_below,
     );
     c.scatter(
         "no derailment up to top speed",
@@ -223,6 +240,11 @@ pub fn png(r: &SweepResult) -> Canvas {
     }
     for &(x, y) in &s.odd {
         cv.diamond(px(x), py(y), 5.0, 7);
+    }
+    for &(x, y) in &s.at_or_below {
+        // An open downward triangle: outline in the line colour, white inside.
+        cv.down_triangle(px(x), py(y), 7.0, 5);
+        cv.down_triangle(px(x), py(y) - 1.5, 3.5, 0);
     }
     cv
 }

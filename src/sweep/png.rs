@@ -88,6 +88,18 @@ impl Canvas {
         }
     }
 
+    /// A filled downward triangle of half-size `r` (apex at the bottom).
+    pub fn down_triangle(&mut self, cx: f64, cy: f64, r: f64, c: u8) {
+        let (ya, yb) = ((cy - r).floor() as i64, (cy + r).ceil() as i64);
+        for y in ya..yb {
+            let f = ((cy + r) - (y as f64 + 0.5)) / (2.0 * r);
+            let half = f * r;
+            if half > 0.0 {
+                self.rect(cx - half, y as f64, cx + half, y as f64 + 1.0, c);
+            }
+        }
+    }
+
     /// A filled diamond of half-size `r`.
     pub fn diamond(&mut self, cx: f64, cy: f64, r: f64, c: u8) {
         let (ya, yb) = ((cy - r).floor() as i64, (cy + r).ceil() as i64);
