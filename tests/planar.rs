@@ -443,8 +443,8 @@ fn shipped_scenarios_run() {
 }
 
 /// Contract: a `--vary` study gives bit-identical results on 1 and 3 threads; its
-/// table has a header, the baseline and one row per value; its plot one line per
-/// metric and key.
+/// table has a header, the baseline and one row per value; its plot one panel per
+/// key with one line per metric and the dashed baseline.
 #[test]
 fn study_independent_of_thread_count() {
     let text = std::fs::read_to_string(scenario("tank-30.toml")).unwrap();
@@ -463,11 +463,17 @@ fn study_independent_of_thread_count() {
     assert_eq!(a.rows.len(), 4);
     assert_eq!(a, b);
     assert_eq!(a.csv(), b.csv());
-    // The plot: one panel per key, one line per metric the baseline normalises.
+    // The plot: one panel per key, one line per metric the baseline normalises
+    // plus the dashed baseline (1), each metric named in the panel's legend.
     let plot = derail::planar::svg::study(&a);
     assert!(plot.starts_with("<svg") && plot.trim_end().ends_with("</svg>"));
     let lines = a.rows[0].normalised.iter().filter(|n| n.is_some()).count();
-    assert_eq!(plot.matches("<polyline").count(), 2 * lines);
+    assert_eq!(plot.matches("<polyline").count(), 2 * (lines + 1));
+    assert_eq!(
+        plot.matches("<svg").count(),
+        1 + 2,
+        "the document and two panels"
+    );
     assert_eq!(a.csv().lines().count(), 1 + 1 + 4);
 }
 

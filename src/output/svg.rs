@@ -17,7 +17,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 /// Marker shapes for scatter series.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -211,7 +211,14 @@ impl Chart {
     pub fn to_svg(&self) -> String {
         let (w, h) = (self.width_px, self.height_px);
         let ((x0, x1), (y0, y1)) = self.ranges();
-        let (pl, pr, pt, pb) = (MARGIN_LEFT, w - MARGIN_RIGHT, MARGIN_TOP, h - MARGIN_BOTTOM);
+        // The legend sits right of the plot area, never over the data.
+        let legend_w = self.legend_size().map_or(0.0, |(bw, _)| bw + 16.0);
+        let (pl, pr, pt, pb) = (
+            MARGIN_LEFT,
+            w - MARGIN_RIGHT - legend_w,
+            MARGIN_TOP,
+            h - MARGIN_BOTTOM,
+        );
         let px = |x: f64| pl + (x - x0) / (x1 - x0) * (pr - pl);
         let py = |y: f64| pb - (y - y0) / (y1 - y0) * (pb - pt);
         let mut o = String::with_capacity(4096);
@@ -361,24 +368,26 @@ impl Chart {
             f((pt + pb) / 2.0),
             esc(&self.y_label)
         );
-        self.legend(&mut o, pr, pt);
+        self.legend(&mut o, pr + 12.0, pt);
         o.push_str("</svg>\n");
         o
     }
 
-    /// Legend box in the plot's top-right corner, one row per named series.
-    fn legend(&self, o: &mut String, right: f64, top: f64) {
+    /// Width and height of the legend box, px (None without named series).
+    fn legend_size(&self) -> Option<(f64, f64)> {
         let named: Vec<&Series> = self.series.iter().filter(|s| !s.name.is_empty()).collect();
-        if named.is_empty() {
+        let longest = named.iter().map(|s| s.name.chars().count()).max()? as f64;
+        Some((longest * 7.0 + 44.0, named.len() as f64 * 18.0 + 8.0))
+    }
+
+    /// Legend box with its top-left corner at (`left`, `top`): right of the
+    /// plot area, one row per named series.
+    fn legend(&self, o: &mut String, left: f64, top: f64) {
+        let named: Vec<&Series> = self.series.iter().filter(|s| !s.name.is_empty()).collect();
+        let Some((bw, bh)) = self.legend_size() else {
             return;
-        }
-        let longest = named
-            .iter()
-            .map(|s| s.name.chars().count())
-            .max()
-            .unwrap_or(0) as f64;
-        let (bw, bh) = (longest * 7.0 + 44.0, named.len() as f64 * 18.0 + 8.0);
-        let (bx, by) = (right - bw - 8.0, top + 8.0);
+        };
+        let (bx, by) = (left, top);
         let _ = writeln!(
             o,
             r#"<g><rect x="{}" y="{}" width="{}" height="{}" fill="white" fill-opacity="0.85" stroke="gray"/>"#,
@@ -430,11 +439,44 @@ impl Chart {
 
     /// Write the SVG to `path` (via `path.partial`, renamed when complete).
     pub fn write(&self, path: impl AsRef<Path>) -> Result<()> {
-        let path = path.as_ref();
-        let tmp = super::mcap::partial_path(path);
-        std::fs::write(&tmp, self.to_svg()).map_err(|e| Error::output(&tmp, e))?;
-        std::fs::rename(&tmp, path).map_err(|e| Error::output(path, e))
+        super::write_atomic(path.as_ref(), self.to_svg().as_bytes())
     }
+
+    /// The chart's size, px.
+    pub fn size_px(&self) -> (f64, f64) {
+        (self.width_px, self.height_px)
+    }
+}
+
+/// Several charts stacked top to bottom in one SVG document (each a nested
+/// `<svg>` at its offset), under a common title.
+pub fn stack(title: &str, charts: &[Chart]) -> String {
+    let width = charts.iter().map(|c| c.width_px).fold(400.0, f64::max);
+    let height = 36.0 + charts.iter().map(|c| c.height_px).sum::<f64>();
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="12">"#,
+        w = f(width),
+        h = f(height)
+    );
+    let _ = writeln!(o, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(
+        o,
+        r#"<text x="{}" y="24" text-anchor="middle" font-size="16">{}</text>"#,
+        f(width / 2.0),
+        esc(title)
+    );
+    let mut y = 36.0;
+    for c in charts {
+        let inner = c.to_svg();
+        // Nested document: the inner <svg> placed at (0, y).
+        let inner = inner.replacen("<svg ", &format!(r#"<svg x="0" y="{}" "#, f(y)), 1);
+        o.push_str(&inner);
+        y += c.height_px;
+    }
+    o.push_str("</svg>\n");
+    o
 }
 
 fn marker_svg(o: &mut String, marker: Marker, x: f64, y: f64, size: f64, color: &str) {
@@ -513,8 +555,9 @@ fn f(v: f64) -> String {
     }
 }
 
-/// Escape text and attribute values for XML.
-fn esc(s: &str) -> String {
+/// Escape text and attribute values for XML (the one escaper of every SVG
+/// we write: `&`, `<`, `>`, both quotes).
+pub fn esc(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
         match c {

@@ -4,6 +4,7 @@
 use super::model::Model;
 use super::sim::Recording;
 use super::vary::{Study, METRICS};
+use crate::output::svg::{esc, stack, Chart};
 use std::fmt::Write as _;
 
 const WIDTH: f64 = 1600.0;
@@ -77,7 +78,7 @@ pub fn pileup(m: &Model, rec: &Recording, times: &[f64], x_pod: f64) -> String {
     let _ = writeln!(
         o,
         r#"<text x="{MARGIN}" y="20">{}: plan view (x forward →, y left ↑), {:.1} px/m; red = lead car; dashed = point of derailment</text>"#,
-        xml(&m.name),
+        esc(&m.name),
         scale
     );
     for (row, &k) in idx.iter().enumerate() {
@@ -151,119 +152,45 @@ pub fn pileup(m: &Model, rec: &Recording, times: &[f64], x_pod: f64) -> String {
     o
 }
 
-fn xml(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
-
 /// Plots of a study: one panel per varied key, every metric normalised to the
-/// baseline against the key's value (1 = baseline).
+/// baseline against the key's value (1 = baseline, dashed), drawn with the
+/// project's one chart module (`output::svg::Chart`, legends beside the data).
 pub fn study(st: &Study) -> String {
-    let keys = st.keys();
-    let (pw, ph) = (WIDTH - 2.0 * MARGIN - 220.0, 260.0);
-    let height = MARGIN + keys.len() as f64 * (ph + 70.0) + MARGIN;
-    let mut o = String::new();
-    let _ = writeln!(
-        o,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{WIDTH}" height="{height:.0}" viewBox="0 0 {WIDTH} {height:.0}" font-family="sans-serif" font-size="12">"#
-    );
-    let _ = writeln!(o, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let _ = writeln!(
-        o,
-        r#"<text x="{MARGIN}" y="22">{}: one-at-a-time sensitivity, outputs / baseline</text>"#,
-        xml(&st.scenario)
-    );
-    for (p, key) in keys.iter().enumerate() {
-        let rows: Vec<_> = st.rows.iter().filter(|r| &r.key == key).collect();
-        let top = MARGIN + 20.0 + p as f64 * (ph + 70.0);
-        let (vx0, vx1) = rows
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
-                (a.min(r.value), b.max(r.value))
-            });
-        let (vx0, vx1) = if vx1 > vx0 {
-            (vx0, vx1)
-        } else {
-            (vx0 - 1.0, vx1 + 1.0)
-        };
-        let mut vy1: f64 = 1.2;
-        for r in &rows {
-            for n in r.normalised.iter().flatten() {
-                vy1 = vy1.max(*n);
-            }
-        }
-        let vy1 = vy1 * 1.05;
-        let sx = |v: f64| MARGIN + 60.0 + (v - vx0) / (vx1 - vx0) * pw;
-        let sy = |v: f64| top + ph - v / vy1 * ph;
-        let _ = writeln!(
-            o,
-            r##"<rect x="{:.1}" y="{top:.1}" width="{pw:.1}" height="{ph:.1}" fill="none" stroke="#333"/>"##,
-            MARGIN + 60.0
-        );
-        let _ = writeln!(
-            o,
-            r#"<text x="{:.1}" y="{:.1}">{}</text>"#,
-            MARGIN + 60.0 + pw / 2.0 - 60.0,
-            top + ph + 36.0,
-            xml(key)
-        );
-        for k in 0..=4 {
-            let v = vy1 * k as f64 / 4.0;
-            let _ = writeln!(
-                o,
-                r##"<text x="{:.1}" y="{:.1}" text-anchor="end">{v:.2}</text><line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#eee"/>"##,
-                MARGIN + 55.0,
-                sy(v) + 4.0,
-                MARGIN + 60.0,
-                sy(v),
-                MARGIN + 60.0 + pw,
-                sy(v)
-            );
-        }
-        for r in &rows {
-            let _ = writeln!(
-                o,
-                r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
-                sx(r.value),
-                top + ph + 16.0,
-                r.value
-            );
-        }
-        let _ = writeln!(
-            o,
-            r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#000" stroke-dasharray="5 4"/>"##,
-            MARGIN + 60.0,
-            sy(1.0),
-            MARGIN + 60.0 + pw,
-            sy(1.0)
-        );
-        for (mi, (name, _)) in METRICS.iter().enumerate() {
-            let col = COLOURS[mi % COLOURS.len()];
-            let pts: Vec<String> = rows
+    let charts: Vec<Chart> = st
+        .keys()
+        .iter()
+        .map(|key| {
+            let rows: Vec<_> = st.rows.iter().filter(|r| &r.key == key).collect();
+            let mut c = Chart::new(key)
+                .x_label(key)
+                .y_label("output / baseline")
+                .size(WIDTH * 0.6, 380.0);
+            let (x0, x1) = rows
                 .iter()
-                .filter_map(|r| {
-                    r.normalised[mi].map(|n| format!("{:.1},{:.1}", sx(r.value), sy(n)))
-                })
-                .collect();
-            if !pts.is_empty() {
-                let _ = writeln!(
-                    o,
-                    r#"<polyline points="{}" fill="none" stroke="{col}" stroke-width="2"/>"#,
-                    pts.join(" ")
-                );
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
+                    (a.min(r.value), b.max(r.value))
+                });
+            if x1 > x0 {
+                c = c.x_range(x0, x1);
             }
-            let ly = top + 14.0 + mi as f64 * 18.0;
-            let lx = MARGIN + 70.0 + pw;
-            let _ = writeln!(
-                o,
-                r#"<line x1="{lx:.1}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="{col}" stroke-width="2"/><text x="{:.1}" y="{:.1}">{name}</text>"#,
-                lx + 20.0,
-                lx + 25.0,
-                ly + 4.0
-            );
-        }
-    }
-    o.push_str("</svg>\n");
-    o
+            for (mi, (name, _)) in METRICS.iter().enumerate() {
+                let pts: Vec<(f64, f64)> = rows
+                    .iter()
+                    .filter_map(|r| r.normalised[mi].map(|n| (r.value, n)))
+                    .collect();
+                c.line(name, COLOURS[mi % COLOURS.len()], &pts);
+            }
+            if x1 > x0 {
+                c.dashed_line("", "#000000", &[(x0, 1.0), (x1, 1.0)]);
+            }
+            c
+        })
+        .collect();
+    stack(
+        &format!(
+            "{}: one-at-a-time sensitivity, outputs / baseline",
+            st.scenario
+        ),
+        &charts,
+    )
 }
