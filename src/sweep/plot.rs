@@ -160,7 +160,8 @@ pub fn svg(r: &SweepResult) -> String {
     c.to_svg()
 }
 
-/// The PNG picture (same content; tick labels only).
+/// The PNG picture: the same content, with title, axis titles and legend in
+/// the rasteriser's bitmap font.
 pub fn png(r: &SweepResult) -> Canvas {
     let s = scene(r);
     let palette = vec![
@@ -175,7 +176,9 @@ pub fn png(r: &SweepResult) -> Canvas {
         [0xdd, 0xdd, 0xdd],
     ];
     let (w, h) = (800usize, 560usize);
-    let (l, rt, t, b) = (70.0, 20.0, 20.0, 50.0);
+    // Room for the title (top), the axis titles (left, bottom) and the legend
+    // (right, beside the data).
+    let (l, rt, t, b) = (70.0, 250.0, 56.0, 66.0);
     let mut cv = Canvas::new(w, h, palette);
     let px = |x: f64| l + (x - s.x.0) / (s.x.1 - s.x.0) * (w as f64 - l - rt);
     let py = |y: f64| h as f64 - b - (y - s.y.0) / (s.y.1 - s.y.0) * (h as f64 - t - b);
@@ -246,6 +249,56 @@ pub fn png(r: &SweepResult) -> Canvas {
         cv.down_triangle(px(x), py(y), 7.0, 5);
         cv.down_triangle(px(x), py(y) - 1.5, 3.5, 0);
     }
+    // Title, axis titles with units, legend: as the SVG, in the bitmap font.
+    let title = "Derailment boundary";
+    cv.text(
+        (w as f64 - title.len() as f64 * 12.0) / 2.0,
+        14.0,
+        title,
+        3.0,
+        1,
+    );
+    let xl = "collision angle theta0, deg";
+    cv.text(
+        (x0 + x1 - xl.len() as f64 * 8.0) / 2.0,
+        y0 + 36.0,
+        xl,
+        2.0,
+        1,
+    );
+    cv.text(x0 - 60.0, y1 - 22.0, "speed, km/h", 2.0, 1);
+    let lx = x1 + 16.0;
+    let mut ly = y1 + 6.0;
+    let mut entry = |cv: &mut Canvas, label: &str, draw: &dyn Fn(&mut Canvas, f64, f64)| {
+        draw(cv, lx + 8.0, ly + 5.0);
+        cv.text(lx + 22.0, ly, label, 2.0, 1);
+        ly += 22.0;
+    };
+    for (label, c) in [("safe", 2u8), ("jumping", 3), ("climbing", 4)] {
+        entry(&mut cv, label, &|cv, x, y| {
+            cv.rect(x - 6.0, y - 5.0, x + 6.0, y + 5.0, c)
+        });
+    }
+    entry(&mut cv, "critical speed", &|cv, x, y| {
+        cv.line((x - 8.0, y), (x + 8.0, y), 2.5, 5)
+    });
+    entry(&mut cv, "mode: jumping", &|cv, x, y| {
+        cv.triangle(x, y, 6.0, 5)
+    });
+    entry(&mut cv, "mode: climbing", &|cv, x, y| {
+        cv.rect(x - 5.0, y - 5.0, x + 5.0, y + 5.0, 5)
+    });
+    entry(&mut cv, "at or below (censored)", &|cv, x, y| {
+        cv.down_triangle(x, y, 7.0, 5);
+        cv.down_triangle(x, y - 1.5, 3.5, 0);
+    });
+    entry(&mut cv, "none up to top", &|cv, x, y| {
+        cv.line((x - 5.0, y - 5.0), (x + 5.0, y + 5.0), 2.0, 6);
+        cv.line((x - 5.0, y + 5.0), (x + 5.0, y - 5.0), 2.0, 6);
+    });
+    entry(&mut cv, "safe above critical", &|cv, x, y| {
+        cv.diamond(x, y, 5.0, 7)
+    });
     cv
 }
 

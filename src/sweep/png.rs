@@ -111,12 +111,13 @@ impl Canvas {
         }
     }
 
-    /// Digits, `.` and `-` in a 3×5 pixel font scaled by `scale`, left-aligned at
-    /// (x, y) top; returns the width drawn, px. Other characters leave a gap.
+    /// Text in a 3×5 pixel font (digits, capital letters, lower case drawn as
+    /// capitals, ` .,:-/()=`) scaled by `scale`, left-aligned at (x, y) top;
+    /// returns the width drawn, px. Other characters leave a gap.
     pub fn text(&mut self, x: f64, y: f64, s: &str, scale: f64, c: u8) -> f64 {
         let mut cx = x;
         for ch in s.chars() {
-            if let Some(g) = glyph(ch) {
+            if let Some(g) = glyph(ch.to_ascii_uppercase()) {
                 for (row, bits) in g.iter().enumerate() {
                     for col in 0..3 {
                         if bits & (0b100 >> col) != 0 {
@@ -178,6 +179,39 @@ fn glyph(c: char) -> Option<[u8; 5]> {
         '9' => [7, 5, 7, 1, 7],
         '.' => [0, 0, 0, 0, 2],
         '-' => [0, 0, 7, 0, 0],
+        ' ' => [0, 0, 0, 0, 0],
+        ',' => [0, 0, 0, 2, 4],
+        ':' => [0, 2, 0, 2, 0],
+        '/' => [1, 1, 2, 4, 4],
+        '(' => [1, 2, 2, 2, 1],
+        ')' => [4, 2, 2, 2, 4],
+        '=' => [0, 7, 0, 7, 0],
+        'A' => [2, 5, 7, 5, 5],
+        'B' => [6, 5, 6, 5, 6],
+        'C' => [3, 4, 4, 4, 3],
+        'D' => [6, 5, 5, 5, 6],
+        'E' => [7, 4, 6, 4, 7],
+        'F' => [7, 4, 6, 4, 4],
+        'G' => [3, 4, 5, 5, 3],
+        'H' => [5, 5, 7, 5, 5],
+        'I' => [7, 2, 2, 2, 7],
+        'J' => [1, 1, 1, 5, 2],
+        'K' => [5, 5, 6, 5, 5],
+        'L' => [4, 4, 4, 4, 7],
+        'M' => [5, 7, 7, 5, 5],
+        'N' => [6, 5, 5, 5, 5],
+        'O' => [2, 5, 5, 5, 2],
+        'P' => [6, 5, 6, 4, 4],
+        'Q' => [2, 5, 5, 6, 3],
+        'R' => [6, 5, 6, 5, 5],
+        'S' => [3, 4, 2, 1, 6],
+        'T' => [7, 2, 2, 2, 2],
+        'U' => [5, 5, 5, 5, 7],
+        'V' => [5, 5, 5, 5, 2],
+        'W' => [5, 5, 7, 7, 5],
+        'X' => [5, 5, 2, 5, 5],
+        'Y' => [5, 5, 2, 2, 2],
+        'Z' => [7, 1, 2, 4, 7],
         _ => return None,
     })
 }
@@ -317,6 +351,29 @@ pub fn zlib(data: &[u8]) -> Vec<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Contract: the bitmap font draws every capital letter and digit (each a
+    /// non-empty 3×5 glyph, no two letters alike), lower case as capitals, and
+    /// a label advances 4 px per character at scale 1.
+    #[test]
+    fn the_font_draws_labels() {
+        let mut seen = Vec::new();
+        for c in ('A'..='Z').chain('0'..='9') {
+            let g = glyph(c).unwrap_or_else(|| panic!("no glyph for {c}"));
+            assert!(g.iter().any(|&r| r != 0), "{c} is empty");
+            if c.is_ascii_alphabetic() {
+                assert!(!seen.contains(&g), "{c} looks like another letter");
+                seen.push(g);
+            }
+        }
+        let draw = |t: &str| {
+            let mut cv = Canvas::new(64, 8, vec![[255; 3], [0; 3]]);
+            let w = cv.text(0.0, 0.0, t, 1.0, 1);
+            (w, cv.pixels)
+        };
+        assert_eq!(draw("speed, km/h"), draw("SPEED, KM/H"));
+        assert_eq!(draw("AB").0, 8.0);
+    }
 
     /// Contract: CRC-32 and Adler-32 match their published check values
     /// ("123456789" → 0xCBF43926; "Wikipedia" → 0x11E60398).
