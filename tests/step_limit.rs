@@ -3,6 +3,8 @@
 //! instead of being accepted and crawling for days; and `--set` overrides,
 //! which reach the same checks.
 
+#[path = "support/shipped.rs"]
+mod shipped;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -11,16 +13,7 @@ use std::time::{Duration, Instant};
 /// replaced (`from` → `to`), so relative paths keep working.
 fn mutated(name: &str, from: &str, to: &str) -> PathBuf {
     let root = std::env::temp_dir().join(format!("derail-step-{}-{name}", std::process::id()));
-    let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for sub in ["scenarios", "vehicles"] {
-        std::fs::create_dir_all(root.join(sub)).unwrap();
-        for e in std::fs::read_dir(repo.join(sub)).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_file() {
-                std::fs::copy(&p, root.join(sub).join(p.file_name().unwrap())).unwrap();
-            }
-        }
-    }
+    shipped::copy_shipped(&root);
     let path = root.join("scenarios/en15227-obstacle.toml");
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(text.contains(from), "{from}");

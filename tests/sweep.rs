@@ -3,6 +3,8 @@
 //! unsharded result, resume after a kill, replay of valid, tampered, truncated
 //! and corrupted MCAP logs.
 
+#[path = "support/shipped.rs"]
+mod shipped;
 use derail::criteria::Mode;
 use derail::output::{flat_schema, McapLog, McapOptions};
 use derail::sweep::store::{self, Cache, Manifest, SweepResult};
@@ -466,16 +468,7 @@ fn a_finished_directory_is_refused_unless_forced() {
 #[test]
 fn resume_refuses_a_changed_input_file() {
     let root = tmp("inputs");
-    let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for sub in ["scenarios", "vehicles"] {
-        std::fs::create_dir_all(root.join(sub)).unwrap();
-        for e in std::fs::read_dir(repo.join(sub)).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_file() {
-                std::fs::copy(&p, root.join(sub).join(p.file_name().unwrap())).unwrap();
-            }
-        }
-    }
+    shipped::copy_shipped(&root);
     let scenario = root.join("scenarios/en15227-obstacle.toml");
     let out = root.join("out");
     let args = |extra: &[&str]| {

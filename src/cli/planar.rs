@@ -1,8 +1,9 @@
 //! `derail planar`: the planar pile-up after a derailment (issue 7).
 
 use crate::error::Error;
+use crate::output::write_atomic;
 use crate::planar::{self, svg, vary, Recording, Sim};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Planar pile-up: rigid cars in the plane, couplers, friction, car–car impacts, rollover.
 #[derive(Debug, clap::Args)]
@@ -28,11 +29,6 @@ pub struct Args {
     /// Output prefix of a study: writes PREFIX.csv and PREFIX.svg.
     #[arg(long, value_name = "PREFIX", default_value = "planar-vary")]
     pub vary_out: PathBuf,
-}
-
-/// Write `text` to `path` via `path.partial` and a rename, so no half-written file remains.
-fn write_atomic(path: &Path, text: &[u8]) -> crate::Result<()> {
-    crate::output::write_atomic(path, text)
 }
 
 /// Run the subcommand.

@@ -206,10 +206,9 @@ pub struct SweepResult {
     pub boundaries: Vec<AngleBoundary>,
 }
 
-/// Write `bytes` to `path` via `path.partial` and a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    crate::output::write_atomic(path, bytes)
-}
+/// The project's one atomic writer (`path.partial`, then a rename), re-exported
+/// for the sweep's files and its callers.
+pub use crate::output::write_atomic;
 
 /// Write the manifest.
 pub fn write_manifest(dir: &Path, m: &Manifest) -> Result<()> {
