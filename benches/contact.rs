@@ -56,6 +56,46 @@ fn benches(c: &mut Criterion) {
         })
     });
 
+    // The same poses through the model's geometry: the table where it covers the
+    // pose, the search elsewhere.
+    let mut i_t = 0;
+    g.bench_function("table_or_search_per_wheel", |b| {
+        b.iter(|| {
+            i_t = (i_t + 1) & 63;
+            black_box(model.contact_geometry(Side::Right, black_box(&fr[i_t]), 0.01, &mut geo))
+        })
+    });
+
+    // The table alone, on the poses it covers.
+    let table = model.table.as_ref().expect("default model has a table");
+    let hits: Vec<PoseFrame> = fr
+        .iter()
+        .filter(|f| {
+            table
+                .patches(&model.geometry, Side::Right, f, 0.01, &mut geo)
+                .is_some()
+        })
+        .copied()
+        .collect();
+    eprintln!(
+        "table covers {} of {} bench poses (right wheel)",
+        hits.len(),
+        fr.len()
+    );
+    let mut i_h = 0;
+    g.bench_function("table_per_wheel", |b| {
+        b.iter(|| {
+            i_h = (i_h + 1) % hits.len();
+            black_box(table.patches(
+                &model.geometry,
+                Side::Right,
+                black_box(&hits[i_h]),
+                0.01,
+                &mut geo,
+            ))
+        })
+    });
+
     // Patches collected once, outside the timed loops.
     let mut patches = Vec::new();
     for f in &fr {

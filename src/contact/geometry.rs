@@ -149,11 +149,11 @@ pub const SCAN_FLAT_SLOPE: f64 = 0.3;
 /// Largest |d²r/ds²| of a flat step, 1/m (S1002: the flange root's curvature falls
 /// below it at s ≈ −25 mm; the tread stays within ±6 /m).
 pub const SCAN_FLAT_CURVATURE: f64 = 20.0;
-const MAX_NODES: usize = 160;
+pub(crate) const MAX_NODES: usize = 160;
 
 /// Vertical gap along the locus at `s` (+∞ off the wheel or the rail) and the point.
 #[inline]
-fn gap_at(
+pub(crate) fn gap_at(
     g: &TrackGeometry,
     f: &PoseFrame,
     sigma: f64,
@@ -174,7 +174,7 @@ fn gap_at(
 /// zero yaw); `None` off wheel or rail. Only the lateral and vertical components
 /// of the locus are formed (the Newton iterations need nothing else).
 #[inline]
-fn gap_d(g: &TrackGeometry, f: &PoseFrame, sigma: f64, s: f64) -> Option<(f64, f64)> {
+pub(crate) fn gap_d(g: &TrackGeometry, f: &PoseFrame, sigma: f64, s: f64) -> Option<(f64, f64)> {
     let w = g.wheel.eval_hermite(s)?;
     let (r, r1, r2) = (w[0], w[1], w[2]);
     let alpha = (sigma * r1 * f.kx).clamp(-0.999, 0.999);
@@ -209,18 +209,36 @@ pub fn search_wheel(
     max_pen: f64,
     out: &mut [GeomPatch; MAX_PATCHES],
 ) -> usize {
-    search_on_grid::<MAX_NODES>(g, &g.wheel_scan, side, f, max_pen, out)
+    search_on_grid::<MAX_NODES>(g, &g.wheel_scan, side, f, max_pen, false, out)
+}
+
+/// The search with every node of the wheel table (0.1 mm) as a scan node: the
+/// brute-force reference that the production search and the contact table are
+/// tested and benchmarked against. Slow (it builds its scan nodes per call, and
+/// scans 10–20 times more nodes).
+pub fn reference_search(
+    g: &TrackGeometry,
+    side: Side,
+    f: &PoseFrame,
+    max_pen: f64,
+    out: &mut [GeomPatch; MAX_PATCHES],
+) -> usize {
+    let fine = ScanTable::new(&g.wheel, 0.0, 0.0, 0.0, 0.0);
+    search_on_grid::<4096>(g, &fine, side, f, max_pen, false, out)
 }
 
 /// The search with the coarse scan on the nodes of `grid`, at most `N` of them.
 /// Production uses [`TrackGeometry::wheel_scan`]; the tests compare it with the
-/// same search on every 0.1 mm node of the wheel table.
+/// same search on every 0.1 mm node of the wheel table. With `keep_faded_out`,
+/// penetrating minima of zero fade-in weight are reported too (weight 0, no
+/// penetration), after the weighted ones (the contact table records them).
 pub(crate) fn search_on_grid<const N: usize>(
     g: &TrackGeometry,
     grid: &ScanTable,
     side: Side,
     f: &PoseFrame,
     max_pen: f64,
+    keep_faded_out: bool,
     out: &mut [GeomPatch; MAX_PATCHES],
 ) -> usize {
     let sigma = side.sign();
@@ -274,55 +292,7 @@ pub(crate) fn search_on_grid<const N: usize>(
     const MAX_CAND: usize = 16;
     let mut cand = [(0.0f64, 0.0f64, Vector3::zeros(), [0.0f64; 3], [0.0f64; 3]); MAX_CAND];
     let mut nc = 0;
-    // Safeguarded Newton on g′(s) = 0 inside a bracket [lo, hi] with g′(lo) < 0 <
-    // g′(hi): Newton steps while they stay inside, bisection otherwise. Only true
-    // interior minima count: without a sign change the minimum lies elsewhere and
-    // is found from its own cell.
-    let refine = |start: f64, lo: f64, hi: f64| {
-        let none = (f64::INFINITY, start, f.c, [0.0; 3], [0.0; 3]);
-        let end = |e: f64, sign: f64, to: f64| bracket_end(g, f, sigma, e, to, sign);
-        // The ends are checked only when a bisection step needs them: Newton from a
-        // good start usually converges inside the nominal bracket, and every iterate
-        // is itself a checked end (g′ < 0 on the left, ≥ 0 on the right).
-        let (mut lo, mut hi) = (lo, hi);
-        let (mut lo_ok, mut hi_ok) = (false, false);
-        let mut s = start.clamp(lo, hi);
-        for _ in 0..40 {
-            let Some((g1, g2)) = gap_d(g, f, sigma, s) else {
-                return none;
-            };
-            if g1 < 0.0 {
-                (lo, lo_ok) = (s, true);
-            } else {
-                (hi, hi_ok) = (s, true);
-            }
-            let newton = if g2 > 0.0 { s - g1 / g2 } else { f64::NAN };
-            let next = if newton > lo && newton < hi {
-                newton
-            } else {
-                if !lo_ok {
-                    let Some(e) = end(lo, -1.0, s) else {
-                        return none;
-                    };
-                    (lo, lo_ok) = (e, true);
-                }
-                if !hi_ok {
-                    let Some(e) = end(hi, 1.0, s) else {
-                        return none;
-                    };
-                    (hi, hi_ok) = (e, true);
-                }
-                0.5 * (lo + hi)
-            };
-            let done = (next - s).abs() < 5e-7 || hi - lo < 1e-6;
-            s = next;
-            if done {
-                break;
-            }
-        }
-        let (gs, p, w, rz) = gap_at(g, f, sigma, s);
-        (gs, s, p, w, rz)
-    };
+    let refine = |start: f64, lo: f64, hi: f64| refine_minimum(g, f, sigma, start, lo, hi);
     // A candidate at a fixed abscissa (a profile end: no refine).
     let refine_at = |s: f64| {
         let (gs, p, w, rz) = gap_at(g, f, sigma, s);
@@ -474,21 +444,8 @@ pub(crate) fn search_on_grid<const N: usize>(
         kept += 1;
     }
     let nc = kept;
-    // Effective depth of each minimum: its depth, faded in by its prominence p over
-    // the lower of the two saddles to its neighbouring minima (the maxima of the gap
-    // between them) as min(1, p/P0). A minimum born inside a penetration region
-    // thus starts from zero force; neighbours that swap depth order, or regions that
-    // merge, hand over continuously (the rule is symmetric). Minima with p ≥ P0 are
-    // independent Hertz patches (multi-Hertzian contact).
-    const P0: f64 = 5e-6;
-    // A shallow minimum (prominence below ~2·P1) closer than D0 to its saddle may
-    // escape both detections above; its weight is zero there and reaches one D1
-    // further, so such a minimum neither appears nor vanishes with force. (Chosen
-    // for the 1 mm scan; with the 2 mm tread step and the true-maximum saddle the
-    // continuity and reference tests still hold with it.)
-    const D0: f64 = 1.2e-3;
-    const D1: f64 = 0.5e-3;
-    const P1: f64 = 2e-5;
+    // Effective depth of each minimum: its depth times its fade-in weight
+    // ([`fade_weight`], from its saddles to the neighbouring minima).
     // Saddle (value, position) between neighbouring minima at s_a < s_b: the highest
     // scan node strictly between them, or, when that nodal value leaves the weight
     // in doubt, the true maximum (below) — continuous in the pose whichever way the
@@ -525,12 +482,7 @@ pub(crate) fn search_on_grid<const N: usize>(
         .flatten()
         {
             let (v, sp) = saddle(sa, sb, gi);
-            let p = v - gi;
-            let dist = (sp - si) * sp_side;
-            let wd = ((dist - D0) / D1)
-                .clamp(0.0, 1.0)
-                .max(((p - P1) / P1).clamp(0.0, 1.0));
-            w = w.min((p / P0).clamp(0.0, 1.0) * wd);
+            w = w.min(fade_weight(v - gi, (sp - si) * sp_side));
         }
         depth[i] = -gi * w;
     }
@@ -540,7 +492,8 @@ pub(crate) fn search_on_grid<const N: usize>(
     for _ in 0..MAX_PATCHES {
         let mut best = None;
         for i in 0..nc {
-            if !used[i] && depth[i] > 0.0 && best.is_none_or(|b: usize| depth[i] > depth[b]) {
+            let eligible = depth[i] > 0.0 || (keep_faded_out && cand[i].0 < 0.0);
+            if !used[i] && eligible && best.is_none_or(|b: usize| depth[i] > depth[b]) {
                 best = Some(i);
             }
         }
@@ -553,56 +506,159 @@ pub(crate) fn search_on_grid<const N: usize>(
         if !used[i] {
             continue;
         }
-        let (_, s, p, w, rz) = cand[i];
-        let rail_slope = rz[1];
-        let cos_g = 1.0 / (1.0 + rail_slope * rail_slope).sqrt();
-        let (r, r1, r2) = (w[0], w[1], w[2]);
-        let kw_x = 1.0 / (r * (1.0 + r1 * r1).sqrt());
-        let q1 = 1.0 + r1 * r1;
-        let kw_y = -r2 / (q1 * q1.sqrt());
-        let kr_y = -rz[2] * cos_g * cos_g * cos_g;
-        let ca = 0.5 * kw_x;
-        let cb = (0.5 * (kw_y + kr_y)).max(1e-3 * ca);
-        let mut patch = GeomPatch {
-            s_wheel: s,
-            l_rail: sigma * p.y,
-            wheel_point: p,
-            rail_point: Vector3::new(p.x, p.y, rz[0]),
-            normal: Vector3::new(0.0, -sigma * rail_slope * cos_g, cos_g),
-            contact_angle: rail_slope.atan(),
-            penetration: depth[i] * cos_g,
-            weight: depth[i] / -cand[i].0,
-            rolling_radius: r,
-            curv_a: ca,
-            curv_b: cb,
-        };
-        if s == s_first || s == s_last {
-            // A rim's edge: its depth below the head top, but no more than its
-            // distance to the nearer wall under the head's sides (the rail as the
-            // rail-side contact sees it, `contact::side`; like the tangent the
-            // vertical gap's δ = −g·cos γ measures to, a supporting line of the
-            // convex rail), where the vertical gap says nothing: a rim beside the rail
-            // is far below the head's flank. Continuous in the pose; on the wall
-            // branch the normal is the wall's. (Interior minima keep their own
-            // depth: near the gauge face a deep flange contact would switch normals.)
-            let l = sigma * p.y;
-            let (dg, df) = (l - g.rail.u0, g.rail.u1() - l);
-            let wall = dg.min(df) * patch.weight;
-            if wall < patch.penetration {
-                let out_l = if dg <= df { -1.0 } else { 1.0 };
-                patch.penetration = wall.max(0.0);
-                patch.normal = Vector3::new(0.0, sigma * out_l, 0.0);
-                patch.contact_angle = -out_l * std::f64::consts::FRAC_PI_2;
-                let l_wall = if dg <= df { g.rail.u0 } else { g.rail.u1() };
-                patch.rail_point = Vector3::new(p.x, sigma * l_wall, p.z);
-                // A flat wall: no rail curvature across.
-                patch.curv_b = (0.5 * kw_y).max(1e-3 * ca);
-            }
-        }
-        out[m] = patch;
+        out[m] = patch_of_minimum(g, sigma, &cand[i], depth[i], s_first, s_last);
         m += 1;
     }
     count
+}
+
+// Fade-in of a minimum: its depth is faded in by its prominence p over
+// the lower of the two saddles to its neighbouring minima (the maxima of the gap
+// between them) as min(1, p/P0). A minimum born inside a penetration region
+// thus starts from zero force; neighbours that swap depth order, or regions that
+// merge, hand over continuously (the rule is symmetric). Minima with p ≥ P0 are
+// independent Hertz patches (multi-Hertzian contact).
+pub(crate) const P0: f64 = 5e-6;
+// A shallow minimum (prominence below ~2·P1) closer than D0 to its saddle may
+// escape both detections above; its weight is zero there and reaches one D1
+// further, so such a minimum neither appears nor vanishes with force. (Chosen
+// for the 1 mm scan; with the 2 mm tread step and the true-maximum saddle the
+// continuity and reference tests still hold with it.)
+pub(crate) const D0: f64 = 1.2e-3;
+pub(crate) const D1: f64 = 0.5e-3;
+pub(crate) const P1: f64 = 2e-5;
+
+/// The fade-in weight from one neighbour: prominence `p` (m) over the saddle to
+/// it and the saddle's distance `dist` (m, along s, positive away from the
+/// minimum); a minimum's weight is the smaller over its two neighbours.
+#[inline]
+pub(crate) fn fade_weight(p: f64, dist: f64) -> f64 {
+    let wd = ((dist - D0) / D1)
+        .clamp(0.0, 1.0)
+        .max(((p - P1) / P1).clamp(0.0, 1.0));
+    (p / P0).clamp(0.0, 1.0) * wd
+}
+
+/// A refined minimum of the gap along the locus: (gap, s, locus point, wheel
+/// table values [r, r′, r″], rail table values [z, z′, z″]); gap +∞ when the
+/// refine failed.
+pub(crate) type Minimum = (f64, f64, Vector3<f64>, [f64; 3], [f64; 3]);
+
+/// Safeguarded Newton on g′(s) = 0 inside a bracket [lo, hi] with g′(lo) < 0 <
+/// g′(hi), from `start`: Newton steps while they stay inside, bisection otherwise.
+/// Only true interior minima count: without a sign change the minimum lies
+/// elsewhere (the caller finds it from its own cell). Stops at steps below 0.5 µm.
+pub(crate) fn refine_minimum(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    start: f64,
+    lo: f64,
+    hi: f64,
+) -> Minimum {
+    let none = (f64::INFINITY, start, f.c, [0.0; 3], [0.0; 3]);
+    let end = |e: f64, sign: f64, to: f64| bracket_end(g, f, sigma, e, to, sign);
+    // The ends are checked only when a bisection step needs them: Newton from a
+    // good start usually converges inside the nominal bracket, and every iterate
+    // is itself a checked end (g′ < 0 on the left, ≥ 0 on the right).
+    let (mut lo, mut hi) = (lo, hi);
+    let (mut lo_ok, mut hi_ok) = (false, false);
+    let mut s = start.clamp(lo, hi);
+    for _ in 0..40 {
+        let Some((g1, g2)) = gap_d(g, f, sigma, s) else {
+            return none;
+        };
+        if g1 < 0.0 {
+            (lo, lo_ok) = (s, true);
+        } else {
+            (hi, hi_ok) = (s, true);
+        }
+        let newton = if g2 > 0.0 { s - g1 / g2 } else { f64::NAN };
+        let next = if newton > lo && newton < hi {
+            newton
+        } else {
+            if !lo_ok {
+                let Some(e) = end(lo, -1.0, s) else {
+                    return none;
+                };
+                (lo, lo_ok) = (e, true);
+            }
+            if !hi_ok {
+                let Some(e) = end(hi, 1.0, s) else {
+                    return none;
+                };
+                (hi, hi_ok) = (e, true);
+            }
+            0.5 * (lo + hi)
+        };
+        let done = (next - s).abs() < 5e-7 || hi - lo < 1e-6;
+        s = next;
+        if done {
+            break;
+        }
+    }
+    let (gs, p, w, rz) = gap_at(g, f, sigma, s);
+    (gs, s, p, w, rz)
+}
+
+/// The patch of a penetrating minimum `m` whose faded-in depth is `depth` (m, > 0):
+/// contact point, normal, angle, curvatures. A minimum at a profile end
+/// (`s_first`/`s_last`, the rims) takes the wall branch (see below).
+pub(crate) fn patch_of_minimum(
+    g: &TrackGeometry,
+    sigma: f64,
+    m: &Minimum,
+    depth: f64,
+    s_first: f64,
+    s_last: f64,
+) -> GeomPatch {
+    let (gap, s, p, w, rz) = *m;
+    let rail_slope = rz[1];
+    let cos_g = 1.0 / (1.0 + rail_slope * rail_slope).sqrt();
+    let (r, r1, r2) = (w[0], w[1], w[2]);
+    let kw_x = 1.0 / (r * (1.0 + r1 * r1).sqrt());
+    let q1 = 1.0 + r1 * r1;
+    let kw_y = -r2 / (q1 * q1.sqrt());
+    let kr_y = -rz[2] * cos_g * cos_g * cos_g;
+    let ca = 0.5 * kw_x;
+    let cb = (0.5 * (kw_y + kr_y)).max(1e-3 * ca);
+    let mut patch = GeomPatch {
+        s_wheel: s,
+        l_rail: sigma * p.y,
+        wheel_point: p,
+        rail_point: Vector3::new(p.x, p.y, rz[0]),
+        normal: Vector3::new(0.0, -sigma * rail_slope * cos_g, cos_g),
+        contact_angle: rail_slope.atan(),
+        penetration: depth * cos_g,
+        weight: depth / -gap,
+        rolling_radius: r,
+        curv_a: ca,
+        curv_b: cb,
+    };
+    if s == s_first || s == s_last {
+        // A rim's edge: its depth below the head top, but no more than its
+        // distance to the nearer wall under the head's sides (the rail as the
+        // rail-side contact sees it, `contact::side`; like the tangent the
+        // vertical gap's δ = −g·cos γ measures to, a supporting line of the
+        // convex rail), where the vertical gap says nothing: a rim beside the rail
+        // is far below the head's flank. Continuous in the pose; on the wall
+        // branch the normal is the wall's. (Interior minima keep their own
+        // depth: near the gauge face a deep flange contact would switch normals.)
+        let l = sigma * p.y;
+        let (dg, df) = (l - g.rail.u0, g.rail.u1() - l);
+        let wall = dg.min(df) * patch.weight;
+        if wall < patch.penetration {
+            let out_l = if dg <= df { -1.0 } else { 1.0 };
+            patch.penetration = wall.max(0.0);
+            patch.normal = Vector3::new(0.0, sigma * out_l, 0.0);
+            patch.contact_angle = -out_l * std::f64::consts::FRAC_PI_2;
+            let l_wall = if dg <= df { g.rail.u0 } else { g.rail.u1() };
+            patch.rail_point = Vector3::new(p.x, sigma * l_wall, p.z);
+            // A flat wall: no rail curvature across.
+            patch.curv_b = (0.5 * kw_y).max(1e-3 * ca);
+        }
+    }
+    patch
 }
 
 /// A bracket end for a Newton refine on g′ = 0: `e`, pulled back toward `to` by
@@ -639,7 +695,7 @@ fn bracket_end(
 /// probed 1 µm inside, at the ends), each pulled back toward the node until g′ has
 /// the sign of a maximum's side, then runs safeguarded Newton on g′ = 0. `None`
 /// when no node value is finite.
-fn gap_max_between<const N: usize>(
+pub(crate) fn gap_max_between<const N: usize>(
     g: &TrackGeometry,
     f: &PoseFrame,
     sigma: f64,

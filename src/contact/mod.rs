@@ -49,11 +49,14 @@ pub mod profile;
 pub mod quasistatic;
 pub mod sampled;
 pub mod side;
+pub mod table;
 pub mod track;
 pub mod wheelset;
 
 pub use creep::CreepLawKind;
 pub use geometry::{GeomPatch, MAX_PATCHES};
 pub use profile::{Profile, ProfileKind};
-pub use track::{ContactLawSpec, Side, TrackGeometry, TrackSpec, WheelRailSpec, WheelSpec};
+pub use track::{
+    ContactGeometryKind, ContactLawSpec, Side, TrackGeometry, TrackSpec, WheelRailSpec, WheelSpec,
+};
 pub use wheelset::{Patch, WheelContact, WheelRailModel, WheelsetContact, WheelsetKinematics};

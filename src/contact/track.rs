@@ -111,6 +111,10 @@ pub struct ContactLawSpec {
     /// Tangential law: `shen_hedrick_elkins` (default), `polach`, `coulomb`,
     /// `fastsim` (Kalker's simplified theory).
     pub creep_law: CreepLawKind,
+    /// Contact geometry: `table` (default; the tabulated geometry of
+    /// `contact::table` where it covers the pose, the search elsewhere) or `search`
+    /// (the search everywhere).
+    pub geometry: ContactGeometryKind,
     /// Shear modulus of wheel and rail steel, GPa.
     pub shear_modulus_gpa: f64,
     /// Poisson ratio of steel (Hertz modulus; Kalker coefficients stay at ν = 0.25).
@@ -133,6 +137,7 @@ impl Default for ContactLawSpec {
         ContactLawSpec {
             friction: 0.3,
             creep_law: CreepLawKind::ShenHedrickElkins,
+            geometry: ContactGeometryKind::Table,
             shear_modulus_gpa: 82.0,
             poisson_ratio: 0.28,
             contact_damping_s_per_m: 0.0,
@@ -141,6 +146,17 @@ impl Default for ContactLawSpec {
             max_penetration_mm: 10.0,
         }
     }
+}
+
+/// How the contact geometry of a wheel on its rail is found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ContactGeometryKind {
+    /// Tabulated where the table covers the pose, the search elsewhere.
+    #[default]
+    Table,
+    /// The search on the 3-D wheel surface for every pose.
+    Search,
 }
 
 /// Everything the wheel–rail contact needs; embedded as `[wheel_rail]` (with

@@ -8,11 +8,13 @@ use super::ground::{ground_contact, GroundContact, GroundParams};
 use super::hertz::{Hertz, HertzSolution};
 use super::profile::{Profile, ProfileKind};
 use super::side::{may_touch, side_contact, RailSection, Rims, SideContact, SideParams};
-use super::track::{resolve_profile, Side, TrackGeometry, WheelRailSpec};
+use super::table::GeometryTable;
+use super::track::{resolve_profile, ContactGeometryKind, Side, TrackGeometry, WheelRailSpec};
 use crate::error::Result;
 use crate::spec::validate::Ctx;
 use nalgebra::{UnitQuaternion, Vector3};
 use std::path::Path;
+use std::sync::Arc;
 
 /// State of one wheelset as the contact needs it (track frame, SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -137,6 +139,9 @@ pub struct WheelRailModel {
     pub side: SideParams,
     /// The wheel's rims (profile ends) as the rail-side contact samples them.
     pub rims: Rims,
+    /// Tabulated contact geometry (shared between models of the same wheel/rail
+    /// pair); `None` when the spec asks for the search everywhere.
+    pub table: Option<Arc<GeometryTable>>,
 }
 
 impl WheelRailModel {
@@ -198,7 +203,6 @@ impl WheelRailModel {
             t.ground_friction_reg_speed_m_per_s,
         )?;
         Ok(WheelRailModel {
-            geometry,
             hertz: Hertz::new(g, nu),
             creep: CreepParams {
                 law: c.creep_law,
@@ -236,6 +240,11 @@ impl WheelRailModel {
                 reg_speed,
             },
             rims,
+            table: match c.geometry {
+                ContactGeometryKind::Table => Some(GeometryTable::shared(&geometry)),
+                ContactGeometryKind::Search => None,
+            },
+            geometry,
         })
     }
 
@@ -297,7 +306,7 @@ impl WheelRailModel {
         let mut geo = [GeomPatch::default(); MAX_PATCHES];
         // No depth cut: deep regions continue the Hertz law (`patch_forces`), so the
         // stored energy never appears or vanishes with a region's depth.
-        let n = search_wheel(&self.geometry, side, f, f64::INFINITY, &mut geo);
+        let n = self.contact_geometry(side, f, f64::INFINITY, &mut geo);
         out.n_patches = n;
         out.force = Vector3::zeros();
         out.moment = Vector3::zeros();
@@ -343,6 +352,25 @@ impl WheelRailModel {
             out.dissipation += out.side.dissipation;
             out.energy += out.side.energy;
         }
+    }
+
+    /// The geometric patches of the wheel on `side`: from the table where it covers
+    /// the pose, else from the search (same output either way; see
+    /// [`super::table`]). Allocation-free.
+    #[inline]
+    pub fn contact_geometry(
+        &self,
+        side: Side,
+        f: &PoseFrame,
+        max_pen: f64,
+        out: &mut [GeomPatch; MAX_PATCHES],
+    ) -> usize {
+        if let Some(t) = &self.table {
+            if let Some(n) = t.patches(&self.geometry, side, f, max_pen, out) {
+                return n;
+            }
+        }
+        search_wheel(&self.geometry, side, f, max_pen, out)
     }
 
     /// Hertz normal force and creep forces of one geometric patch.

@@ -16,7 +16,7 @@ fn search_reference(
     f: &PoseFrame,
     out: &mut [GeomPatch; MAX_PATCHES],
 ) -> usize {
-    search_on_grid::<4096>(g, fine, side, f, 0.01, out)
+    search_on_grid::<4096>(g, fine, side, f, 0.01, false, out)
 }
 
 #[derive(Clone, Copy, Debug)]
