@@ -3,7 +3,8 @@
 use derail::contact::geometry::{
     min_gap, reference_search, search_wheel, GeomPatch, PoseFrame, MAX_PATCHES,
 };
-use derail::contact::{Side, WheelRailModel};
+use derail::contact::quasistatic::{solve, QuasiStaticInput};
+use derail::contact::{Side, WheelRailModel, WheelsetContact, WheelsetKinematics};
 use derail::util::rng::Rng;
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -194,4 +195,101 @@ fn table_is_shared_between_models() {
         t.build_seconds
     );
     assert!(full + faded > 0.8);
+}
+
+/// Bisects every step of `param` over which a wheel's resultant (from
+/// `model.evaluate`) changes by more than 200 N down to 1 nm (or 1 nrad), where
+/// the change must stay below 200 N + 10⁻⁴ of the resultant; returns the kinds of
+/// geometry seen on the right wheel (table full cell, mixed cell, search).
+fn assert_continuous(
+    model: &WheelRailModel,
+    pose: impl Fn(f64) -> WheelsetKinematics,
+    range: (f64, f64),
+    steps: usize,
+) -> [usize; 3] {
+    let g = &model.geometry;
+    let table = model.table.as_ref().unwrap();
+    let mut out = WheelsetContact::default();
+    let mut at = |p: f64| {
+        model.evaluate(&pose(p), &mut out);
+        [out.wheels[0].force, out.wheels[1].force]
+    };
+    let mut kinds = [0usize; 3];
+    let h = (range.1 - range.0) / steps as f64;
+    let mut prev = at(range.0);
+    for i in 1..=steps {
+        let p1 = range.0 + h * i as f64;
+        let k = pose(p1);
+        let f = PoseFrame::new(k.position, &k.orientation.to_rotation_matrix().into_inner());
+        kinds[match table.cell_kind(g, Side::Right, &f) {
+            Some("full") => 0,
+            Some(_) => 1,
+            None => 2,
+        }] += 1;
+        let cur = at(p1);
+        for w in 0..2 {
+            if (cur[w] - prev[w]).amax() <= 200.0 {
+                continue;
+            }
+            let (mut a, mut b) = (p1 - h, p1);
+            let (mut fa, mut fb) = (prev[w], cur[w]);
+            while b - a > 1e-9 {
+                let m = 0.5 * (a + b);
+                let fm = at(m)[w];
+                if (fm - fa).amax() > (fb - fm).amax() {
+                    (b, fb) = (m, fm);
+                } else {
+                    (a, fa) = (m, fm);
+                }
+            }
+            let (d, allowed) = ((fb - fa).amax(), 200.0 + 1e-4 * fa.norm());
+            assert!(
+                d < allowed,
+                "jump of {d:.0} N (allowed {allowed:.0}) at {a:.9}, wheel {w}"
+            );
+        }
+        prev = cur;
+    }
+    kinds
+}
+
+/// Contract: the wheelset's contact forces are continuous across the table's
+/// hand-over to the search, as `tests/contact.rs` checks them across the
+/// search's own patch changes (every step over which a wheel's resultant changes
+/// by more than 200 N bisected to 1 nm; the jump must stay below 200 N + 10⁻⁴ of
+/// the resultant): the wheelset of the 80 kN equilibrium at 6 mm shift (fixed
+/// height) moved laterally from 8 to 14 mm, across the table's lateral edge at
+/// 12 mm, and yawed from 10 to 30 mrad at 7 mm shift, across its yaw edge at 20
+/// mrad. Each sweep sees both the table and the search.
+#[test]
+fn forces_are_continuous_across_the_hand_over() {
+    let model = WheelRailModel::standard();
+    let e = solve(
+        &model,
+        &QuasiStaticInput {
+            lateral: 6e-3,
+            yaw: 0.0,
+            load: 80e3,
+            speed: 0.0,
+            spin: 0.0,
+        },
+    )
+    .unwrap();
+    let lateral = |y: f64| {
+        let mut k = e.kinematics;
+        k.position = Vector3::new(0.0, -y, e.z);
+        k
+    };
+    let kinds = assert_continuous(&model, lateral, (8e-3, 14e-3), 3000);
+    eprintln!("lateral sweep: full, mixed, search = {kinds:?}");
+    assert!(kinds[0] + kinds[1] > 0 && kinds[2] > 0, "{kinds:?}");
+    let yawed = |yaw: f64| {
+        let mut k = e.kinematics;
+        k.position = Vector3::new(0.0, -7e-3, e.z);
+        k.orientation = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw);
+        k
+    };
+    let kinds = assert_continuous(&model, yawed, (10e-3, 30e-3), 4000);
+    eprintln!("yaw sweep: full, mixed, search = {kinds:?}");
+    assert!(kinds[0] + kinds[1] > 0 && kinds[2] > 0, "{kinds:?}");
 }

@@ -548,6 +548,7 @@ pub(crate) type Minimum = (f64, f64, Vector3<f64>, [f64; 3], [f64; 3]);
 /// g′(hi), from `start`: Newton steps while they stay inside, bisection otherwise.
 /// Only true interior minima count: without a sign change the minimum lies
 /// elsewhere (the caller finds it from its own cell). Stops at steps below 0.5 µm.
+#[inline]
 pub(crate) fn refine_minimum(
     g: &TrackGeometry,
     f: &PoseFrame,
@@ -556,7 +557,36 @@ pub(crate) fn refine_minimum(
     lo: f64,
     hi: f64,
 ) -> Minimum {
-    let none = (f64::INFINITY, start, f.c, [0.0; 3], [0.0; 3]);
+    refine(g, f, sigma, start, lo, hi).0
+}
+
+/// [`refine_minimum`], or `None` when its iterations ran out before the step
+/// tolerance was met (the contact table then leaves the pose to the search; a
+/// failed refine, gap +∞, is returned as such).
+#[inline]
+pub(crate) fn refine_minimum_converged(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    start: f64,
+    lo: f64,
+    hi: f64,
+) -> Option<Minimum> {
+    let (m, converged) = refine(g, f, sigma, start, lo, hi);
+    converged.then_some(m)
+}
+
+/// The refine, and whether it met its step tolerance.
+#[inline]
+fn refine(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    start: f64,
+    lo: f64,
+    hi: f64,
+) -> (Minimum, bool) {
+    let none = ((f64::INFINITY, start, f.c, [0.0; 3], [0.0; 3]), true);
     let end = |e: f64, sign: f64, to: f64| bracket_end(g, f, sigma, e, to, sign);
     // The ends are checked only when a bisection step needs them: Newton from a
     // good start usually converges inside the nominal bracket, and every iterate
@@ -564,6 +594,7 @@ pub(crate) fn refine_minimum(
     let (mut lo, mut hi) = (lo, hi);
     let (mut lo_ok, mut hi_ok) = (false, false);
     let mut s = start.clamp(lo, hi);
+    let mut converged = false;
     for _ in 0..40 {
         let Some((g1, g2)) = gap_d(g, f, sigma, s) else {
             return none;
@@ -594,11 +625,12 @@ pub(crate) fn refine_minimum(
         let done = (next - s).abs() < 5e-7 || hi - lo < 1e-6;
         s = next;
         if done {
+            converged = true;
             break;
         }
     }
     let (gs, p, w, rz) = gap_at(g, f, sigma, s);
-    (gs, s, p, w, rz)
+    ((gs, s, p, w, rz), converged)
 }
 
 /// The patch of a penetrating minimum `m` whose faded-in depth is `depth` (m, > 0):

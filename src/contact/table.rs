@@ -32,7 +32,8 @@
 //!
 //! At run time every minimum within [`OPEN_SKIP`] of contact is refined from its
 //! blended place by the search's own safeguarded Newton iteration
-//! (`geometry::refine_minimum`) to the search's tolerance; a penetrating one becomes a
+//! (`geometry::refine_minimum`) to the search's tolerance (a refine that does not
+//! converge within its iterations leaves the pose to the search); a penetrating one becomes a
 //! patch exactly as in the search (`geometry::patch_of_minimum`), in a mixed cell with
 //! the fade-in weight the search gives it (from the true saddles between the refined
 //! minima). So the table returns the search's patches to the refine's tolerance
@@ -48,8 +49,8 @@
 //! (tests/contact_table.rs).
 
 use super::geometry::{
-    fade_weight, gap_max_between, patch_of_minimum, refine_minimum, search_on_grid, GeomPatch,
-    Minimum, PoseFrame, MAX_NODES, MAX_PATCHES,
+    fade_weight, gap_max_between, patch_of_minimum, refine_minimum_converged, search_on_grid,
+    GeomPatch, Minimum, PoseFrame, MAX_NODES, MAX_PATCHES,
 };
 use super::track::{Side, TrackGeometry};
 use nalgebra::{Matrix3, Vector3};
@@ -246,6 +247,24 @@ impl GeometryTable {
             .clone()
     }
 
+    /// How the table treats the wheel on `side` at pose `f`: `Some("full")` or
+    /// `Some("mixed")` for the two kinds of cell it answers in, `None` where the
+    /// search runs (for reports and tests).
+    pub fn cell_kind(&self, g: &TrackGeometry, side: Side, f: &PoseFrame) -> Option<&'static str> {
+        let (yv, tv, xv, z) = coordinates(g, side.sign(), f);
+        let (iy, _) = self.y.locate(yv)?;
+        let (it, _) = self.t.locate(tv)?;
+        let (ix, _) = self.x.locate(xv)?;
+        if z < self.z_min {
+            return None;
+        }
+        match self.cells[(ix * self.t.n + it) * self.y.n + iy] {
+            Cell::Full => Some("full"),
+            Cell::Mixed => Some("mixed"),
+            Cell::Search => None,
+        }
+    }
+
     /// Number of grid nodes.
     pub fn node_count(&self) -> usize {
         self.nodes.len()
@@ -321,7 +340,8 @@ impl GeometryTable {
                 continue;
             }
             let half = 0.5 * MAX_CELL_SPREAD;
-            let min = refine_minimum(g, f, sigma, s, lo - half, hi + half);
+            // A refine that did not converge leaves the pose to the search.
+            let min = refine_minimum_converged(g, f, sigma, s, lo - half, hi + half)?;
             let gap = min.0;
             if !(gap < 0.0) || -gap > max_pen {
                 continue;
@@ -394,7 +414,10 @@ impl GeometryTable {
             } else {
                 0.5 * (lo + hi)
             };
-            let min = refine_minimum(g, f, sigma, start, lo - MIXED_REACH, hi + MIXED_REACH);
+            // A refine that did not converge (a minimum far from its corners'
+            // places, in a flat basin) leaves the pose to the search.
+            let min =
+                refine_minimum_converged(g, f, sigma, start, lo - MIXED_REACH, hi + MIXED_REACH)?;
             if min.0.is_finite() {
                 mins[nm] = min;
                 nm += 1;
