@@ -1,5 +1,6 @@
 //! Output layer shared by every model: MCAP run logs (writer, reader, recovery),
-//! Foxglove message types with their JSON schemas, and an SVG chart writer.
+//! Foxglove message types with their JSON schemas, an SVG chart writer, and
+//! PNG images of the charts.
 //!
 //! - [`mcap`]: [`McapLog`], the crash-tolerant MCAP writer (zstd chunks, `.partial`
 //!   until [`McapLog::finish`], periodic chunk flushes, decimation, metadata).
@@ -12,6 +13,7 @@
 //! - [`csv`]: export topics to CSV (one column per JSON leaf).
 //! - [`svg`]: a dependency-free SVG chart writer (axes, polylines, markers,
 //!   cells, legend) for result plots.
+//! - [`png`]: an SVG chart rendered to PNG (resvg), its text in the built-in font.
 //!
 //! Topic conventions (see README "MCAP output"): `/tf` (FrameTransforms of every
 //! body, parent frame `track`), `/scene` (SceneUpdate boxes), `/log` (Log events),
@@ -55,6 +57,7 @@
 pub mod csv;
 pub mod foxglove;
 pub mod mcap;
+pub mod png;
 pub mod reader;
 pub mod recover;
 pub mod svg;
