@@ -848,30 +848,108 @@ fn recover_resynchronises_past_a_corrupt_chunk_and_reports_trailing_bytes() {
         .contains("after the end magic"));
 }
 
-/// Contract: boundary.png is a PNG of 800 × 560 px whose chunk CRCs check, and
-/// boundary.svg carries the legend entries for outcomes, line and markers.
+/// Pixel regions of a boundary plot, from its SVG: the image size, the plot
+/// area (the clip rectangle) and the legend box, as (x0, y0, x1, y1) px.
+struct Layout {
+    size: (u32, u32),
+    plot: (u32, u32, u32, u32),
+    legend: (u32, u32, u32, u32),
+}
+
+fn layout(svg: &str) -> Layout {
+    let attr = |tag: &str, name: &str| -> u32 {
+        // The attributes of the last element named in `tag`.
+        let at = svg.find(tag).unwrap_or_else(|| panic!("no {tag}")) + tag.rfind('<').unwrap();
+        let rest = &svg[at..];
+        let rest = &rest[..rest.find('>').unwrap()];
+        let key = format!(" {name}=\"");
+        let v = &rest[rest.find(&key).unwrap() + key.len()..];
+        v[..v.find('"').unwrap()].parse::<f64>().unwrap().round() as u32
+    };
+    let rect = |tag: &str| {
+        let (x, y) = (attr(tag, "x"), attr(tag, "y"));
+        (x, y, x + attr(tag, "width"), y + attr(tag, "height"))
+    };
+    Layout {
+        size: (attr("<svg", "width"), attr("<svg", "height")),
+        plot: rect(r#"<clipPath id="plot"><rect"#),
+        legend: rect("<g><rect"),
+    }
+}
+
+/// Pixels of `p` inside `(x0, y0, x1, y1)` for which `keep` holds.
+fn count(
+    p: &resvg::tiny_skia::Pixmap,
+    (x0, y0, x1, y1): (u32, u32, u32, u32),
+    keep: impl Fn([u8; 3]) -> bool,
+) -> usize {
+    (y0..y1)
+        .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+        .filter(|&(x, y)| {
+            let c = p.pixel(x, y).unwrap();
+            keep([c.red(), c.green(), c.blue()])
+        })
+        .count()
+}
+
+fn near(rgb: u32) -> impl Fn([u8; 3]) -> bool {
+    let want = rgb.to_be_bytes();
+    move |c: [u8; 3]| (0..3).all(|i| c[i].abs_diff(want[i + 1]) <= 6)
+}
+
+fn dark(c: [u8; 3]) -> bool {
+    c.iter().all(|&v| v < 110)
+}
+
+/// Contract: boundary.png is boundary.svg rendered: a PNG that decodes, at the
+/// SVG's own size (800 × 500 px), white where nothing is drawn (the corners);
+/// text is drawn, not missing: the title band above the plot area and the
+/// legend hold dark text pixels, and so do the margins left of and under the
+/// plot area (axis titles, tick labels); the legend's column of marks holds a
+/// mark in each colour of the plot: the three outcome cells (safe, jumping, climbing), the line and
+/// mode markers' blue, the non-monotone diamonds' violet and the crosses'
+/// grey. An all-derailing sweep's censored marks (open triangles, white
+/// inside) show as white pixels inside the plot area, which the non-monotone
+/// sweep (nothing censored, cells cover the area) has none of. boundary.svg
+/// carries the legend entries for outcomes, line and markers.
 #[test]
 fn plots_are_well_formed() {
+    use resvg::tiny_skia::Pixmap;
+    let white = |c: [u8; 3]| c == [255; 3];
     let dir = tmp("plots");
     let r = sweep(SyntheticKind::NonMonotone, 2, &dir);
     store::write_results(&dir, &r).unwrap();
+    let svg = std::fs::read_to_string(dir.join("boundary.svg")).unwrap();
     let png = std::fs::read(dir.join("boundary.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
-    assert_eq!(&png[12..16], b"IHDR");
-    assert_eq!(u32::from_be_bytes(png[16..20].try_into().unwrap()), 800);
-    assert_eq!(u32::from_be_bytes(png[20..24].try_into().unwrap()), 560);
-    let mut at = 8;
-    let mut kinds = Vec::new();
-    while at < png.len() {
-        let len = u32::from_be_bytes(png[at..at + 4].try_into().unwrap()) as usize;
-        let body = &png[at + 4..at + 8 + len];
-        let crc = u32::from_be_bytes(png[at + 8 + len..at + 12 + len].try_into().unwrap());
-        assert_eq!(derail::sweep::png::crc32(body), crc);
-        kinds.push(String::from_utf8_lossy(&body[..4]).into_owned());
-        at += 12 + len;
+    let p = Pixmap::decode_png(&png).unwrap();
+    let l = layout(&svg);
+    assert_eq!(l.size, (800, 500));
+    assert_eq!((p.width(), p.height()), l.size);
+    let (w, h) = l.size;
+    for (x, y) in [(0, 0), (w - 1, 0), (0, h - 1), (w - 1, h - 1)] {
+        let c = p.pixel(x, y).unwrap();
+        assert_eq!([c.red(), c.green(), c.blue(), c.alpha()], [255; 4]);
     }
-    assert_eq!(kinds, ["IHDR", "PLTE", "IDAT", "IEND"]);
-    let svg = std::fs::read_to_string(dir.join("boundary.svg")).unwrap();
+    let title_band = (0, 0, w, l.plot.1);
+    assert!(count(&p, title_band, dark) > 150, "no title");
+    assert!(count(&p, l.legend, dark) > 1000, "no legend text");
+    assert!(count(&p, (0, 0, l.plot.0, h), dark) > 150, "no y-axis text");
+    assert!(count(&p, (0, l.plot.3, w, h), dark) > 200, "no x-axis text");
+    // The legend's marks stand in a column left of its text (34 px wide).
+    let marks = (l.legend.0, l.legend.1, l.legend.0 + 34, l.legend.3);
+    for (name, rgb, least) in [
+        ("safe", 0xcfe8cf, 100),
+        ("jumping", 0xf4b183, 100),
+        ("climbing", 0xe06666, 100),
+        ("line and markers", 0x1f4e9c, 100),
+        ("non-monotone", 0x8e44ad, 20),
+        ("no derailment", 0x555555, 5),
+    ] {
+        let n = count(&p, marks, near(rgb));
+        assert!(n >= least, "legend mark of {name}: {n} px of #{rgb:06x}");
+    }
+    assert_eq!(count(&p, l.plot, white), 0);
     for name in [
         "safe",
         "derailed: jumping",
@@ -881,6 +959,14 @@ fn plots_are_well_formed() {
     ] {
         assert!(svg.contains(name), "{name}");
     }
+
+    let all = tmp("plots-always");
+    let r = sweep(SyntheticKind::Always, 2, &all);
+    store::write_results(&all, &r).unwrap();
+    let p = Pixmap::decode_png(&std::fs::read(all.join("boundary.png")).unwrap()).unwrap();
+    let l = layout(&std::fs::read_to_string(all.join("boundary.svg")).unwrap());
+    let censored = count(&p, l.plot, white);
+    assert!(censored >= 10 * 3, "censored marks: {censored} white px");
 }
 
 /// Contract: the collision run's own MCAP log (default scenario, 40°, 67.5 km/h,

@@ -5,7 +5,7 @@
 //! - [`grid`]: `FROM:TO:STEP` ranges and the shard split (by angle).
 //! - [`outcome`]: [`CellOutcome`], what one run yields, and its CSV codec.
 //! - [`boundary`]: the per-angle boundary search.
-//! - [`store`]: manifest, journal, final files; [`plot`]/[`png`]: boundary.svg/png.
+//! - [`store`]: manifest, journal, final files; [`plot`]: boundary.svg/png.
 //! - [`synthetic`]: closed-form outcome functions (testing aid).
 //!
 //! The physics enters through [`CellRunner`]; [`collision::CollisionRunner`] is
@@ -20,7 +20,6 @@ pub mod collision;
 pub mod grid;
 pub mod outcome;
 pub mod plot;
-pub mod png;
 pub mod store;
 pub mod synthetic;
 

@@ -6,15 +6,14 @@
 //! speed is censored (the lowest speed already derails: "at or below"), crosses
 //! at the top speed of angles that never derail, and diamonds on safe cells
 //! above a critical speed (non-monotone).
-//! x: collision angle θ0 (degrees), y: speed (km/h). The PNG carries the same
-//! picture with numeric tick labels only (no text font); the SVG is labelled.
+//! x: collision angle θ0 (degrees), y: speed (km/h). The PNG is the SVG
+//! rendered ([`crate::output::png`]): the same picture, as fully labelled.
 
 use super::boundary::Censoring;
-use super::png::Canvas;
 use super::store::{write_atomic, SweepResult};
 use crate::criteria::Mode;
 use crate::error::Result;
-use crate::output::svg::{nice_ticks, Chart, Marker};
+use crate::output::svg::{Chart, Marker};
 use std::path::Path;
 
 const SAFE: &str = "#cfe8cf";
@@ -24,7 +23,7 @@ const LINE: &str = "#1f4e9c";
 const NONE: &str = "#555555";
 const ODD: &str = "#8e44ad";
 
-/// What both plots draw, in data units.
+/// What the plot draws, in data units.
 struct Scene {
     cell_w: f64,
     cell_h: f64,
@@ -160,150 +159,9 @@ pub fn svg(r: &SweepResult) -> String {
     c.to_svg()
 }
 
-/// The PNG picture: the same content, with title, axis titles and legend in
-/// the rasteriser's bitmap font.
-pub fn png(r: &SweepResult) -> Canvas {
-    let s = scene(r);
-    let palette = vec![
-        [255, 255, 255],
-        [0, 0, 0],
-        [0xcf, 0xe8, 0xcf],
-        [0xf4, 0xb1, 0x83],
-        [0xe0, 0x66, 0x66],
-        [0x1f, 0x4e, 0x9c],
-        [0x55, 0x55, 0x55],
-        [0x8e, 0x44, 0xad],
-        [0xdd, 0xdd, 0xdd],
-    ];
-    let (w, h) = (800usize, 560usize);
-    // Room for the title (top), the axis titles (left, bottom) and the legend
-    // (right, beside the data).
-    let (l, rt, t, b) = (70.0, 250.0, 56.0, 66.0);
-    let mut cv = Canvas::new(w, h, palette);
-    let px = |x: f64| l + (x - s.x.0) / (s.x.1 - s.x.0) * (w as f64 - l - rt);
-    let py = |y: f64| h as f64 - b - (y - s.y.0) / (s.y.1 - s.y.0) * (h as f64 - t - b);
-    for (pts, c) in [(&s.safe, 2u8), (&s.jumping, 3), (&s.climbing, 4)] {
-        for &(x, y) in pts.iter() {
-            let (hw, hh) = (s.cell_w / 2.0, s.cell_h / 2.0);
-            cv.rect(
-                px(x - hw) + 0.5,
-                py(y + hh) + 0.5,
-                px(x + hw) - 0.5,
-                py(y - hh) - 0.5,
-                c,
-            );
-        }
-    }
-    // Frame and ticks.
-    let (x0, x1, y0, y1) = (px(s.x.0), px(s.x.1), py(s.y.0), py(s.y.1));
-    for (a, bb) in [
-        ((x0, y0), (x1, y0)),
-        ((x0, y1), (x1, y1)),
-        ((x0, y0), (x0, y1)),
-        ((x1, y0), (x1, y1)),
-    ] {
-        cv.line(a, bb, 1.0, 1);
-    }
-    for v in nice_ticks(s.x.0, s.x.1, 8) {
-        let x = px(v);
-        cv.line((x, y0), (x, y0 + 5.0), 1.0, 1);
-        let label = format!("{v}");
-        let wd = label.len() as f64 * 8.0;
-        cv.text(x - wd / 2.0, y0 + 10.0, &label, 2.0, 1);
-    }
-    for v in nice_ticks(s.y.0, s.y.1, 12) {
-        let y = py(v);
-        cv.line((x0 - 5.0, y), (x0, y), 1.0, 1);
-        let label = format!("{v}");
-        let wd = label.len() as f64 * 8.0;
-        cv.text(x0 - 8.0 - wd, y - 5.0, &label, 2.0, 1);
-    }
-    for pair in s
-        .line
-        .windows(2)
-        .filter(|p| p[0].1.is_finite() && p[1].1.is_finite())
-    {
-        cv.line(
-            (px(pair[0].0), py(pair[0].1)),
-            (px(pair[1].0), py(pair[1].1)),
-            2.5,
-            5,
-        );
-    }
-    for &(x, y) in &s.mode_jumping {
-        cv.triangle(px(x), py(y), 6.0, 5);
-    }
-    for &(x, y) in &s.mode_climbing {
-        cv.rect(px(x) - 5.0, py(y) - 5.0, px(x) + 5.0, py(y) + 5.0, 5);
-    }
-    for &(x, y) in &s.never {
-        let (cx, cy) = (px(x), py(y));
-        cv.line((cx - 5.0, cy - 5.0), (cx + 5.0, cy + 5.0), 2.0, 6);
-        cv.line((cx - 5.0, cy + 5.0), (cx + 5.0, cy - 5.0), 2.0, 6);
-    }
-    for &(x, y) in &s.odd {
-        cv.diamond(px(x), py(y), 5.0, 7);
-    }
-    for &(x, y) in &s.at_or_below {
-        // An open downward triangle: outline in the line colour, white inside.
-        cv.down_triangle(px(x), py(y), 7.0, 5);
-        cv.down_triangle(px(x), py(y) - 1.5, 3.5, 0);
-    }
-    // Title, axis titles with units, legend: as the SVG, in the bitmap font.
-    let title = "Derailment boundary";
-    cv.text(
-        (w as f64 - title.len() as f64 * 12.0) / 2.0,
-        14.0,
-        title,
-        3.0,
-        1,
-    );
-    let xl = "collision angle theta0, deg";
-    cv.text(
-        (x0 + x1 - xl.len() as f64 * 8.0) / 2.0,
-        y0 + 36.0,
-        xl,
-        2.0,
-        1,
-    );
-    cv.text(x0 - 60.0, y1 - 22.0, "speed, km/h", 2.0, 1);
-    let lx = x1 + 16.0;
-    let mut ly = y1 + 6.0;
-    let mut entry = |cv: &mut Canvas, label: &str, draw: &dyn Fn(&mut Canvas, f64, f64)| {
-        draw(cv, lx + 8.0, ly + 5.0);
-        cv.text(lx + 22.0, ly, label, 2.0, 1);
-        ly += 22.0;
-    };
-    for (label, c) in [("safe", 2u8), ("jumping", 3), ("climbing", 4)] {
-        entry(&mut cv, label, &|cv, x, y| {
-            cv.rect(x - 6.0, y - 5.0, x + 6.0, y + 5.0, c)
-        });
-    }
-    entry(&mut cv, "critical speed", &|cv, x, y| {
-        cv.line((x - 8.0, y), (x + 8.0, y), 2.5, 5)
-    });
-    entry(&mut cv, "mode: jumping", &|cv, x, y| {
-        cv.triangle(x, y, 6.0, 5)
-    });
-    entry(&mut cv, "mode: climbing", &|cv, x, y| {
-        cv.rect(x - 5.0, y - 5.0, x + 5.0, y + 5.0, 5)
-    });
-    entry(&mut cv, "at or below (censored)", &|cv, x, y| {
-        cv.down_triangle(x, y, 7.0, 5);
-        cv.down_triangle(x, y - 1.5, 3.5, 0);
-    });
-    entry(&mut cv, "none up to top", &|cv, x, y| {
-        cv.line((x - 5.0, y - 5.0), (x + 5.0, y + 5.0), 2.0, 6);
-        cv.line((x - 5.0, y + 5.0), (x + 5.0, y - 5.0), 2.0, 6);
-    });
-    entry(&mut cv, "safe above critical", &|cv, x, y| {
-        cv.diamond(x, y, 5.0, 7)
-    });
-    cv
-}
-
-/// Write `boundary.svg` and `boundary.png` into `dir`.
+/// Write `boundary.svg` and `boundary.png` (the SVG rendered) into `dir`.
 pub fn write_plots(dir: &Path, r: &SweepResult) -> Result<()> {
-    write_atomic(&dir.join("boundary.svg"), svg(r).as_bytes())?;
-    png(r).write(&dir.join("boundary.png"))
+    let svg = svg(r);
+    write_atomic(&dir.join("boundary.svg"), svg.as_bytes())?;
+    crate::output::png::write(&dir.join("boundary.png"), &svg)
 }
