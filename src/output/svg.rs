@@ -574,23 +574,48 @@ pub fn esc(s: &str) -> String {
 }
 
 /// Tick values inside `[lo, hi]`, spaced 1, 2 or 5 × 10ⁿ so that about `target`
-/// ticks appear (Heckbert's "nice numbers", Graphics Gems, 1990).
+/// ticks appear (Heckbert's "nice numbers", Graphics Gems, 1990; see
+/// [`nice_step`] for the one change).
 pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
     if !(lo.is_finite() && hi.is_finite()) || hi <= lo {
         return Vec::new();
     }
     let step = nice_step(lo, hi, target);
-    let first = (lo / step - 1e-9).ceil() as i64;
-    let last = (hi / step + 1e-9).floor() as i64;
+    let (first, last) = tick_span(lo, hi, step);
     (first..=last)
         .map(|i| clean(i as f64 * step, step))
         .collect()
 }
 
-/// The tick spacing [`nice_ticks`] uses.
+/// Indices of the first and last multiple of `step` inside `[lo, hi]`.
+fn tick_span(lo: f64, hi: f64, step: f64) -> (i64, i64) {
+    (
+        (lo / step - 1e-9).ceil() as i64,
+        (hi / step + 1e-9).floor() as i64,
+    )
+}
+
+/// The tick spacing [`nice_ticks`] uses: Heckbert's, then the next smaller
+/// 1-2-5 step while fewer than `target / 2` ticks fall inside the range.
+/// (Heckbert rounds the range up first, 210 → 500 for 45–255 km/h, which left
+/// two ticks 100 km/h apart.)
 pub fn nice_step(lo: f64, hi: f64, target: usize) -> f64 {
     let range = nice_num(hi - lo, false);
-    nice_num(range / (target.max(2) - 1) as f64, true)
+    let mut step = nice_num(range / (target.max(2) - 1) as f64, true);
+    for _ in 0..4 {
+        let (first, last) = tick_span(lo, hi, step);
+        if last - first + 1 >= (target / 2) as i64 {
+            break;
+        }
+        let exp = step.log10().floor();
+        let mant = (step / 10f64.powf(exp)).round();
+        step = match mant as i64 {
+            1 => 0.5,
+            2 => 1.0,
+            _ => 2.0,
+        } * 10f64.powf(exp);
+    }
+    step
 }
 
 /// A 1, 2, 5 × 10ⁿ number near `x`: rounded when `round`, else the ceiling.
@@ -808,7 +833,9 @@ mod tests {
     /// mantissas; ticks are the step's multiples inside [lo, hi]. Worked by hand:
     /// 0..45, n = 8 → range 50, 50/7 = 7.1 → step 10; 0..45, n = 10 → 50/9 = 5.6 →
     /// step 5; 50..250, n = 6 → range 200, 40 → step 50; 0..1, n = 6 → 0.2 → step
-    /// 0.2 with clean decimals; −3..3, n = 7 → range 10, 1.67 → step 2.
+    /// 0.2 with clean decimals; −3..3, n = 7 → range 10, 1.67 → step 2. One change
+    /// (fewer than n/2 ticks → the next smaller step): 45..255, n = 6 → range 500,
+    /// 100 → ticks 100, 200 only → step 50.
     #[test]
     fn svg_nice_ticks() {
         assert_eq!(nice_ticks(0.0, 45.0, 8), vec![0.0, 10.0, 20.0, 30.0, 40.0]);
@@ -822,6 +849,10 @@ mod tests {
         );
         assert_eq!(nice_ticks(0.0, 1.0, 6), vec![0.0, 0.2, 0.4, 0.6, 0.8, 1.0]);
         assert_eq!(nice_ticks(-3.0, 3.0, 7), vec![-2.0, 0.0, 2.0]);
+        assert_eq!(
+            nice_ticks(45.0, 255.0, 6),
+            vec![50.0, 100.0, 150.0, 200.0, 250.0]
+        );
         assert!(nice_ticks(1.0, 1.0, 5).is_empty());
     }
 }
