@@ -48,9 +48,10 @@
 //! brute-force scan on every 0.1 mm node agrees with the table
 //! (tests/contact_table.rs).
 
+use super::geometry::P1;
 use super::geometry::{
-    fade_weight, gap_max_between, patch_of_minimum, refine_minimum_converged, search_on_grid,
-    GeomPatch, Minimum, PoseFrame, MAX_NODES, MAX_PATCHES,
+    fade_weight, gap_at, gap_max_between, patch_of_minimum, refine_minimum_converged,
+    search_on_grid, GeomPatch, Minimum, PoseFrame, MAX_NODES, MAX_PATCHES,
 };
 use super::track::{Side, TrackGeometry};
 use nalgebra::{Matrix3, Vector3};
@@ -488,10 +489,24 @@ impl GeometryTable {
             let Some(nb) = mins.get(j) else {
                 continue;
             };
+            // The saddle is at least as high as either minimum, and as any point
+            // between them: full weight from this side as soon as one of them is
+            // 2·P1 above this minimum (the weight's own test), else the true maximum.
+            if nb.0 - gi >= 2.0 * P1 {
+                continue;
+            }
             let (sa, sb) = if side < 0.0 { (nb.1, si) } else { (si, nb.1) };
             let j0 = nodes.partition_point(|&s| s <= sa);
             let j1 = nodes.partition_point(|&s| s < sb).max(j0);
-            let (v, sp) = gap_max_between::<MAX_NODES>(g, f, sigma, &nodes[j0..j1], sa, sb)
+            let between = &nodes[j0..j1];
+            let mid = between.len() / 2;
+            let high = (0..between.len())
+                .map(|k| between[(mid + k) % between.len()])
+                .any(|s| gap_at(g, f, sigma, s).0 - gi >= 2.0 * P1);
+            if high {
+                continue;
+            }
+            let (v, sp) = gap_max_between::<MAX_NODES>(g, f, sigma, between, sa, sb)
                 .unwrap_or((f64::NEG_INFINITY, 0.5 * (sa + sb)));
             w = w.min(fade_weight(v - gi, (sp - si) * side));
         }
