@@ -38,6 +38,7 @@
 // `!(x > 0.0)` is used on purpose in this module tree: it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod bench;
 pub mod creep;
 pub mod fastsim;
 pub mod geometry;
