@@ -25,6 +25,7 @@ macro_rules! out {
     };
 }
 
+pub mod bench_contact;
 pub mod contact;
 pub mod crash_test;
 pub mod critical_speed;
@@ -130,6 +131,8 @@ pub enum Command {
     Run(run::Args),
     /// Quasi-static wheelset on track: contact patches for a lateral shift and yaw.
     Contact(contact::Args),
+    /// Time every contact kernel on seeded poses; errors against a brute-force reference.
+    BenchContact(bench_contact::Args),
     /// Hunting (critical) speed on straight, perfect track by simulation and bisection.
     CriticalSpeed(critical_speed::Args),
     /// Freight derailment severity: one residual-train ride-down.
@@ -158,6 +161,7 @@ pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
         Command::Replay(a) => replay::run(a),
         Command::Run(a) => run::run(a),
         Command::Contact(a) => contact::run(a),
+        Command::BenchContact(a) => bench_contact::run(a),
         Command::CriticalSpeed(a) => critical_speed::run(a),
         Command::Severity(a) => severity::run(a),
         Command::SeverityFit(a) => severity_fit::run(a),
