@@ -403,7 +403,11 @@ fn json_keys_are_the_documented_ones() {
     errors.extend(check_json(&doc, "run", &run));
     let replay = derail(&["replay", path_str(&mcap), "--json"]);
     errors.extend(check_json(&doc, "replay", &replay));
-    let cases: [(&str, &[&str]); 6] = [
+    let cases: [(&str, &[&str]); 7] = [
+        (
+            "bench-contact",
+            &["bench-contact", "--quick", "--budget-s", "0.2", "--json"],
+        ),
         (
             "equilibrium",
             &[
