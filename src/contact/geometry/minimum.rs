@@ -1,0 +1,281 @@
+//! One minimum of the gap along the contact locus: its refine (safeguarded Newton
+//! on g′ = 0), its fade-in weight from the saddles to its neighbours, and the patch
+//! it becomes. Shared by the search and the contact table.
+
+use super::{gap_at, gap_d, GeomPatch, PoseFrame, TrackGeometry};
+use nalgebra::Vector3;
+
+// Fade-in of a minimum: its depth is faded in by its prominence p over
+// the lower of the two saddles to its neighbouring minima (the maxima of the gap
+// between them) as min(1, p/P0). A minimum born inside a penetration region
+// thus starts from zero force; neighbours that swap depth order, or regions that
+// merge, hand over continuously (the rule is symmetric). Minima with p ≥ P0 are
+// independent Hertz patches (multi-Hertzian contact).
+pub(crate) const P0: f64 = 5e-6;
+// A shallow minimum (prominence below ~2·P1) closer than D0 to its saddle may
+// escape both detections above; its weight is zero there and reaches one D1
+// further, so such a minimum neither appears nor vanishes with force. (Chosen
+// for the 1 mm scan; with the 2 mm tread step and the true-maximum saddle the
+// continuity and reference tests still hold with it.)
+pub(crate) const D0: f64 = 1.2e-3;
+pub(crate) const D1: f64 = 0.5e-3;
+pub(crate) const P1: f64 = 2e-5;
+
+/// The fade-in weight from one neighbour: prominence `p` (m) over the saddle to
+/// it and the saddle's distance `dist` (m, along s, positive away from the
+/// minimum); a minimum's weight is the smaller over its two neighbours.
+#[inline]
+pub(crate) fn fade_weight(p: f64, dist: f64) -> f64 {
+    let wd = ((dist - D0) / D1)
+        .clamp(0.0, 1.0)
+        .max(((p - P1) / P1).clamp(0.0, 1.0));
+    (p / P0).clamp(0.0, 1.0) * wd
+}
+
+/// A refined minimum of the gap along the locus: (gap, s, locus point, wheel
+/// table values [r, r′, r″], rail table values [z, z′, z″]); gap +∞ when the
+/// refine failed.
+pub(crate) type Minimum = (f64, f64, Vector3<f64>, [f64; 3], [f64; 3]);
+
+/// Safeguarded Newton on g′(s) = 0 inside a bracket [lo, hi] with g′(lo) < 0 <
+/// g′(hi), from `start`: Newton steps while they stay inside, bisection otherwise.
+/// Only true interior minima count: without a sign change the minimum lies
+/// elsewhere (the caller finds it from its own cell). Stops at steps below 0.5 µm.
+#[inline]
+pub(crate) fn refine_minimum(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    start: f64,
+    lo: f64,
+    hi: f64,
+) -> Minimum {
+    refine(g, f, sigma, start, lo, hi).0
+}
+
+/// [`refine_minimum`], or `None` when its iterations ran out before the step
+/// tolerance was met (the contact table then leaves the pose to the search; a
+/// failed refine, gap +∞, is returned as such).
+#[inline]
+pub(crate) fn refine_minimum_converged(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    start: f64,
+    lo: f64,
+    hi: f64,
+) -> Option<Minimum> {
+    let (m, converged) = refine(g, f, sigma, start, lo, hi);
+    converged.then_some(m)
+}
+
+/// The refine, and whether it met its step tolerance.
+#[inline]
+fn refine(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    start: f64,
+    lo: f64,
+    hi: f64,
+) -> (Minimum, bool) {
+    let none = ((f64::INFINITY, start, f.c, [0.0; 3], [0.0; 3]), true);
+    let end = |e: f64, sign: f64, to: f64| bracket_end(g, f, sigma, e, to, sign);
+    // The ends are checked only when a bisection step needs them: Newton from a
+    // good start usually converges inside the nominal bracket, and every iterate
+    // is itself a checked end (g′ < 0 on the left, ≥ 0 on the right).
+    let (mut lo, mut hi) = (lo, hi);
+    let (mut lo_ok, mut hi_ok) = (false, false);
+    let mut s = start.clamp(lo, hi);
+    let mut converged = false;
+    for _ in 0..40 {
+        let Some((g1, g2)) = gap_d(g, f, sigma, s) else {
+            return none;
+        };
+        if g1 < 0.0 {
+            (lo, lo_ok) = (s, true);
+        } else {
+            (hi, hi_ok) = (s, true);
+        }
+        let newton = if g2 > 0.0 { s - g1 / g2 } else { f64::NAN };
+        let next = if newton > lo && newton < hi {
+            newton
+        } else {
+            if !lo_ok {
+                let Some(e) = end(lo, -1.0, s) else {
+                    return none;
+                };
+                (lo, lo_ok) = (e, true);
+            }
+            if !hi_ok {
+                let Some(e) = end(hi, 1.0, s) else {
+                    return none;
+                };
+                (hi, hi_ok) = (e, true);
+            }
+            0.5 * (lo + hi)
+        };
+        let done = (next - s).abs() < 5e-7 || hi - lo < 1e-6;
+        s = next;
+        if done {
+            converged = true;
+            break;
+        }
+    }
+    let (gs, p, w, rz) = gap_at(g, f, sigma, s);
+    ((gs, s, p, w, rz), converged)
+}
+
+/// The patch of a penetrating minimum `m` whose faded-in depth is `depth` (m, > 0):
+/// contact point, normal, angle, curvatures. A minimum at a profile end
+/// (`s_first`/`s_last`, the rims) takes the wall branch (see below).
+pub(crate) fn patch_of_minimum(
+    g: &TrackGeometry,
+    sigma: f64,
+    m: &Minimum,
+    depth: f64,
+    s_first: f64,
+    s_last: f64,
+) -> GeomPatch {
+    let (gap, s, p, w, rz) = *m;
+    let rail_slope = rz[1];
+    let cos_g = 1.0 / (1.0 + rail_slope * rail_slope).sqrt();
+    let (r, r1, r2) = (w[0], w[1], w[2]);
+    let kw_x = 1.0 / (r * (1.0 + r1 * r1).sqrt());
+    let q1 = 1.0 + r1 * r1;
+    let kw_y = -r2 / (q1 * q1.sqrt());
+    let kr_y = -rz[2] * cos_g * cos_g * cos_g;
+    let ca = 0.5 * kw_x;
+    let cb = (0.5 * (kw_y + kr_y)).max(1e-3 * ca);
+    let mut patch = GeomPatch {
+        s_wheel: s,
+        l_rail: sigma * p.y,
+        wheel_point: p,
+        rail_point: Vector3::new(p.x, p.y, rz[0]),
+        normal: Vector3::new(0.0, -sigma * rail_slope * cos_g, cos_g),
+        contact_angle: rail_slope.atan(),
+        penetration: depth * cos_g,
+        weight: depth / -gap,
+        rolling_radius: r,
+        curv_a: ca,
+        curv_b: cb,
+    };
+    if s == s_first || s == s_last {
+        // A rim's edge: its depth below the head top, but no more than its
+        // distance to the nearer wall under the head's sides (the rail as the
+        // rail-side contact sees it, `contact::side`; like the tangent the
+        // vertical gap's δ = −g·cos γ measures to, a supporting line of the
+        // convex rail), where the vertical gap says nothing: a rim beside the rail
+        // is far below the head's flank. Continuous in the pose; on the wall
+        // branch the normal is the wall's. (Interior minima keep their own
+        // depth: near the gauge face a deep flange contact would switch normals.)
+        let l = sigma * p.y;
+        let (dg, df) = (l - g.rail.u0, g.rail.u1() - l);
+        let wall = dg.min(df) * patch.weight;
+        if wall < patch.penetration {
+            let out_l = if dg <= df { -1.0 } else { 1.0 };
+            patch.penetration = wall.max(0.0);
+            patch.normal = Vector3::new(0.0, sigma * out_l, 0.0);
+            patch.contact_angle = -out_l * std::f64::consts::FRAC_PI_2;
+            let l_wall = if dg <= df { g.rail.u0 } else { g.rail.u1() };
+            patch.rail_point = Vector3::new(p.x, sigma * l_wall, p.z);
+            // A flat wall: no rail curvature across.
+            patch.curv_b = (0.5 * kw_y).max(1e-3 * ca);
+        }
+    }
+    patch
+}
+
+/// A bracket end for a Newton refine on g′ = 0: `e`, pulled back toward `to` by
+/// halving (at most 10 times) while it lies off the rail (or wheel) or g′(e) lacks
+/// the sign `sign` (beyond a neighbouring extremum), so a narrow basin still gets a
+/// valid bracket; `None` when no such point is found.
+#[inline]
+fn bracket_end(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    mut e: f64,
+    to: f64,
+    sign: f64,
+) -> Option<f64> {
+    for _ in 0..10 {
+        if let Some((d, _)) = gap_d(g, f, sigma, e) {
+            if d * sign > 0.0 {
+                return Some(e);
+            }
+        }
+        e = 0.5 * (e + to);
+    }
+    None
+}
+
+/// The highest maximum (value, position) of the gap strictly between two minima at
+/// `sa` < `sb`, from the scan nodes `nodes` between them: every local maximum of
+/// the node values is refined to the true one and the highest kept (a switch of
+/// the highest node between two basins then does not move the result). Node values
+/// are taken on the C¹ interpolant the refine uses (the scan blends the rail
+/// linearly and can differ from it by more than two maxima's height difference).
+/// Each refine is bracketed by the neighbouring nodes (the minima themselves,
+/// probed 1 µm inside, at the ends), each pulled back toward the node until g′ has
+/// the sign of a maximum's side, then runs safeguarded Newton on g′ = 0. `None`
+/// when no node value is finite.
+pub(crate) fn gap_max_between<const N: usize>(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    nodes: &[f64],
+    sa: f64,
+    sb: f64,
+) -> Option<(f64, f64)> {
+    let n = nodes.len().min(N);
+    let (pa, pb) = (sa + 1e-6, sb - 1e-6);
+    let mut hv = [f64::NEG_INFINITY; N];
+    for (v, &s) in hv.iter_mut().zip(&nodes[..n]) {
+        *v = gap_at(g, f, sigma, s).0;
+    }
+    let mut top: Option<(f64, f64)> = None;
+    for j in 0..n {
+        let left = j == 0 || hv[j - 1] <= hv[j];
+        let right = j + 1 == n || hv[j + 1] <= hv[j];
+        if !(left && right && hv[j].is_finite()) {
+            continue;
+        }
+        let pull = |e: f64, sign: f64| bracket_end(g, f, sigma, e, nodes[j], sign);
+        let lo = pull(if j == 0 { pa } else { nodes[j - 1] }, 1.0);
+        let hi = pull(if j + 1 == n { pb } else { nodes[j + 1] }, -1.0);
+        let mut best = (hv[j], nodes[j]);
+        if let (Some(mut lo), Some(mut hi)) = (lo, hi) {
+            let mut s = nodes[j].clamp(lo, hi);
+            for _ in 0..40 {
+                let Some((g1, g2)) = gap_d(g, f, sigma, s) else {
+                    break;
+                };
+                if g1 > 0.0 {
+                    lo = s;
+                } else {
+                    hi = s;
+                }
+                let newton = if g2 < 0.0 { s - g1 / g2 } else { f64::NAN };
+                let next = if newton > lo && newton < hi {
+                    newton
+                } else {
+                    0.5 * (lo + hi)
+                };
+                let done = (next - s).abs() < 5e-7 || hi - lo < 1e-6;
+                s = next;
+                if done {
+                    break;
+                }
+            }
+            let v = gap_at(g, f, sigma, s).0;
+            if v.is_finite() && v >= best.0 {
+                best = (v, s);
+            }
+        }
+        if top.is_none_or(|t| best.0 > t.0) {
+            top = Some(best);
+        }
+    }
+    top
+}
