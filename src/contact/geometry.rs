@@ -38,8 +38,8 @@ mod minimum;
 mod scan;
 
 pub(crate) use minimum::{
-    fade_weight, gap_max_between, patch_of_minimum, refine_minimum, refine_minimum_converged,
-    Minimum, P1,
+    fade_weight, gap_max_between, merge_coinciding, patch_of_minimum, refine_minimum,
+    refine_minimum_converged, select_deepest, Minimum, P1,
 };
 pub(crate) use scan::MAX_NODES;
 use scan::{on_rail_range, scan, SCAN_CHUNK};
@@ -428,18 +428,7 @@ pub(crate) fn search_on_grid<const N: usize>(
             j -= 1;
         }
     }
-    let mut kept = 0;
-    for i in 0..nc {
-        if kept > 0 && (cand[i].1 - cand[kept - 1].1).abs() < 1e-5 {
-            if cand[i].0 < cand[kept - 1].0 {
-                cand[kept - 1] = cand[i];
-            }
-            continue;
-        }
-        cand[kept] = cand[i];
-        kept += 1;
-    }
-    let nc = kept;
+    let nc = merge_coinciding(&mut cand[..nc]);
     // Effective depth of each minimum: its depth times its fade-in weight
     // ([`fade_weight`], from its saddles to the neighbouring minima).
     // Saddle (value, position) between neighbouring minima at s_a < s_b: the highest
@@ -483,20 +472,12 @@ pub(crate) fn search_on_grid<const N: usize>(
         depth[i] = -gi * w;
     }
     // Keep the MAX_PATCHES deepest, in profile order.
-    let mut count = 0;
     let mut used = [false; MAX_CAND];
-    for _ in 0..MAX_PATCHES {
-        let mut best = None;
-        for i in 0..nc {
-            let eligible = depth[i] > 0.0 || (keep_faded_out && cand[i].0 < 0.0);
-            if !used[i] && eligible && best.is_none_or(|b: usize| depth[i] > depth[b]) {
-                best = Some(i);
-            }
-        }
-        let Some(i) = best else { break };
-        used[i] = true;
-        count += 1;
-    }
+    let count = select_deepest(
+        &depth[..nc],
+        |i| depth[i] > 0.0 || (keep_faded_out && cand[i].0 < 0.0),
+        &mut used[..nc],
+    );
     let mut m = 0;
     for i in 0..nc {
         if !used[i] {

@@ -50,8 +50,9 @@
 
 use super::geometry::P1;
 use super::geometry::{
-    fade_weight, gap_at, gap_max_between, patch_of_minimum, refine_minimum_converged,
-    search_on_grid, GeomPatch, Minimum, PoseFrame, MAX_NODES, MAX_PATCHES,
+    fade_weight, gap_at, gap_max_between, merge_coinciding, patch_of_minimum,
+    refine_minimum_converged, search_on_grid, select_deepest, GeomPatch, Minimum, PoseFrame,
+    MAX_NODES, MAX_PATCHES,
 };
 use super::track::{Side, TrackGeometry};
 use nalgebra::{Matrix3, Vector3};
@@ -248,18 +249,32 @@ impl GeometryTable {
             .clone()
     }
 
+    /// The cell of a pose: its index (that of its lowest corner), the pose's
+    /// fractions along the cell in (Y, T, X), and the wheel's height Z; `None`
+    /// outside the grid or below the build depth.
+    #[inline]
+    fn locate(
+        &self,
+        g: &TrackGeometry,
+        sigma: f64,
+        f: &PoseFrame,
+    ) -> Option<(usize, [f64; 3], f64)> {
+        let (yv, tv, xv, z) = coordinates(g, sigma, f);
+        let (iy, fy) = self.y.locate(yv)?;
+        let (it, ft) = self.t.locate(tv)?;
+        let (ix, fx) = self.x.locate(xv)?;
+        if z < self.z_min {
+            return None;
+        }
+        Some(((ix * self.t.n + it) * self.y.n + iy, [fy, ft, fx], z))
+    }
+
     /// How the table treats the wheel on `side` at pose `f`: `Some("full")` or
     /// `Some("mixed")` for the two kinds of cell it answers in, `None` where the
     /// search runs (for reports and tests).
     pub fn cell_kind(&self, g: &TrackGeometry, side: Side, f: &PoseFrame) -> Option<&'static str> {
-        let (yv, tv, xv, z) = coordinates(g, side.sign(), f);
-        let (iy, _) = self.y.locate(yv)?;
-        let (it, _) = self.t.locate(tv)?;
-        let (ix, _) = self.x.locate(xv)?;
-        if z < self.z_min {
-            return None;
-        }
-        match self.cells[(ix * self.t.n + it) * self.y.n + iy] {
+        let (base, ..) = self.locate(g, side.sign(), f)?;
+        match self.cells[base] {
             Cell::Full => Some("full"),
             Cell::Mixed => Some("mixed"),
             Cell::Search => None,
@@ -297,14 +312,7 @@ impl GeometryTable {
         out: &mut [GeomPatch; MAX_PATCHES],
     ) -> Option<usize> {
         let sigma = side.sign();
-        let (yv, tv, xv, z) = coordinates(g, sigma, f);
-        let (iy, fy) = self.y.locate(yv)?;
-        let (it, ft) = self.t.locate(tv)?;
-        let (ix, fx) = self.x.locate(xv)?;
-        if z < self.z_min {
-            return None;
-        }
-        let base = (ix * self.t.n + it) * self.y.n + iy;
+        let (base, [fy, ft, fx], z) = self.locate(g, sigma, f)?;
         let cell = self.cells[base];
         if cell == Cell::Search {
             return None;
@@ -428,17 +436,7 @@ impl GeometryTable {
         // as in the search.
         let mins = &mut mins[..nm];
         mins.sort_unstable_by(|a, b| a.1.total_cmp(&b.1));
-        let mut kept = 0;
-        for i in 0..nm {
-            if kept > 0 && (mins[i].1 - mins[kept - 1].1).abs() < 1e-5 {
-                if mins[i].0 < mins[kept - 1].0 {
-                    mins[kept - 1] = mins[i];
-                }
-                continue;
-            }
-            mins[kept] = mins[i];
-            kept += 1;
-        }
+        let kept = merge_coinciding(mins);
         let mins = &mins[..kept];
         let mut depth = [0.0f64; MAX_VALS];
         for (i, m) in mins.iter().enumerate() {
@@ -448,16 +446,7 @@ impl GeometryTable {
         }
         // The MAX_PATCHES deepest, in profile order.
         let mut used = [false; MAX_VALS];
-        for _ in 0..MAX_PATCHES {
-            let mut best: Option<usize> = None;
-            for i in 0..kept {
-                if !used[i] && depth[i] > 0.0 && best.is_none_or(|b| depth[i] > depth[b]) {
-                    best = Some(i);
-                }
-            }
-            let Some(i) = best else { break };
-            used[i] = true;
-        }
+        select_deepest(&depth[..kept], |i| depth[i] > 0.0, &mut used[..kept]);
         let mut count = 0;
         for i in 0..kept {
             if used[i] {

@@ -2,7 +2,7 @@
 //! on g′ = 0), its fade-in weight from the saddles to its neighbours, and the patch
 //! it becomes. Shared by the search and the contact table.
 
-use super::{gap_at, gap_d, GeomPatch, PoseFrame, TrackGeometry};
+use super::{gap_at, gap_d, GeomPatch, PoseFrame, TrackGeometry, MAX_PATCHES};
 use nalgebra::Vector3;
 
 // Fade-in of a minimum: its depth is faded in by its prominence p over
@@ -36,6 +36,47 @@ pub(crate) fn fade_weight(p: f64, dist: f64) -> f64 {
 /// table values [r, r′, r″], rail table values [z, z′, z″]); gap +∞ when the
 /// refine failed.
 pub(crate) type Minimum = (f64, f64, Vector3<f64>, [f64; 3], [f64; 3]);
+
+/// Merge the minima of `mins` (sorted along the profile) that are the same one,
+/// closer than 10 µm (keeping the deeper evaluation), in place; returns how many
+/// distinct minima remain at the front.
+pub(crate) fn merge_coinciding(mins: &mut [Minimum]) -> usize {
+    let mut kept = 0;
+    for i in 0..mins.len() {
+        if kept > 0 && (mins[i].1 - mins[kept - 1].1).abs() < 1e-5 {
+            if mins[i].0 < mins[kept - 1].0 {
+                mins[kept - 1] = mins[i];
+            }
+            continue;
+        }
+        mins[kept] = mins[i];
+        kept += 1;
+    }
+    kept
+}
+
+/// Mark in `used` the (at most) [`MAX_PATCHES`] deepest of the `eligible` minima
+/// by `depth` (ties to the earlier); returns how many were marked. The patches
+/// are then emitted in profile order.
+pub(crate) fn select_deepest(
+    depth: &[f64],
+    eligible: impl Fn(usize) -> bool,
+    used: &mut [bool],
+) -> usize {
+    let mut count = 0;
+    for _ in 0..MAX_PATCHES {
+        let mut best: Option<usize> = None;
+        for i in 0..depth.len() {
+            if !used[i] && eligible(i) && best.is_none_or(|b| depth[i] > depth[b]) {
+                best = Some(i);
+            }
+        }
+        let Some(i) = best else { break };
+        used[i] = true;
+        count += 1;
+    }
+    count
+}
 
 /// Safeguarded Newton on g′(s) = 0 inside a bracket [lo, hi] with g′(lo) < 0 <
 /// g′(hi), from `start`: Newton steps while they stay inside, bisection otherwise.
