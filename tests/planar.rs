@@ -58,8 +58,6 @@ torque_order = 2
 [friction]
 mu_on = 0.0
 mu_off = 0.0
-[rail]
-lateral_stiffness_n_per_m = 0.0
 [contact]
 damping_ratio = 0.0
 mu = 0.0
@@ -241,9 +239,10 @@ fn swing_moment_balance() {
         vb: Vector2::zeros(),
         rb: Vector2::zeros(),
         psi_b: 0.0,
+        w: [0.0; 2],
     };
     let mut st = CouplerState::default();
-    let (l, cause) = c.evaluate(&e, 0.0, &mut st);
+    let (l, cause) = c.evaluate(&e, 0.0, true, &mut st);
     assert!(cause.is_none());
     let want = 1.3e5 * lbf_ft * 256.0;
     assert!((l.moment_a / want - 1.0).abs() < 1e-9);
@@ -276,13 +275,14 @@ fn connector_yield_and_stroke() {
         vb: Vector2::zeros(),
         rb: Vector2::zeros(),
         psi_b: 0.0,
+        w: [0.0; 2],
     };
-    let (l, _) = c.evaluate(&ends(0.01), 0.0, &mut st);
+    let (l, _) = c.evaluate(&ends(0.01), 0.0, true, &mut st);
     assert!((l.axial_n - 1.0e5).abs() < 1e-6, "elastic below yield");
-    let (l, _) = c.evaluate(&ends(0.05), 0.0, &mut st);
+    let (l, _) = c.evaluate(&ends(0.05), 0.0, true, &mut st);
     assert!((l.axial_n - 150e3).abs() < 1e-6);
     assert!((st.plastic_m - (1.0e7 * 0.05 - 150e3) / 1.0e7).abs() < 1e-12);
-    let (_, cause) = c.evaluate(&ends(0.5), 0.0, &mut st);
+    let (_, cause) = c.evaluate(&ends(0.5), 0.0, true, &mut st);
     assert!(cause.is_some() && st.broken);
 }
 
@@ -531,7 +531,7 @@ fn cli_json_and_svg() {
     let dir = std::env::temp_dir().join(format!("derail-planar-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let svg = dir.join("p.svg");
-    let sc = scenario("tank-30.toml");
+    let sc = scenario("tank-30-lumped.toml");
     let o = cli(&[
         "--scenario",
         sc.to_str().unwrap(),
@@ -578,6 +578,7 @@ fn energy_without_dissipation_is_bounded() {
         "initial.speed_m_per_s=10.0",
         "initial.lead_yaw_rate_rad_per_s=0.4",
         "coupler.dead_band_m=0.1",
+        "rail.rail_guidance=true",
         "rail.lateral_stiffness_n_per_m=5e6",
         "rail.damping_ratio=0.0",
     ];
@@ -614,10 +615,15 @@ fn energy_without_dissipation_is_bounded() {
 }
 
 /// Contract: `Sim::step` allocates nothing: 2 s of the 30-car pile-up (couplers
-/// breaking, car–car contacts, rollovers) stepped with zero heap allocations.
+/// breaking, car–car contacts, rollovers, per-wheel ground regions) stepped with
+/// zero heap allocations.
 #[test]
 fn step_allocates_nothing() {
-    let m = load(&scenario("tank-30.toml"), &[]).unwrap();
+    let m = load(
+        &scenario("tank-30.toml"),
+        &["coupler.breaks=true".into(), "contact.enabled=true".into()],
+    )
+    .unwrap();
     let mut sim = Sim::new(&m);
     while sim.state.t < 2.0 {
         sim.step().unwrap();
@@ -671,6 +677,7 @@ fn lv_criterion_derails_before_pod() {
         "consist.cars=2",
         "initial.speed_m_per_s=1.0",
         "initial.lead_yaw_rate_rad_per_s=0.5",
+        "rail.rail_guidance=true",
         "rail.lateral_stiffness_n_per_m=5e7",
     ];
     for (lv, early) in [(None, false), (Some(0.05), true)] {

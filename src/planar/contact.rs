@@ -40,6 +40,8 @@ pub struct Impact {
     pub peak_force_n: f64,
     /// Initial or secondary.
     pub kind: ImpactKind,
+    /// Yaw of the two cars at first contact, ° (wrapped to ±180°).
+    pub yaw_deg: [f64; 2],
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -54,6 +56,8 @@ struct Episode {
 #[derive(Debug, Clone)]
 pub struct ContactWorkspace {
     shapes: Vec<Cuboid>,
+    /// Per car: takes part in contact.
+    active: Vec<bool>,
     order: Vec<usize>,
     min_x: Vec<f64>,
     max_x: Vec<f64>,
@@ -79,10 +83,12 @@ fn point_velocity(c: &CarState, p: Vector2<f64>) -> Vector2<f64> {
 }
 
 impl ContactWorkspace {
-    /// Buffers for `cars`.
-    pub fn new(cars: &[CarModel]) -> Self {
+    /// Buffers for `cars`; only cars flagged in `active` touch each other.
+    pub fn new(cars: &[CarModel], active: &[bool]) -> Self {
         let n = cars.len();
+        assert_eq!(active.len(), n, "one contact flag per car");
         ContactWorkspace {
+            active: active.to_vec(),
             shapes: cars
                 .iter()
                 .map(|c| Cuboid::new(Vector2::new(0.5 * c.length_m, 0.5 * c.width_m)))
@@ -129,6 +135,9 @@ impl ContactWorkspace {
         eps: f64,
         f: &mut [[f64; 3]],
     ) {
+        if !m.enabled {
+            return;
+        }
         self.update_bounds(cars, st);
         self.narrow_tests = 0;
         let n = self.order.len();
@@ -140,6 +149,9 @@ impl ContactWorkspace {
                     break;
                 }
                 if self.min_y[j] > self.max_y[i] || self.min_y[i] > self.max_y[j] {
+                    continue;
+                }
+                if !(self.active[i] && self.active[j]) {
                     continue;
                 }
                 let (a, b) = if i < j { (i, j) } else { (j, i) };
@@ -213,11 +225,25 @@ impl ContactWorkspace {
             f[b][2] += cross(rb, fb);
         }
         if any {
-            self.record(a, b, t, closing_max, total, m.impact_gap_s);
+            let yaw = [
+                super::coupler::wrap(sa.psi).to_degrees(),
+                super::coupler::wrap(sb.psi).to_degrees(),
+            ];
+            self.record(a, b, t, closing_max, total, m.impact_gap_s, yaw);
         }
     }
 
-    fn record(&mut self, a: usize, b: usize, t: f64, closing: f64, force: f64, gap: f64) {
+    #[allow(clippy::too_many_arguments)]
+    fn record(
+        &mut self,
+        a: usize,
+        b: usize,
+        t: f64,
+        closing: f64,
+        force: f64,
+        gap: f64,
+        yaw_deg: [f64; 2],
+    ) {
         if let Some(e) = self
             .episodes
             .iter_mut()
@@ -240,6 +266,7 @@ impl ContactWorkspace {
             closing_speed_m_per_s: closing,
             peak_force_n: force,
             kind,
+            yaw_deg,
         });
         self.episodes.push(Episode {
             a,
@@ -252,8 +279,14 @@ impl ContactWorkspace {
     /// Penalty energy stored in all overlaps, J (every pair tested: for checks only).
     pub fn energy(&mut self, m: &ContactModel, st: &[CarState]) -> f64 {
         let mut e = 0.0;
+        if !m.enabled {
+            return e;
+        }
         for a in 0..st.len() {
             for b in a + 1..st.len() {
+                if !(self.active[a] && self.active[b]) {
+                    continue;
+                }
                 self.manifold(st, a, b);
                 e += self
                     .manifold

@@ -41,6 +41,9 @@ pub struct CouplerModel {
     pub break_buff_force_n: f64,
     /// Breaks above this |swing moment|, N·m (∞: never).
     pub break_moment_nm: f64,
+    /// Look-ahead of the step-size control, s (the fixed step): the swing
+    /// stiffness is reported at the angle the swing rate reaches within it.
+    pub step_horizon_s: f64,
     /// Axial force saturates here, N (∞: elastic).
     pub yield_force_n: f64,
     /// Separates once |permanent set| exceeds this, m (∞: never).
@@ -83,6 +86,9 @@ pub struct CouplerLoad {
     pub axial_n: f64,
     /// Larger swing moment of the two ends, N·m (absolute).
     pub swing_moment_nm: f64,
+    /// Lateral stiffness of the swing moment at the current angles,
+    /// max(dM/dα)/ℓ², N/m (for the step-size control).
+    pub swing_stiffness_n_per_m: f64,
 }
 
 /// Geometry and velocity of the two coupler ends.
@@ -104,6 +110,8 @@ pub struct Ends {
     pub rb: Vector2<f64>,
     /// Yaw of the trailing car, rad.
     pub psi_b: f64,
+    /// Yaw rates of the leading and the trailing car, rad/s.
+    pub w: [f64; 2],
 }
 
 #[inline]
@@ -273,6 +281,7 @@ impl CouplerModel {
             break_moment_nm,
             yield_force_n,
             break_stroke_m,
+            step_horizon_s: 0.0,
         })
     }
 
@@ -297,6 +306,19 @@ impl CouplerModel {
             return 0.0;
         }
         alpha.signum() * self.torque_slope_nm_per_deg_n * excess_deg.powf(self.torque_order)
+    }
+
+    /// Tangent dM/dα of the swing moment at `alpha`, N·m/rad (0 inside the limit).
+    #[inline]
+    pub fn swing_tangent(&self, alpha: f64) -> f64 {
+        let x = (alpha.abs() - self.max_swing_rad).to_degrees();
+        if x <= 0.0 {
+            return 0.0;
+        }
+        self.torque_slope_nm_per_deg_n
+            * self.torque_order
+            * x.powf(self.torque_order - 1.0)
+            * (180.0 / std::f64::consts::PI)
     }
 
     /// Potential of the swing moment, J: ∫ M dα = slope·(π/180)·x^(n+1)/(n+1), x in °.
@@ -331,11 +353,13 @@ impl CouplerModel {
 
     /// Forces of one coupler for ends `e`, axial damping `c` (N·s/m); updates the
     /// permanent set and breakage in `st`. Returns the break cause the moment it
-    /// breaks (the coupler then transmits nothing, from this evaluation on).
+    /// breaks (the coupler then transmits nothing, from this evaluation on). A
+    /// coupler that is not `breakable` never breaks, whatever its limits.
     pub fn evaluate(
         &self,
         e: &Ends,
         c: f64,
+        breakable: bool,
         st: &mut CouplerState,
     ) -> (CouplerLoad, Option<BreakCause>) {
         if st.broken {
@@ -362,10 +386,22 @@ impl CouplerModel {
         // A yielding connector transmits at most its yield strength, damping included.
         axial = axial.clamp(-self.yield_force_n, self.yield_force_n);
         let phi = u.y.atan2(u.x);
-        let ma = self.swing_moment(wrap(phi - e.psi_a));
-        let mb = self.swing_moment(wrap(phi - e.psi_b));
+        let (alpha_a, alpha_b) = (wrap(phi - e.psi_a), wrap(phi - e.psi_b));
+        let ma = self.swing_moment(alpha_a);
+        let mb = self.swing_moment(alpha_b);
         let swing = ma.abs().max(mb.abs());
-        let cause = if axial > self.break_force_n || -axial > self.break_buff_force_n {
+        // Step-size control: the swing moment stiffens as the angle's (n−1)th power,
+        // so its stiffness is taken where the angle will be a step from now.
+        let phi_rate = nrm.dot(&(e.va - e.vb)) / len;
+        let ahead = |alpha: f64, w: f64| {
+            let grow = (phi_rate - w).abs() * self.step_horizon_s;
+            self.swing_tangent(alpha.abs() + grow)
+        };
+        let swing_stiffness_n_per_m =
+            ahead(alpha_a, e.w[0]).max(ahead(alpha_b, e.w[1])) / (len * len);
+        let cause = if !breakable {
+            None
+        } else if axial > self.break_force_n || -axial > self.break_buff_force_n {
             Some(BreakCause::Force)
         } else if swing > self.break_moment_nm {
             Some(BreakCause::Moment)
@@ -396,6 +432,7 @@ impl CouplerModel {
             moment_b: mb + cross(e.rb, force_b),
             axial_n: axial,
             swing_moment_nm: swing,
+            swing_stiffness_n_per_m,
         };
         (load, None)
     }

@@ -72,6 +72,17 @@ impl GroundFriction {
     }
 }
 
+/// The track surface (between and on the rails) with its own friction curve:
+/// wheel contacts with |y| ≤ `half_width_m` use it, contacts beside it the ballast
+/// law (ref: \[PLANAR\]: the ballast multiplier scales only the ballast beside the track).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackSurface {
+    /// Half-width about the track centre line, m.
+    pub half_width_m: f64,
+    /// Its curve (multiplier 1).
+    pub curve: Stribeck,
+}
+
 /// Truck friction of one scenario.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrictionModel {
@@ -79,8 +90,10 @@ pub struct FrictionModel {
     pub mu_on: f64,
     /// Brake response time, s: before it, trucks on the rails roll freely.
     pub brake_response_s: f64,
-    /// Law once derailed.
+    /// Law once derailed (beside the track surface when there is one).
     pub off: GroundFriction,
+    /// Track surface with its own curve (None: `off` covers the whole ground).
+    pub track_surface: Option<TrackSurface>,
     /// Below this slip speed the force ramps linearly to zero, m/s. Keeps the
     /// explicit integrator stable near rest instead of chattering in sign.
     pub reg_speed_m_per_s: f64,
@@ -102,6 +115,27 @@ impl FrictionModel {
             self.off.mu(s)
         };
         coulomb(v, s, mu * n, self.reg_speed_m_per_s)
+    }
+
+    /// Friction force on a derailed wheel contact at lateral position `y` (track
+    /// frame, m) with normal load `n` (N) moving at `v` (m/s): the track-surface
+    /// curve on the track surface, the ballast law beside it.
+    #[inline]
+    pub fn ground_force(&self, v: Vector2<f64>, n: f64, y: f64) -> Vector2<f64> {
+        let s = v.norm();
+        let mu = match &self.track_surface {
+            Some(ts) if y.abs() <= ts.half_width_m => ts.curve.mu(s),
+            _ => self.off.mu(s),
+        };
+        coulomb(v, s, mu * n, self.reg_speed_m_per_s)
+    }
+
+    /// Largest coefficient any contact can see (for the step rule).
+    pub fn max_mu(&self) -> f64 {
+        let ts = self
+            .track_surface
+            .map_or(0.0, |t| GroundFriction::Stribeck(t.curve).max_mu());
+        self.mu_on.max(self.off.max_mu()).max(ts)
     }
 }
 
@@ -155,6 +189,7 @@ mod tests {
             mu_on: 0.15,
             brake_response_s: 1.0,
             off: GroundFriction::Coulomb { mu: 0.5 },
+            track_surface: None,
             reg_speed_m_per_s: 0.01,
         };
         let v = Vector2::new(3.0, 4.0);
@@ -163,5 +198,33 @@ mod tests {
         assert!(off.dot(&v) < 0.0 && (off.normalize() + v.normalize()).norm() < 1e-12);
         assert_eq!(f.force(v, 1000.0, true, 0.5).norm(), 0.0);
         assert!((f.force(v, 1000.0, true, 1.5).norm() - 150.0).abs() < 1e-9);
+    }
+
+    /// Contract: with a track surface, a wheel contact on it (|y| ≤ half-width) sees
+    /// the track curve unscaled, one beside it the ballast curve times μ_B; without
+    /// one, the ballast law applies everywhere (values by hand: μ_s 0.6, μ_B 2).
+    #[test]
+    fn ballast_multiplier_only_beside_the_track() {
+        let mut track = curve();
+        track.ballast_multiplier = 1.0;
+        let mut f = FrictionModel {
+            mu_on: 0.1,
+            brake_response_s: 0.0,
+            off: GroundFriction::Stribeck(curve()),
+            track_surface: Some(TrackSurface {
+                half_width_m: 0.79,
+                curve: track,
+            }),
+            reg_speed_m_per_s: 1e-6,
+        };
+        let v = Vector2::new(1e-3, 0.0);
+        let on = f.ground_force(v, 1000.0, 0.5).norm();
+        let edge = f.ground_force(v, 1000.0, -0.79).norm();
+        let beside = f.ground_force(v, 1000.0, 0.8).norm();
+        assert!((on - 600.0).abs() < 1e-3 && (edge - 600.0).abs() < 1e-3);
+        assert!((beside - 1200.0).abs() < 1e-3);
+        assert!((f.max_mu() - 1.2).abs() < 1e-12);
+        f.track_surface = None;
+        assert!((f.ground_force(v, 1000.0, 0.5).norm() - 1200.0).abs() < 1e-3);
     }
 }

@@ -5,7 +5,7 @@
 //! give no value are named `DEFAULT_*` below, each with its reason.
 
 use super::coupler::CouplerModel;
-use super::friction::{FrictionModel, GroundFriction, Stribeck};
+use super::friction::{FrictionModel, GroundFriction, Stribeck, TrackSurface};
 use super::spec::{CarSpec, FrictionModelSpec, ScenarioSpec};
 use crate::error::Result;
 use crate::spec::validate::Ctx;
@@ -44,6 +44,12 @@ pub const DEFAULT_COUPLER_DAMPING: f64 = 0.05;
 /// Lateral rail restraint per truck on track, N/m: the order of a track panel's
 /// lateral stiffness; only keeps on-track trucks on the centre line.
 pub const DEFAULT_RAIL_STIFFNESS: f64 = 5.0e7;
+/// Lateral offset of a truck centre beyond which it counts as off the track, m.
+/// ASSUMPTION (no value in the reference): the flange has then crossed the rail
+/// head: flangeway clearance of a centred wheelset, about 11 mm per side for AAR
+/// wheels in 56.5 in gauge, plus the rail-head width, about 75 mm (136 RE; 72 mm
+/// for 60E1), rounded to 86 mm. Beyond it the wheel has no rail under its tread.
+pub const DEFAULT_LATERAL_THRESHOLD: f64 = 0.086;
 /// Rail restraint damping ratio.
 pub const DEFAULT_RAIL_DAMPING: f64 = 0.5;
 /// Car–car penalty stiffness, N/m: the order of car-body/tank-head crush stiffness.
@@ -98,6 +104,9 @@ impl CarModel {
 /// Lateral restraint of trucks still on the rails (track centre line y = 0).
 #[derive(Debug, Clone, Copy)]
 pub struct RailModel {
+    /// Trucks before the POD are held on the centre line (`rail.rail_guidance`);
+    /// false in the reference model: friction only.
+    pub guidance: bool,
     /// Stiffness per truck, N/m.
     pub stiffness_n_per_m: f64,
     /// Damping ratio against the truck's effective mass.
@@ -111,6 +120,8 @@ pub struct RailModel {
 /// Car–car contact parameters.
 #[derive(Debug, Clone, Copy)]
 pub struct ContactModel {
+    /// Car–car contact on at all.
+    pub enabled: bool,
     /// Penalty stiffness, N/m.
     pub stiffness_n_per_m: f64,
     /// Damping ratio against the pair's reduced mass.
@@ -126,8 +137,13 @@ pub struct ContactModel {
 pub struct RunModel {
     /// Longest simulated time, s.
     pub duration_s: f64,
-    /// Time step, s.
+    /// Time step, s: the largest; a step is shortened while a coupler's swing
+    /// moment is stiffer than this step resolves (see [`Model::stable_step`]).
     pub dt_s: f64,
+    /// Fraction of the stability limit used (`run.step_safety`).
+    pub step_safety: f64,
+    /// Lightest car, kg (for the step-size control).
+    pub lightest_car_kg: f64,
     /// Stop speed, m/s.
     pub stop_speed_m_per_s: f64,
     /// Number of couplers the statistics cover.
@@ -157,6 +173,14 @@ pub struct Model {
     pub rail: RailModel,
     /// Car–car contact.
     pub contact: ContactModel,
+    /// Per car: takes part in car–car contact (`contact.cars`).
+    pub contact_cars: Vec<bool>,
+    /// Per coupler: may break (`coupler.breaks`, `coupler.break_couplers`).
+    pub coupler_breakable: Vec<bool>,
+    /// A truck this far off the centre line counts as off the track, m.
+    pub lateral_threshold_m: f64,
+    /// Per car: index of its coupled set (0 for the lead set).
+    pub set_of_car: Vec<usize>,
     /// Rollover filter time constant, s.
     pub rollover_filter_s: f64,
     /// Run control.
@@ -214,6 +238,20 @@ fn pick(
             ),
         )),
     }
+}
+
+/// A 1-based inclusive range `[first, last]` within 1..=`n`.
+fn range(ctx: &Ctx, key: &str, r: [usize; 2], n: usize) -> Result<(usize, usize)> {
+    if r[0] == 0 || r[0] > r[1] || r[1] > n {
+        return Err(ctx.err(
+            key,
+            format!(
+                "must be [first, last] with 1 <= first <= last <= {n}, got [{}, {}]",
+                r[0], r[1]
+            ),
+        ));
+    }
+    Ok((r[0], r[1]))
 }
 
 fn need(ctx: &Ctx, prefix: &str, key: &str, v: Option<f64>) -> Result<f64> {
@@ -492,6 +530,27 @@ impl Model {
                 })
             }
         };
+        let track_surface = match &f.track_surface {
+            Some(t) => {
+                let k = |name: &str| format!("friction.track_surface.{name}");
+                Some(TrackSurface {
+                    half_width_m: ctx.positive(&k("half_width_m"), t.half_width_m)?,
+                    curve: Stribeck {
+                        boundary: ctx.non_negative(&k("boundary"), t.boundary)?,
+                        dynamic: ctx.non_negative(&k("dynamic"), t.dynamic)?,
+                        stribeck_speed_m_per_s: ctx
+                            .positive(&k("stribeck_speed_m_per_s"), t.stribeck_speed_m_per_s)?,
+                        exponent: ctx.positive(&k("exponent"), t.exponent.unwrap_or(2.0))?,
+                        viscous_s_per_m: ctx.non_negative(
+                            &k("viscous_s_per_m"),
+                            t.viscous_s_per_m.unwrap_or(0.0),
+                        )?,
+                        ballast_multiplier: 1.0,
+                    },
+                })
+            }
+            None => None,
+        };
         if f.stribeck.is_some() && matches!(off, GroundFriction::Coulomb { .. }) {
             return Err(ctx.err(
                 "friction.stribeck",
@@ -504,7 +563,27 @@ impl Model {
         )?;
 
         // --- rail, contact, rollover
+        let guidance = spec.rail.rail_guidance.unwrap_or(false);
+        if !guidance {
+            let r = &spec.rail;
+            for (key, given) in [
+                (
+                    "lateral_stiffness_n_per_m",
+                    r.lateral_stiffness_n_per_m.is_some(),
+                ),
+                ("damping_ratio", r.damping_ratio.is_some()),
+                ("derail_lv_ratio", r.derail_lv_ratio.is_some()),
+            ] {
+                if given {
+                    return Err(ctx.err(
+                        &format!("rail.{key}"),
+                        "given but rail.rail_guidance is not true (trucks carry friction only)",
+                    ));
+                }
+            }
+        }
         let rail = RailModel {
+            guidance,
             stiffness_n_per_m: ctx.non_negative(
                 "rail.lateral_stiffness_n_per_m",
                 spec.rail
@@ -521,7 +600,15 @@ impl Model {
             },
         };
         let c = &spec.contact;
+        let contact_cars = match c.cars {
+            Some(r) => {
+                let (a, b) = range(&ctx, "contact.cars", r, n)?;
+                (1..=n).map(|i| (a..=b).contains(&i)).collect()
+            }
+            None => vec![true; n],
+        };
         let contact = ContactModel {
+            enabled: c.enabled.unwrap_or(true),
             stiffness_n_per_m: ctx.positive(
                 "contact.stiffness_n_per_m",
                 c.stiffness_n_per_m.unwrap_or(DEFAULT_CONTACT_STIFFNESS),
@@ -540,6 +627,42 @@ impl Model {
             "rollover.filter_s",
             spec.rollover.filter_s.unwrap_or(DEFAULT_ROLLOVER_FILTER_S),
         )?;
+
+        let coupler_breakable = {
+            let on = spec.coupler.breaks.unwrap_or(true);
+            let nc = n.saturating_sub(1);
+            match spec.coupler.break_couplers {
+                Some(r) if nc > 0 => {
+                    let (a, b) = range(&ctx, "coupler.break_couplers", r, nc)?;
+                    (1..=nc).map(|j| on && (a..=b).contains(&j)).collect()
+                }
+                Some(_) => {
+                    return Err(ctx.err("coupler.break_couplers", "a single car has no couplers"))
+                }
+                None => vec![on; nc],
+            }
+        };
+        let lateral_threshold_m = ctx.positive(
+            "derailment.lateral_threshold_m",
+            spec.derailment
+                .lateral_threshold_m
+                .unwrap_or(DEFAULT_LATERAL_THRESHOLD),
+        )?;
+        let set_of_car = match &spec.consist.sets {
+            Some(sets) => {
+                if sets.iter().sum::<usize>() != n || sets.contains(&0) {
+                    return Err(ctx.err(
+                        "consist.sets",
+                        format!("set sizes must be positive and add up to consist.cars = {n}"),
+                    ));
+                }
+                sets.iter()
+                    .enumerate()
+                    .flat_map(|(k, &m)| std::iter::repeat(k).take(m))
+                    .collect()
+            }
+            None => vec![0; n],
+        };
 
         // --- run
         let r = &spec.run;
@@ -576,6 +699,10 @@ impl Model {
         )?;
 
         let dt_s = step_rule(&cars, coupler.as_ref(), &rail, &contact, safety).min(max_step);
+        let mut coupler = coupler;
+        if let Some(c) = coupler.as_mut() {
+            c.step_horizon_s = dt_s;
+        }
         if duration_s * sample_rate_hz > MAX_SAMPLES {
             return Err(ctx.err(
                 "run.sample_rate_hz",
@@ -591,20 +718,32 @@ impl Model {
             ));
         }
         // Friction ramp wide enough that the explicit step stays stable on it.
-        let mu_max = mu_on.max(off.max_mu());
+        let mu_max = mu_on
+            .max(off.max_mu())
+            .max(track_surface.map_or(0.0, |t| GroundFriction::Stribeck(t.curve).max_mu()));
         let lever = cars
             .iter()
-            .map(|c| c.mass_kg * c.truck_half_spacing_m.powi(2) / c.yaw_inertia_kg_m2)
+            .map(|c| {
+                // Per-wheel ground contacts sit s/2 across the car as well.
+                let across = if track_surface.is_some() {
+                    0.5 * c.contact_spacing_m
+                } else {
+                    0.0
+                };
+                c.mass_kg * (c.truck_half_spacing_m.powi(2) + across * across) / c.yaw_inertia_kg_m2
+            })
             .fold(0.0, f64::max);
         let reg_speed_m_per_s = reg_user.max(mu_max * G * dt_s * (1.0 + lever));
         let friction = FrictionModel {
             mu_on,
             brake_response_s,
             off,
+            track_surface,
             reg_speed_m_per_s,
         };
         let stop_speed_m_per_s = stop_user.max(2.0 * reg_speed_m_per_s);
 
+        let lightest_car_kg = cars.iter().map(|c| c.mass_kg).fold(f64::INFINITY, f64::min);
         Ok(Model {
             name: spec.name.clone().unwrap_or_else(|| file.to_string()),
             cars,
@@ -614,10 +753,16 @@ impl Model {
             friction,
             rail,
             contact,
+            contact_cars,
+            coupler_breakable,
+            lateral_threshold_m,
+            set_of_car,
             rollover_filter_s,
             run: RunModel {
                 duration_s,
                 dt_s,
+                step_safety: safety,
+                lightest_car_kg,
                 stop_speed_m_per_s,
                 stats_couplers,
                 snapshot_times_s,
@@ -626,6 +771,21 @@ impl Model {
             speed_m_per_s,
             lead_yaw_rate_rad_per_s,
         })
+    }
+
+    /// Step for the current state: the fixed step, shortened when a lateral
+    /// stiffness `k` (N/m, the stiffest swing moment now engaged) needs it, by the
+    /// rule of [`step_rule`]: safety·2/(4·√(k/m_min)). The swing moment grows as the
+    /// angle's 8th power, so no fixed step covers every angle a coupler that cannot
+    /// break may reach; shortening the step only while it is engaged keeps the rest
+    /// of the run at the fixed step.
+    #[inline]
+    pub fn stable_step(&self, k: f64) -> f64 {
+        if k <= 0.0 {
+            return self.run.dt_s;
+        }
+        let dt = self.run.step_safety * 2.0 / (4.0 * (k / self.run.lightest_car_kg).sqrt());
+        dt.min(self.run.dt_s)
     }
 
     /// Number of couplers (cars − 1, whether coupled or not).
@@ -650,7 +810,19 @@ pub fn step_rule(
     safety: f64,
 ) -> f64 {
     let m_min = cars.iter().map(|c| c.mass_kg).fold(f64::INFINITY, f64::min);
-    let mut k_max = contact.stiffness_n_per_m.max(rail.stiffness_n_per_m);
+    // Only the springs that act: no rail restraint without guidance, no penalty
+    // without car–car contact.
+    let k_rail = if rail.guidance {
+        rail.stiffness_n_per_m
+    } else {
+        0.0
+    };
+    let k_contact = if contact.enabled {
+        contact.stiffness_n_per_m
+    } else {
+        0.0
+    };
+    let mut k_max = k_contact.max(k_rail);
     if let Some(c) = coupler {
         k_max = k_max
             .max(c.stiffness_n_per_m)

@@ -17,6 +17,33 @@ fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
     a.x * b.y - a.y * b.x
 }
 
+/// Add force `fr` acting at lever `r` from the CG to `f` = [fx, fy, mz].
+#[inline]
+fn add_force(f: &mut [f64; 3], r: Vector2<f64>, fr: Vector2<f64>) {
+    f[0] += fr.x;
+    f[1] += fr.y;
+    f[2] += cross(r, fr);
+}
+
+/// The two ends of coupler `j` (between car j and car j+1, 0-based).
+#[inline]
+fn coupler_ends(m: &Model, cars: &[super::state::CarState], j: usize) -> Ends {
+    let (ca, cb) = (&cars[j], &cars[j + 1]);
+    let (pa, va, ra) = ca.axis_point(-0.5 * m.cars[j].length_m);
+    let (pb, vb, rb) = cb.axis_point(0.5 * m.cars[j + 1].length_m);
+    Ends {
+        pa,
+        va,
+        ra,
+        psi_a: ca.psi,
+        pb,
+        vb,
+        rb,
+        psi_b: cb.psi,
+        w: [ca.w, cb.w],
+    }
+}
+
 /// Scratch of one run.
 #[derive(Debug, Clone)]
 pub struct Workspace {
@@ -26,6 +53,8 @@ pub struct Workspace {
     pub coupler_loads: Vec<CouplerLoad>,
     /// Contact stage buffers and the impact list.
     pub contact: ContactWorkspace,
+    /// Stiffest engaged swing moment in the last force evaluation, N/m.
+    pub swing_stiffness_n_per_m: f64,
 }
 
 /// Poses recorded during a run for `--out` and `--svg`.
@@ -53,7 +82,19 @@ pub struct Sim<'m> {
     /// Rollover monitor.
     pub rollover: RolloverMonitor,
     steps: u64,
+    /// Step level: the step is the fixed step / 2^level.
+    level: i32,
+    /// Steps in a row at which a longer step would have been stable.
+    calm_steps: u32,
 }
+
+/// Steps in a row a shortened step must have been unnecessary before it is doubled
+/// again. Every change of step shifts the energy the symplectic update conserves,
+/// so the step changes in powers of two and is lengthened only slowly: a swing
+/// stop that engages and releases repeatedly does not make the step chatter.
+const CALM_STEPS_BEFORE_LONGER: u32 = 64;
+/// Deepest step level (2^-40 of the fixed step): a bound, never reached in practice.
+const MAX_LEVEL: i32 = 40;
 
 impl<'m> Sim<'m> {
     /// Start a run at the model's initial state.
@@ -65,7 +106,8 @@ impl<'m> Sim<'m> {
             ws: Workspace {
                 f: vec![[0.0; 3]; n],
                 coupler_loads: vec![CouplerLoad::default(); model.n_couplers()],
-                contact: ContactWorkspace::new(&model.cars),
+                contact: ContactWorkspace::new(&model.cars, &model.contact_cars),
+                swing_stiffness_n_per_m: 0.0,
             },
             obs: Observer::new(model, &state),
             rollover: RolloverMonitor::new(
@@ -77,6 +119,8 @@ impl<'m> Sim<'m> {
             ),
             state,
             steps: 0,
+            level: 0,
+            calm_steps: 0,
         }
     }
 
@@ -88,16 +132,36 @@ impl<'m> Sim<'m> {
         for f in self.ws.f.iter_mut() {
             *f = [0.0; 3];
         }
-        // Trucks: friction μ·(weight share) opposing the truck's velocity; trucks on
-        // the rails are also held on the centre line.
-        for (i, (car, cs)) in m.cars.iter().zip(&st.cars).enumerate() {
+        // Trucks: friction μ·(weight share) opposing the truck's velocity (the
+        // reference model); with `rail.rail_guidance` trucks still on the rails are
+        // also held on the centre line. A derailed truck on ground with a track
+        // surface has its two wheel lines at ±s/2 across the car, each with the
+        // friction of the region it is on.
+        for (i, (car, cs)) in m.cars.iter().zip(st.cars.iter()).enumerate() {
             let a = car.truck_half_spacing_m;
             let normal = 0.5 * car.mass_kg * G;
             for (k, along) in [a, -a].into_iter().enumerate() {
-                let (p, v, r) = cs.axis_point(along);
                 let on = !st.trucks_off[i][k];
-                let mut fr = m.friction.force(v, normal, on, t);
-                if on && m.rail.stiffness_n_per_m > 0.0 {
+                let f = &mut self.ws.f[i];
+                if !on && m.friction.track_surface.is_some() {
+                    let ax = cs.axis();
+                    let across = Vector2::new(-ax.y, ax.x);
+                    let half = 0.5 * car.contact_spacing_m;
+                    for side in [half, -half] {
+                        let r = ax * along + across * side;
+                        let v = cs.vel + Vector2::new(-r.y, r.x) * cs.w;
+                        let fr = m.friction.ground_force(v, 0.5 * normal, cs.pos.y + r.y);
+                        add_force(f, r, fr);
+                    }
+                    continue;
+                }
+                let (p, v, r) = cs.axis_point(along);
+                let mut fr = if on {
+                    m.friction.force(v, normal, true, t)
+                } else {
+                    m.friction.ground_force(v, normal, p.y)
+                };
+                if on && m.rail.guidance {
                     let m_eff =
                         car.mass_kg / (1.0 + along * along * car.mass_kg / car.yaw_inertia_kg_m2);
                     let c = 2.0 * m.rail.damping_ratio * (m.rail.stiffness_n_per_m * m_eff).sqrt();
@@ -109,30 +173,20 @@ impl<'m> Sim<'m> {
                         st.trucks_off[i][k] = true;
                     }
                 }
-                let f = &mut self.ws.f[i];
-                f[0] += fr.x;
-                f[1] += fr.y;
-                f[2] += cross(r, fr);
+                add_force(f, r, fr);
             }
         }
         // Couplers.
+        self.ws.swing_stiffness_n_per_m = 0.0;
         if let Some(cm) = &m.coupler {
             for j in 0..m.n_couplers() {
-                let (ca, cb) = (&st.cars[j], &st.cars[j + 1]);
-                let (pa, va, ra) = ca.axis_point(-0.5 * m.cars[j].length_m);
-                let (pb, vb, rb) = cb.axis_point(0.5 * m.cars[j + 1].length_m);
-                let ends = Ends {
-                    pa,
-                    va,
-                    ra,
-                    psi_a: ca.psi,
-                    pb,
-                    vb,
-                    rb,
-                    psi_b: cb.psi,
-                };
-                let (load, cause) =
-                    cm.evaluate(&ends, m.coupler_damping_n_s_per_m[j], &mut st.couplers[j]);
+                let ends = coupler_ends(m, &st.cars, j);
+                let (load, cause) = cm.evaluate(
+                    &ends,
+                    m.coupler_damping_n_s_per_m[j],
+                    m.coupler_breakable[j],
+                    &mut st.couplers[j],
+                );
                 let load = match cause {
                     Some(cause) => {
                         self.obs.record_break(CouplerBreak {
@@ -153,6 +207,10 @@ impl<'m> Sim<'m> {
                 self.ws.f[j + 1][0] += load.force_b.x;
                 self.ws.f[j + 1][1] += load.force_b.y;
                 self.ws.f[j + 1][2] += load.moment_b;
+                self.ws.swing_stiffness_n_per_m = self
+                    .ws
+                    .swing_stiffness_n_per_m
+                    .max(load.swing_stiffness_n_per_m);
                 self.ws.coupler_loads[j] = load;
             }
         }
@@ -167,11 +225,12 @@ impl<'m> Sim<'m> {
         );
     }
 
-    /// Advance one step.
+    /// Advance one step (the fixed step, or shorter while a swing stop is hard
+    /// engaged, see [`Model::stable_step`]).
     pub fn step(&mut self) -> Result<()> {
         let m = self.model;
-        let dt = m.run.dt_s;
         self.forces();
+        let dt = self.next_step();
         let t = self.state.t;
         for (i, (car, cs)) in m.cars.iter().zip(self.state.cars.iter_mut()).enumerate() {
             let f = self.ws.f[i];
@@ -198,8 +257,37 @@ impl<'m> Sim<'m> {
                 }
             }
         }
-        self.obs.after_step(m, &self.state, &self.ws.coupler_loads);
+        self.obs
+            .after_step(m, &self.state, &self.ws.coupler_loads, dt);
         Ok(())
+    }
+
+    /// This step's length: the fixed step halved as often as the stiffest swing
+    /// moment a step ahead needs (twice its stiffness, for margin; see
+    /// `CouplerModel::evaluate`), lengthened again one level at a time.
+    fn next_step(&mut self) -> f64 {
+        let base = self.model.run.dt_s;
+        let need = self
+            .model
+            .stable_step(2.0 * self.ws.swing_stiffness_n_per_m);
+        let level_needed = if need >= base {
+            0
+        } else {
+            ((base / need).log2().ceil() as i32).min(MAX_LEVEL)
+        };
+        if level_needed > self.level {
+            self.level = level_needed;
+            self.calm_steps = 0;
+        } else if level_needed < self.level {
+            self.calm_steps += 1;
+            if self.calm_steps >= CALM_STEPS_BEFORE_LONGER {
+                self.level -= 1;
+                self.calm_steps = 0;
+            }
+        } else {
+            self.calm_steps = 0;
+        }
+        base * 2f64.powi(-self.level)
     }
 
     fn check_finite(&self) -> Result<()> {
@@ -249,22 +337,7 @@ impl<'m> Sim<'m> {
         }
         if let Some(cm) = &m.coupler {
             for j in 0..m.n_couplers() {
-                let (ca, cb) = (&st.cars[j], &st.cars[j + 1]);
-                let (pa, va, ra) = ca.axis_point(-0.5 * m.cars[j].length_m);
-                let (pb, vb, rb) = cb.axis_point(0.5 * m.cars[j + 1].length_m);
-                e += cm.energy(
-                    &Ends {
-                        pa,
-                        va,
-                        ra,
-                        psi_a: ca.psi,
-                        pb,
-                        vb,
-                        rb,
-                        psi_b: cb.psi,
-                    },
-                    &st.couplers[j],
-                );
+                e += cm.energy(&coupler_ends(m, &st.cars, j), &st.couplers[j]);
             }
         }
         for (i, (c, s)) in m.cars.iter().zip(&st.cars).enumerate() {
@@ -272,7 +345,7 @@ impl<'m> Sim<'m> {
                 .into_iter()
                 .enumerate()
             {
-                if !st.trucks_off[i][k] {
+                if m.rail.guidance && !st.trucks_off[i][k] {
                     let y = s.axis_point(along).0.y;
                     e += 0.5 * m.rail.stiffness_n_per_m * y * y;
                 }

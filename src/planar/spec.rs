@@ -37,6 +37,19 @@ pub struct ScenarioSpec {
     /// Rollover check.
     #[serde(default)]
     pub rollover: RolloverSpec,
+    /// When a car counts as derailed.
+    #[serde(default)]
+    pub derailment: DerailmentSpec,
+}
+
+/// `[derailment]`: a car counts as derailed once a truck has passed the point of
+/// derailment or has moved off the track centre line by more than a threshold.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DerailmentSpec {
+    /// Lateral offset of a truck centre from the track centre line beyond which its
+    /// wheels are off the rail head, m (default 0.086).
+    pub lateral_threshold_m: Option<f64>,
 }
 
 /// `[run]`: duration, step rule, outputs.
@@ -83,6 +96,9 @@ pub struct ConsistSpec {
     pub cars: usize,
     /// Properties shared by every car.
     pub car: CarSpec,
+    /// Cars per coupled set, lead set first (e.g. `[8, 8]`); the coupler between two
+    /// sets breaking is reported as a set separating (default: one set).
+    pub sets: Option<Vec<usize>>,
     /// Per-car changes, `[[consist.override]]` with `car = N` (1-based).
     #[serde(default, rename = "override")]
     pub overrides: Vec<CarSpec>,
@@ -129,6 +145,10 @@ pub struct CarSpec {
 pub struct CouplerSpec {
     /// `false` leaves the cars uncoupled (default true).
     pub enabled: Option<bool>,
+    /// `false`: no coupler ever breaks, whatever its limits (default true).
+    pub breaks: Option<bool>,
+    /// Only couplers `[first, last]` (1-based, inclusive) can break (default: all).
+    pub break_couplers: Option<[usize; 2]>,
     /// Neutral length between the car ends.
     pub length_ft: Option<f64>,
     /// Neutral length, m.
@@ -195,6 +215,10 @@ pub struct FrictionSpec {
     pub model: Option<FrictionModelSpec>,
     /// Ballast curve, required when `model = "stribeck"`.
     pub stribeck: Option<StribeckSpec>,
+    /// Track surface (between and on the rails) with its own curve; beside it the
+    /// ballast curve applies, scaled by its multiplier. Without this table the
+    /// ballast curve covers the whole ground.
+    pub track_surface: Option<TrackSurfaceSpec>,
     /// Below this slip speed friction ramps linearly to zero, m/s (default 0.01; raised
     /// automatically to keep the explicit step stable).
     pub regularisation_speed_m_per_s: Option<f64>,
@@ -218,10 +242,33 @@ pub struct StribeckSpec {
     pub ballast_multiplier: Option<f64>,
 }
 
+/// `[friction.track_surface]`: μ(v) = μ_d + (μ_s − μ_d)·exp(−(v/v_s)^δ) + k_v·v for
+/// wheel contacts with |y| ≤ `half_width_m` (track frame), not scaled by μ_B.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackSurfaceSpec {
+    /// Half-width of the track surface about the centre line, m.
+    pub half_width_m: f64,
+    /// Boundary friction at standstill μ_s.
+    pub boundary: f64,
+    /// Dynamic friction at speed μ_d.
+    pub dynamic: f64,
+    /// Stribeck speed v_s, m/s.
+    pub stribeck_speed_m_per_s: f64,
+    /// Shape exponent δ (default 2).
+    pub exponent: Option<f64>,
+    /// Viscous term k_v, s/m (default 0).
+    pub viscous_s_per_m: Option<f64>,
+}
+
 /// `[rail]`: lateral restraint of trucks that have not reached the point of derailment.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RailSpec {
+    /// `true`: trucks that have not reached the point of derailment are held on the
+    /// centre line by a lateral spring (real trucks are guided until they climb).
+    /// Default `false`, as in the reference model: every truck carries friction only.
+    pub rail_guidance: Option<bool>,
     /// Lateral stiffness per truck, N/m (default 5e7).
     pub lateral_stiffness_n_per_m: Option<f64>,
     /// Damping as a fraction of critical (default 0.5).
@@ -235,6 +282,10 @@ pub struct RailSpec {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ContactSpec {
+    /// `false`: car bodies pass through each other (default true).
+    pub enabled: Option<bool>,
+    /// Only cars `[first, last]` (1-based, inclusive) take part (default: all).
+    pub cars: Option<[usize; 2]>,
     /// Penalty stiffness, N/m (default 5e7).
     pub stiffness_n_per_m: Option<f64>,
     /// Normal damping as a fraction of critical for the pair (default 0.2).
