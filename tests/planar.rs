@@ -485,6 +485,15 @@ fn vary_parse() {
         Vary::parse("a.b=1:2:0.5").unwrap().values(),
         vec![1.0, 1.5, 2.0]
     );
+    assert_eq!(
+        Vary::parse("a.b=0.3:0.7:0.1").unwrap().values(),
+        vec![0.3, 0.4, 0.5, 0.6, 0.7]
+    );
+    assert_eq!(Vary::parse("a.b=0.05:0.3:0.05").unwrap().values()[2], 0.15);
+    assert_eq!(
+        Vary::parse("a.b=25e6:75e6:25e6").unwrap().values(),
+        vec![25e6, 50e6, 75e6]
+    );
     assert!(Vary::parse("a.b=1:2").is_err());
     assert!(Vary::parse("a.b=2:1:1").is_err());
     assert!(Vary::parse("a.b=1:2:0").is_err());

@@ -658,7 +658,7 @@ impl Model {
                 }
                 sets.iter()
                     .enumerate()
-                    .flat_map(|(k, &m)| std::iter::repeat(k).take(m))
+                    .flat_map(|(k, &m)| std::iter::repeat_n(k, m))
                     .collect()
             }
             None => vec![0; n],

@@ -93,8 +93,10 @@ pub struct Sim<'m> {
 /// so the step changes in powers of two and is lengthened only slowly: a swing
 /// stop that engages and releases repeatedly does not make the step chatter.
 const CALM_STEPS_BEFORE_LONGER: u32 = 64;
-/// Deepest step level (2^-40 of the fixed step): a bound, never reached in practice.
-const MAX_LEVEL: i32 = 40;
+/// Deepest step level: 2^-20 (about 10⁻⁶) of the fixed step. A swing moment that
+/// needs a shorter step has swung so far past its limit that the polynomial law
+/// means nothing physical; the run stops with an error instead of crawling.
+const MAX_LEVEL: i32 = 20;
 
 impl<'m> Sim<'m> {
     /// Start a run at the model's initial state.
@@ -230,7 +232,7 @@ impl<'m> Sim<'m> {
     pub fn step(&mut self) -> Result<()> {
         let m = self.model;
         self.forces();
-        let dt = self.next_step();
+        let dt = self.next_step()?;
         let t = self.state.t;
         for (i, (car, cs)) in m.cars.iter().zip(self.state.cars.iter_mut()).enumerate() {
             let f = self.ws.f[i];
@@ -265,7 +267,7 @@ impl<'m> Sim<'m> {
     /// This step's length: the fixed step halved as often as the stiffest swing
     /// moment a step ahead needs (twice its stiffness, for margin; see
     /// `CouplerModel::evaluate`), lengthened again one level at a time.
-    fn next_step(&mut self) -> f64 {
+    fn next_step(&mut self) -> Result<f64> {
         let base = self.model.run.dt_s;
         let need = self
             .model
@@ -273,8 +275,17 @@ impl<'m> Sim<'m> {
         let level_needed = if need >= base {
             0
         } else {
-            ((base / need).log2().ceil() as i32).min(MAX_LEVEL)
+            (base / need).log2().ceil().min(f64::from(MAX_LEVEL + 1)) as i32
         };
+        if level_needed > MAX_LEVEL {
+            return Err(Error::Run(format!(
+                "at t = {:.3} s a coupler's swing moment needs a step below {:.1e} s: a coupler \
+                 that cannot break has swung far past coupler.max_swing_deg (allow breaks with \
+                 coupler.breaks / coupler.break_couplers, or enable car-car contact)",
+                self.state.t,
+                base * 2f64.powi(-MAX_LEVEL)
+            )));
+        }
         if level_needed > self.level {
             self.level = level_needed;
             self.calm_steps = 0;
@@ -287,7 +298,7 @@ impl<'m> Sim<'m> {
         } else {
             self.calm_steps = 0;
         }
-        base * 2f64.powi(-self.level)
+        Ok(base * 2f64.powi(-self.level))
     }
 
     fn check_finite(&self) -> Result<()> {

@@ -80,11 +80,16 @@ impl Vary {
         Ok(v)
     }
 
-    /// The values FROM, FROM+STEP, … ≤ TO (with a tolerance of 1e-9 steps).
+    /// The values FROM, FROM+STEP, … ≤ TO (with a tolerance of 1e-9 steps), each
+    /// rounded to the decimals written (the nearest f64 to the decimal value).
     pub fn values(&self) -> Vec<f64> {
         let n = ((self.to - self.from) / self.step + 1e-9).floor() as usize;
+        let d = self.decimals.max(0) as usize;
         (0..=n.min(MAX_VALUES))
-            .map(|k| self.from + k as f64 * self.step)
+            .map(|k| {
+                let v = self.from + k as f64 * self.step;
+                format!("{v:.d$}").parse().unwrap_or(v)
+            })
             .collect()
     }
 }
@@ -93,12 +98,16 @@ impl Vary {
 pub type Metric = fn(&Summary) -> f64;
 
 /// Quantities compared across a study: name and how to read it from a summary.
-pub const METRICS: [(&str, Metric); 8] = [
+pub const METRICS: [(&str, Metric); 12] = [
     ("derailed_cars", |s| s.derailed_cars as f64),
+    ("derailed_cars_pod", |s| s.derailed_cars_pod as f64),
     ("max_coupler_force_n", |s| s.max_coupler_force_n),
     ("avg_coupler_force_n", |s| s.avg_coupler_force_n),
+    ("mean_peak_coupler_force_n", |s| s.mean_peak_coupler_force_n),
     ("max_coupler_torque_nm", |s| s.max_coupler_torque_nm),
+    ("avg_coupler_torque_nm", |s| s.avg_coupler_torque_nm),
     ("max_lateral_m", |s| s.max_lateral_m),
+    ("lateral_spread_m", |s| s.lateral_spread_m),
     ("max_total_m", |s| s.max_total_m),
     ("cars_yawed_over_45", |s| s.cars_yawed_over_45 as f64),
     ("stop_time_s", |s| s.stop_time_s.unwrap_or(s.simulated_s)),
