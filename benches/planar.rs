@@ -15,7 +15,12 @@ fn model(name: &str) -> derail::planar::Model {
 fn full_runs(c: &mut Criterion) {
     let mut g = c.benchmark_group("planar_run");
     g.sample_size(10);
-    for name in ["tank-30.toml", "tank-100.toml", "emu320-double.toml"] {
+    for name in [
+        "tank-30.toml",
+        "tank-100.toml",
+        "tank-30-lumped.toml",
+        "emu320-double.toml",
+    ] {
         let m = model(name);
         g.bench_function(name, |b| b.iter(|| sim::run(&m).unwrap()));
     }
@@ -23,13 +28,14 @@ fn full_runs(c: &mut Criterion) {
 }
 
 fn one_step(c: &mut Criterion) {
-    let m = model("tank-30.toml");
+    // The lumped case has breakage and car–car contact (the baselines have neither).
+    let m = model("tank-30-lumped.toml");
     // 4 s in: cars derailed, couplers broken, contacts active.
     let mut mid = Sim::new(&m);
     while mid.state.t < 4.0 {
         mid.step().unwrap();
     }
-    c.bench_function("planar_step/tank-30@4s", |b| {
+    c.bench_function("planar_step/tank-30-lumped@4s", |b| {
         b.iter_batched(
             || mid.clone(),
             |mut s| s.step().unwrap(),

@@ -82,6 +82,8 @@ pub struct Sim<'m> {
     /// Rollover monitor.
     pub rollover: RolloverMonitor,
     steps: u64,
+    /// Shortest step taken so far, s.
+    pub shortest_step_s: f64,
     /// Step level: the step is the fixed step / 2^level.
     level: i32,
     /// Steps in a row at which a longer step would have been stable.
@@ -93,10 +95,10 @@ pub struct Sim<'m> {
 /// so the step changes in powers of two and is lengthened only slowly: a swing
 /// stop that engages and releases repeatedly does not make the step chatter.
 const CALM_STEPS_BEFORE_LONGER: u32 = 64;
-/// Deepest step level: 2^-20 (about 10⁻⁶) of the fixed step. A swing moment that
+/// Deepest step level: 2^-12 of the fixed step (the shipped cases need 2^-5 at most). A swing moment that
 /// needs a shorter step has swung so far past its limit that the polynomial law
 /// means nothing physical; the run stops with an error instead of crawling.
-const MAX_LEVEL: i32 = 20;
+const MAX_LEVEL: i32 = 12;
 
 impl<'m> Sim<'m> {
     /// Start a run at the model's initial state.
@@ -121,6 +123,7 @@ impl<'m> Sim<'m> {
             ),
             state,
             steps: 0,
+            shortest_step_s: model.run.dt_s,
             level: 0,
             calm_steps: 0,
         }
@@ -248,6 +251,7 @@ impl<'m> Sim<'m> {
         }
         self.state.t += dt;
         self.steps += 1;
+        self.shortest_step_s = self.shortest_step_s.min(dt);
         self.check_finite()?;
         // Trucks derail as they pass the point of derailment.
         let x_pod = self.state.x_pod;
@@ -421,6 +425,7 @@ impl<'m> Sim<'m> {
             self.rollover.events.clone(),
             stop_time,
             self.steps,
+            self.shortest_step_s,
         ))
     }
 }

@@ -156,6 +156,7 @@ impl Observer {
         rollovers: Vec<Rollover>,
         stop_time_s: Option<f64>,
         steps: u64,
+        shortest_step_s: f64,
     ) -> Summary {
         let k = m.run.stats_couplers.min(self.peak_force.len());
         let mean = |v: &[f64]| {
@@ -226,6 +227,7 @@ impl Observer {
             stop_time_s,
             simulated_s: s.t,
             step_s: m.run.dt_s,
+            shortest_step_s,
             steps,
             pattern: pattern(s, &derail_times_s),
             coupler_breaks: self.breaks,
@@ -372,6 +374,8 @@ pub struct Summary {
     pub simulated_s: f64,
     /// Time step, s.
     pub step_s: f64,
+    /// Shortest step taken (shorter than `step_s` while a swing stop was hard engaged), s.
+    pub shortest_step_s: f64,
     /// Steps taken.
     pub steps: u64,
     /// Pile-up pattern: alternating, curved, mixed or none.

@@ -131,11 +131,20 @@ pub(crate) fn all_cases(root: &Path, base: &Path) -> Vec<Case> {
         cases.extend(file_cases("run", nose, muts, &run_cmds, TIMEOUT_SLOW));
     }
 
-    // Planar pile-ups.
-    for f in ["emu320-double", "tank-100", "tank-30-lumped", "tank-30"] {
+    // Planar pile-ups (the variants of a shipped case with fewer mutations). The
+    // 100-car pile-up may run 9 s with a mutation that removes on-track braking
+    // (a long pile-up at short steps), hence the slow timeout there.
+    for (f, n_mut) in [
+        ("emu320-double", 70),
+        ("tank-100", 70),
+        ("tank-30-lumped", 70),
+        ("tank-30", 70),
+        ("emu320-yulchon", 20),
+        ("emu260-6car", 20),
+    ] {
         let rel = format!("scenarios/planar/{f}.toml");
         let mut rng = Rng::for_target(&rel);
-        let muts = toml_mutations(&read(root, &rel), 70, &mut rng);
+        let muts = toml_mutations(&read(root, &rel), n_mut, &mut rng);
         let cmds = [
             args(&["planar", "--scenario", &rel]),
             args(&["planar", "--scenario", &rel, "--json"]),
@@ -149,7 +158,12 @@ pub(crate) fn all_cases(root: &Path, base: &Path) -> Vec<Case> {
                 "out/planar.svg",
             ]),
         ];
-        cases.extend(file_cases("planar", &rel, muts, &cmds, TIMEOUT));
+        let timeout = if f == "tank-100" {
+            TIMEOUT_SLOW
+        } else {
+            TIMEOUT
+        };
+        cases.extend(file_cases("planar", &rel, muts, &cmds, timeout));
     }
 
     // Vehicles: equilibrium and modes; the consist through its car files.
