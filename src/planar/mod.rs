@@ -21,6 +21,7 @@ pub mod rollover;
 pub mod sim;
 pub mod spec;
 pub mod state;
+pub mod step;
 pub mod summary;
 pub mod svg;
 pub mod vary;

@@ -7,6 +7,7 @@
 use super::coupler::CouplerModel;
 use super::friction::{FrictionModel, GroundFriction, Stribeck, TrackSurface};
 use super::spec::{CarSpec, FrictionModelSpec, ScenarioSpec};
+use super::step::step_rule;
 use crate::error::Result;
 use crate::spec::validate::Ctx;
 
@@ -138,7 +139,7 @@ pub struct RunModel {
     /// Longest simulated time, s.
     pub duration_s: f64,
     /// Time step, s: the largest; a step is shortened while a coupler's swing
-    /// moment is stiffer than this step resolves (see [`Model::stable_step`]).
+    /// moment is stiffer than this step resolves (see [`super::step::StepControl`]).
     pub dt_s: f64,
     /// Fraction of the stability limit used (`run.step_safety`).
     pub step_safety: f64,
@@ -773,61 +774,8 @@ impl Model {
         })
     }
 
-    /// Step for the current state: the fixed step, shortened when a lateral
-    /// stiffness `k` (N/m, the stiffest swing moment now engaged) needs it, by the
-    /// rule of [`step_rule`]: safety·2/(4·√(k/m_min)). The swing moment grows as the
-    /// angle's 8th power, so no fixed step covers every angle a coupler that cannot
-    /// break may reach; shortening the step only while it is engaged keeps the rest
-    /// of the run at the fixed step.
-    #[inline]
-    pub fn stable_step(&self, k: f64) -> f64 {
-        if k <= 0.0 {
-            return self.run.dt_s;
-        }
-        let dt = self.run.step_safety * 2.0 / (4.0 * (k / self.run.lightest_car_kg).sqrt());
-        dt.min(self.run.dt_s)
-    }
-
     /// Number of couplers (cars − 1, whether coupled or not).
     pub fn n_couplers(&self) -> usize {
         self.cars.len().saturating_sub(1)
     }
-}
-
-/// Explicit step from the stiffest element and the lightest car.
-///
-/// A force at a car end acts on an effective mass m/(1 + (L/2)²·m/I) = m/4 for a
-/// slender rod; two such ends on one spring, in a chain (highest chain mode twice
-/// the single-pair frequency in ω²) give ω_max = 4·√(k_max/m_min). Semi-implicit
-/// Euler is stable for ω·dt < 2, so dt = safety · 2/ω_max.
-/// k_max covers the coupler, the contact penalty, the rail restraint and the
-/// lateral stiffness of the swing moment at its break limit (dM/dα / L_c²).
-pub fn step_rule(
-    cars: &[CarModel],
-    coupler: Option<&CouplerModel>,
-    rail: &RailModel,
-    contact: &ContactModel,
-    safety: f64,
-) -> f64 {
-    let m_min = cars.iter().map(|c| c.mass_kg).fold(f64::INFINITY, f64::min);
-    // Only the springs that act: no rail restraint without guidance, no penalty
-    // without car–car contact.
-    let k_rail = if rail.guidance {
-        rail.stiffness_n_per_m
-    } else {
-        0.0
-    };
-    let k_contact = if contact.enabled {
-        contact.stiffness_n_per_m
-    } else {
-        0.0
-    };
-    let mut k_max = k_contact.max(k_rail);
-    if let Some(c) = coupler {
-        k_max = k_max
-            .max(c.stiffness_n_per_m)
-            .max(c.swing_lateral_stiffness_n_per_m());
-    }
-    let omega = 4.0 * (k_max / m_min).sqrt();
-    safety * 2.0 / omega
 }

@@ -1,13 +1,14 @@
 //! Integrator and driver: forces (truck friction and rail restraint → couplers →
 //! car–car contact), Newton–Euler accelerations, a non-finite check and a
 //! semi-implicit (symplectic) Euler update at the fixed step of
-//! [`super::model::step_rule`]; then the observers. `step` allocates nothing.
+//! [`super::step::step_rule`]; then the observers. `step` allocates nothing.
 
 use super::contact::ContactWorkspace;
 use super::coupler::{CouplerLoad, Ends};
 use super::model::{Model, G};
 use super::rollover::RolloverMonitor;
 use super::state::State;
+use super::step::StepControl;
 use super::summary::{CouplerBreak, Observer, Summary};
 use crate::error::{Error, Result};
 use nalgebra::Vector2;
@@ -84,21 +85,9 @@ pub struct Sim<'m> {
     steps: u64,
     /// Shortest step taken so far, s.
     pub shortest_step_s: f64,
-    /// Step level: the step is the fixed step / 2^level.
-    level: i32,
-    /// Steps in a row at which a longer step would have been stable.
-    calm_steps: u32,
+    /// Step-size control.
+    step_control: StepControl,
 }
-
-/// Steps in a row a shortened step must have been unnecessary before it is doubled
-/// again. Every change of step shifts the energy the symplectic update conserves,
-/// so the step changes in powers of two and is lengthened only slowly: a swing
-/// stop that engages and releases repeatedly does not make the step chatter.
-const CALM_STEPS_BEFORE_LONGER: u32 = 64;
-/// Deepest step level: 2^-12 of the fixed step (the shipped cases need 2^-5 at most). A swing moment that
-/// needs a shorter step has swung so far past its limit that the polynomial law
-/// means nothing physical; the run stops with an error instead of crawling.
-const MAX_LEVEL: i32 = 12;
 
 impl<'m> Sim<'m> {
     /// Start a run at the model's initial state.
@@ -124,8 +113,7 @@ impl<'m> Sim<'m> {
             state,
             steps: 0,
             shortest_step_s: model.run.dt_s,
-            level: 0,
-            calm_steps: 0,
+            step_control: StepControl::default(),
         }
     }
 
@@ -231,11 +219,13 @@ impl<'m> Sim<'m> {
     }
 
     /// Advance one step (the fixed step, or shorter while a swing stop is hard
-    /// engaged, see [`Model::stable_step`]).
+    /// engaged, see [`StepControl`]).
     pub fn step(&mut self) -> Result<()> {
         let m = self.model;
         self.forces();
-        let dt = self.next_step()?;
+        let dt = self
+            .step_control
+            .next(&m.run, self.ws.swing_stiffness_n_per_m, self.state.t)?;
         let t = self.state.t;
         for (i, (car, cs)) in m.cars.iter().zip(self.state.cars.iter_mut()).enumerate() {
             let f = self.ws.f[i];
@@ -266,43 +256,6 @@ impl<'m> Sim<'m> {
         self.obs
             .after_step(m, &self.state, &self.ws.coupler_loads, dt);
         Ok(())
-    }
-
-    /// This step's length: the fixed step halved as often as the stiffest swing
-    /// moment a step ahead needs (twice its stiffness, for margin; see
-    /// `CouplerModel::evaluate`), lengthened again one level at a time.
-    fn next_step(&mut self) -> Result<f64> {
-        let base = self.model.run.dt_s;
-        let need = self
-            .model
-            .stable_step(2.0 * self.ws.swing_stiffness_n_per_m);
-        let level_needed = if need >= base {
-            0
-        } else {
-            (base / need).log2().ceil().min(f64::from(MAX_LEVEL + 1)) as i32
-        };
-        if level_needed > MAX_LEVEL {
-            return Err(Error::Run(format!(
-                "at t = {:.3} s a coupler's swing moment needs a step below {:.1e} s: a coupler \
-                 that cannot break has swung far past coupler.max_swing_deg (allow breaks with \
-                 coupler.breaks / coupler.break_couplers, or enable car-car contact)",
-                self.state.t,
-                base * 2f64.powi(-MAX_LEVEL)
-            )));
-        }
-        if level_needed > self.level {
-            self.level = level_needed;
-            self.calm_steps = 0;
-        } else if level_needed < self.level {
-            self.calm_steps += 1;
-            if self.calm_steps >= CALM_STEPS_BEFORE_LONGER {
-                self.level -= 1;
-                self.calm_steps = 0;
-            }
-        } else {
-            self.calm_steps = 0;
-        }
-        Ok(base * 2f64.powi(-self.level))
     }
 
     fn check_finite(&self) -> Result<()> {
