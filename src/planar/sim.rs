@@ -9,7 +9,7 @@ use super::model::{Model, G};
 use super::rollover::RolloverMonitor;
 use super::state::State;
 use super::step::StepControl;
-use super::summary::{CouplerBreak, Observer, Summary};
+use super::summary::{CouplerBreak, Observer, RunEnd, Summary};
 use crate::error::{Error, Result};
 use nalgebra::Vector2;
 
@@ -376,9 +376,11 @@ impl<'m> Sim<'m> {
             &self.state,
             self.ws.contact.impacts.clone(),
             self.rollover.events.clone(),
-            stop_time,
-            self.steps,
-            self.shortest_step_s,
+            RunEnd {
+                stop_time_s: stop_time,
+                steps: self.steps,
+                shortest_step_s: self.shortest_step_s,
+            },
         ))
     }
 }

@@ -56,6 +56,17 @@ pub struct Event {
 /// yawed more than 45°).
 pub const YAWED_RAD: f64 = std::f64::consts::FRAC_PI_4;
 
+/// How a run ended: when every car had stopped, the steps taken, the shortest step.
+#[derive(Debug, Clone, Copy)]
+pub struct RunEnd {
+    /// Time at which every car had stopped, s (None: still moving).
+    pub stop_time_s: Option<f64>,
+    /// Steps taken.
+    pub steps: u64,
+    /// Shortest step, s.
+    pub shortest_step_s: f64,
+}
+
 /// Running statistics of one run.
 #[derive(Debug, Clone)]
 pub struct Observer {
@@ -154,10 +165,13 @@ impl Observer {
         s: &State,
         impacts: Vec<Impact>,
         rollovers: Vec<Rollover>,
-        stop_time_s: Option<f64>,
-        steps: u64,
-        shortest_step_s: f64,
+        end: RunEnd,
     ) -> Summary {
+        let RunEnd {
+            stop_time_s,
+            steps,
+            shortest_step_s,
+        } = end;
         let k = m.run.stats_couplers.min(self.peak_force.len());
         let mean = |v: &[f64]| {
             if v.is_empty() {
