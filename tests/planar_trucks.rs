@@ -284,3 +284,60 @@ fn hard_swing_stop_stays_stable() {
     assert!(sim.stopped(), "still moving at {} s", sim.state.t);
     assert!(rise < 1e-3, "energy rose by {rise} of E(0)");
 }
+
+/// Contract (published EMU outputs): couplers that break are reported as events,
+/// coupler 1 as the first car separating, the coupler between two `consist.sets` as
+/// a set separating, the others as coupler breaks; a car hitting its neighbour
+/// while one of them is yawed more than 45° is reported once per pair; the lateral
+/// spread is the largest (highest − lowest CG y) at one time.
+#[test]
+fn events_and_lateral_spread() {
+    let m = model(&[
+        "consist.cars=4",
+        "consist.sets=[2, 2]",
+        "coupler.enabled=true",
+        "coupler.break_force_n=1e5",
+        "contact.enabled=false",
+        "run.duration_s=0.05",
+    ]);
+    let mut sim = Sim::new(&m);
+    // Every coupler stretched 5 cm: 5·10⁵ N in tension, five times its limit.
+    for (i, c) in sim.state.cars.iter_mut().enumerate() {
+        c.pos.x -= 0.05 * i as f64;
+    }
+    sim.state.cars[2].pos.y = 0.4;
+    let s = sim.run(None).unwrap();
+    use derail::planar::summary::EventKind::*;
+    let kinds: Vec<_> = s.events.iter().map(|e| (e.kind, e.cars)).collect();
+    assert_eq!(
+        kinds,
+        [
+            (FirstCarSeparated, [1, 2]),
+            (SetSeparated, [2, 3]),
+            (CouplerBroke, [3, 4])
+        ]
+    );
+    assert!(
+        (s.lateral_spread_m - 0.4).abs() < 1e-6,
+        "{}",
+        s.lateral_spread_m
+    );
+
+    let m = model(&[
+        "friction.mu_on=0.0",
+        "friction.mu_off=0.0",
+        "run.duration_s=3",
+    ]);
+    let mut sim = Sim::new(&m);
+    sim.state.cars[0].psi = 60f64.to_radians();
+    sim.state.cars[1].vel.x = 4.0;
+    let s = sim.run(None).unwrap();
+    let hits: Vec<_> = s
+        .events
+        .iter()
+        .filter(|e| e.kind == YawedCarHitNext)
+        .collect();
+    assert_eq!(hits.len(), 1, "{:?}", s.events);
+    assert_eq!(hits[0].cars, [1, 2]);
+    assert!(s.impacts[0].yaw_deg[0] > 59.0);
+}
