@@ -43,7 +43,8 @@ pub struct State {
     pub t: f64,
     /// Cars, lead first.
     pub cars: Vec<CarState>,
-    /// Per car: [front, rear] truck has passed the point of derailment.
+    /// Per car: [front, rear] truck has passed the point of derailment (or, with
+    /// rail guidance and an L/V limit, left the rails before it).
     pub trucks_off: Vec<[bool; 2]>,
     /// Couplers, coupler i between car i and car i+1.
     pub couplers: Vec<CouplerState>,
@@ -84,10 +85,5 @@ impl State {
             couplers: vec![CouplerState::default(); n.saturating_sub(1)],
             x_pod: -a0,
         }
-    }
-
-    /// Number of cars with at least one truck off the track.
-    pub fn derailed_cars(&self) -> usize {
-        self.trucks_off.iter().filter(|t| t[0] || t[1]).count()
     }
 }
