@@ -7,7 +7,7 @@
 
 use super::model::Model;
 use super::sim::Recording;
-use super::summary::Summary;
+use super::summary::{EventKind, Summary};
 use crate::error::Result;
 use crate::output::foxglove::{
     Color, FrameTransform, FrameTransforms, Log, LogLevel, Pose, Quaternion, SceneEntity,
@@ -128,6 +128,24 @@ pub fn write(path: &Path, m: &Model, rec: &Recording, s: &Summary) -> Result<()>
                 "{:?} impact cars {}-{}: closing {:.2} m/s, peak {:.0} N",
                 imp.kind, imp.cars[0], imp.cars[1], imp.closing_speed_m_per_s, imp.peak_force_n
             ),
+            None,
+        ));
+    }
+    for e in s
+        .events
+        .iter()
+        .filter(|e| e.kind != EventKind::CouplerBroke)
+    {
+        let what = match e.kind {
+            EventKind::FirstCarSeparated => "the first car separated from its set",
+            EventKind::SetSeparated => "the sets separated",
+            EventKind::YawedCarHitNext => "a car yawed over 45° hit its neighbour",
+            EventKind::CouplerBroke => unreachable!("filtered out above"),
+        };
+        ev.push((
+            e.time_s,
+            LogLevel::Warning,
+            format!("{what} (cars {}-{})", e.cars[0], e.cars[1]),
             None,
         ));
     }
