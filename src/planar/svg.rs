@@ -178,7 +178,14 @@ pub fn study(st: &Study) -> String {
                     .iter()
                     .filter_map(|r| r.normalised[mi].map(|n| (r.value, n)))
                     .collect();
-                c.line(name, COLOURS[mi % COLOURS.len()], &pts);
+                // Past the palette, the colours repeat dashed, so no two metrics
+                // share a line style.
+                let colour = COLOURS[mi % COLOURS.len()];
+                if mi < COLOURS.len() {
+                    c.line(name, colour, &pts);
+                } else {
+                    c.dashed_line(name, colour, &pts);
+                }
             }
             if x1 > x0 {
                 c.dashed_line("", "#000000", &[(x0, 1.0), (x1, 1.0)]);
