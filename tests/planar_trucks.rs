@@ -341,3 +341,33 @@ fn events_and_lateral_spread() {
     assert_eq!(hits[0].cars, [1, 2]);
     assert!(s.impacts[0].yaw_deg[0] > 59.0);
 }
+
+/// Contract (published trends of the planar tank-car study, ref [PLANAR] in
+/// docs/references.md), on the shipped 30-car baseline: a longer consist derails
+/// more cars and raises the time-averaged coupler force (10 against 50 cars); more
+/// off-track friction derails more cars (μ_off 0.25 against 1.0); less on-track
+/// friction derails more cars (μ_on 0.3 against 0.05); the coupler stiffness changes
+/// the forces but not the motion (25 against 100·10⁶ lbf/ft: derailed cars within 3,
+/// along-track displacement within 2 %).
+#[test]
+fn published_trends_hold() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/planar/tank-30.toml");
+    let run = |set: &str| {
+        let m = derail::planar::load(&path, &[set.to_string()]).unwrap();
+        derail::planar::sim::run(&m).unwrap()
+    };
+    let (short, long) = (run("consist.cars=10"), run("consist.cars=50"));
+    assert!(long.derailed_cars > short.derailed_cars);
+    assert!(long.avg_coupler_force_n > short.avg_coupler_force_n);
+    let (low, high) = (run("friction.mu_off=0.25"), run("friction.mu_off=1.0"));
+    assert!(high.derailed_cars > low.derailed_cars);
+    let (braked, free) = (run("friction.mu_on=0.3"), run("friction.mu_on=0.05"));
+    assert!(free.derailed_cars > braked.derailed_cars);
+    let (soft, stiff) = (
+        run("coupler.stiffness_lbf_per_ft=25e6"),
+        run("coupler.stiffness_lbf_per_ft=100e6"),
+    );
+    assert!(soft.derailed_cars.abs_diff(stiff.derailed_cars) <= 3);
+    assert!((soft.max_total_m / stiff.max_total_m - 1.0).abs() < 0.02);
+}
