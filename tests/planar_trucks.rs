@@ -371,3 +371,48 @@ fn published_trends_hold() {
     assert!(soft.derailed_cars.abs_diff(stiff.derailed_cars) <= 3);
     assert!((soft.max_total_m / stiff.max_total_m - 1.0).abs() < 0.02);
 }
+
+/// Contract: the average while engaged leaves out the time a coupler with slack
+/// carries nothing. Two equal frictionless cars separating at u inside a 0.2 m dead
+/// band bounce between its ends: each contact is a half-sine pulse of peak
+/// u·√(k·m/2) whose mean is 2/π of its peak (closed form), so the engaged average is
+/// (2/π)·u·√(k·m/2) within 2 %, and the event average is lower by the share of free
+/// flight (play/u against the pulse time π/√(2k/m)).
+#[test]
+fn engaged_average_leaves_out_slack() {
+    let (k, m_car, u): (f64, f64, f64) = (1.0e7, 60000.0, 0.5);
+    let m = model(&[
+        "coupler.enabled=true",
+        "coupler.dead_band_m=0.2",
+        "initial.speed_m_per_s=20.0",
+        "friction.mu_on=0.0",
+        "friction.mu_off=0.0",
+        "contact.enabled=false",
+        "run.max_step_s=0.0005",
+        "run.duration_s=4.0",
+    ]);
+    let mut sim = Sim::new(&m);
+    sim.state.cars[0].vel.x += 0.5 * u;
+    sim.state.cars[1].vel.x -= 0.5 * u;
+    let s = sim.run(None).unwrap();
+    let peak = u * (k * m_car / 2.0).sqrt();
+    let engaged = 2.0 / std::f64::consts::PI * peak;
+    assert!(
+        (s.max_coupler_force_n / peak - 1.0).abs() < 0.02,
+        "{}",
+        s.max_coupler_force_n
+    );
+    assert!(
+        (s.avg_engaged_coupler_force_n / engaged - 1.0).abs() < 0.02,
+        "{} vs {engaged}",
+        s.avg_engaged_coupler_force_n
+    );
+    let pulse = std::f64::consts::PI / (2.0 * k / m_car).sqrt();
+    let free = 0.2 / u;
+    let event = engaged * pulse / (pulse + free);
+    assert!(
+        (s.avg_coupler_force_n / event - 1.0).abs() < 0.05,
+        "{} vs {event}",
+        s.avg_coupler_force_n
+    );
+}

@@ -76,6 +76,7 @@ pub struct Observer {
     peak_moment: Vec<f64>,
     peak_moment_time: Vec<f64>,
     force_integral: Vec<f64>,
+    engaged_time: Vec<f64>,
     moment_integral: Vec<f64>,
     max_lateral: f64,
     max_spread: f64,
@@ -103,6 +104,7 @@ impl Observer {
             peak_moment: vec![0.0; nc],
             peak_moment_time: vec![0.0; nc],
             force_integral: vec![0.0; nc],
+            engaged_time: vec![0.0; nc],
             moment_integral: vec![0.0; nc],
             max_lateral: 0.0,
             max_spread: 0.0,
@@ -133,6 +135,9 @@ impl Observer {
                 self.peak_moment_time[j] = s.t;
             }
             self.force_integral[j] += f * dt;
+            if f > 0.0 {
+                self.engaged_time[j] += dt;
+            }
             self.moment_integral[j] += mz * dt;
         }
         let (mut y_min, mut y_max) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -223,6 +228,14 @@ impl Observer {
             max_coupler_force_time_s: max_f_t,
             avg_coupler_force_n: time_avg(&self.force_integral[..k]),
             mean_peak_coupler_force_n: mean(&self.peak_force[..k]),
+            avg_engaged_coupler_force_n: {
+                let t: f64 = self.engaged_time[..k].iter().sum();
+                if t > 0.0 {
+                    self.force_integral[..k].iter().sum::<f64>() / t
+                } else {
+                    0.0
+                }
+            },
             max_coupler_torque_nm: max_m,
             max_coupler_torque_coupler: max_m_at,
             max_coupler_torque_time_s: max_m_t,
@@ -352,6 +365,10 @@ pub struct Summary {
     pub avg_coupler_force_n: f64,
     /// Mean over those couplers of each coupler's peak |force|, N.
     pub mean_peak_coupler_force_n: f64,
+    /// Average |force| while engaged: Σ_j ∫₀ᵀ |F_j| dt / Σ_j (time F_j ≠ 0), over the
+    /// same couplers, N. With slack a coupler is idle part of the time; this average
+    /// leaves that time out.
+    pub avg_engaged_coupler_force_n: f64,
     /// Largest swing moment of those couplers, N·m.
     pub max_coupler_torque_nm: f64,
     /// Coupler (1-based) of that peak.
@@ -442,8 +459,9 @@ impl Summary {
         );
         let _ = writeln!(
             o,
-            "               avg       {:.1} kN over the event (mean of peaks {:.1} kN)",
+            "               avg       {:.1} kN over the event, {:.1} kN while engaged (mean of peaks {:.1} kN)",
             self.avg_coupler_force_n / 1e3,
+            self.avg_engaged_coupler_force_n / 1e3,
             self.mean_peak_coupler_force_n / 1e3
         );
         let _ = writeln!(

@@ -98,12 +98,15 @@ impl Vary {
 pub type Metric = fn(&Summary) -> f64;
 
 /// Quantities compared across a study: name and how to read it from a summary.
-pub const METRICS: [(&str, Metric); 12] = [
+pub const METRICS: [(&str, Metric); 13] = [
     ("derailed_cars", |s| s.derailed_cars as f64),
     ("derailed_cars_pod", |s| s.derailed_cars_pod as f64),
     ("max_coupler_force_n", |s| s.max_coupler_force_n),
     ("avg_coupler_force_n", |s| s.avg_coupler_force_n),
     ("mean_peak_coupler_force_n", |s| s.mean_peak_coupler_force_n),
+    ("avg_engaged_coupler_force_n", |s| {
+        s.avg_engaged_coupler_force_n
+    }),
     ("max_coupler_torque_nm", |s| s.max_coupler_torque_nm),
     ("avg_coupler_torque_nm", |s| s.avg_coupler_torque_nm),
     ("max_lateral_m", |s| s.max_lateral_m),
