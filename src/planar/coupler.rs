@@ -315,10 +315,14 @@ impl CouplerModel {
         if x <= 0.0 {
             return 0.0;
         }
-        self.torque_slope_nm_per_deg_n
-            * self.torque_order
-            * x.powf(self.torque_order - 1.0)
-            * (180.0 / std::f64::consts::PI)
+        self.tangent_at_excess_deg(x)
+    }
+
+    /// dM/dα at `x` degrees past the swing limit, N·m/rad: slope·n·x^(n−1)·180/π.
+    #[inline]
+    fn tangent_at_excess_deg(&self, x: f64) -> f64 {
+        self.torque_slope_nm_per_deg_n * self.torque_order * x.powf(self.torque_order - 1.0) * 180.0
+            / std::f64::consts::PI
     }
 
     /// Potential of the swing moment, J: ∫ M dα = slope·(π/180)·x^(n+1)/(n+1), x in °.
@@ -343,12 +347,7 @@ impl CouplerModel {
         } else {
             UNLIMITED_SWING_EXCESS_DEG
         };
-        let dm_dalpha = self.torque_slope_nm_per_deg_n
-            * self.torque_order
-            * x.powf(self.torque_order - 1.0)
-            * 180.0
-            / std::f64::consts::PI;
-        dm_dalpha / (self.length_m * self.length_m)
+        self.tangent_at_excess_deg(x) / (self.length_m * self.length_m)
     }
 
     /// Forces of one coupler for ends `e`, axial damping `c` (N·s/m); updates the

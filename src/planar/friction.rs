@@ -3,6 +3,8 @@
 //! curve once the truck has passed the point of derailment
 //! (ref: \[PLANAR\], docs/references.md).
 
+use crate::error::Result;
+use crate::spec::validate::Ctx;
 use nalgebra::Vector2;
 
 /// Slip-rate dependent friction of wheels in ballast:
@@ -35,6 +37,42 @@ impl Stribeck {
                 + (self.boundary - self.dynamic) * (-x).exp()
                 + self.viscous_s_per_m * v)
     }
+}
+
+/// The shape of a slip-rate curve as written (`[friction.stribeck]` or
+/// `[friction.track_surface]`).
+pub struct CurveParts {
+    /// μ_s.
+    pub boundary: f64,
+    /// μ_d.
+    pub dynamic: f64,
+    /// v_s, m/s.
+    pub stribeck_speed_m_per_s: f64,
+    /// δ (default 2).
+    pub exponent: Option<f64>,
+    /// k_v, s/m (default 0).
+    pub viscous_s_per_m: Option<f64>,
+}
+
+/// Check a slip-rate curve under the table `prefix` (ending in `.`) and fill its
+/// defaults (exponent 2, no viscous term, multiplier 1).
+pub fn stribeck_curve(
+    ctx: &Ctx,
+    prefix: &str,
+    c: CurveParts,
+    multiplier: Option<f64>,
+) -> Result<Stribeck> {
+    let k = |name: &str| format!("{prefix}{name}");
+    Ok(Stribeck {
+        boundary: ctx.non_negative(&k("boundary"), c.boundary)?,
+        dynamic: ctx.non_negative(&k("dynamic"), c.dynamic)?,
+        stribeck_speed_m_per_s: ctx
+            .positive(&k("stribeck_speed_m_per_s"), c.stribeck_speed_m_per_s)?,
+        exponent: ctx.positive(&k("exponent"), c.exponent.unwrap_or(2.0))?,
+        viscous_s_per_m: ctx
+            .non_negative(&k("viscous_s_per_m"), c.viscous_s_per_m.unwrap_or(0.0))?,
+        ballast_multiplier: ctx.positive(&k("ballast_multiplier"), multiplier.unwrap_or(1.0))?,
+    })
 }
 
 /// Friction law of trucks past the point of derailment.
@@ -100,21 +138,21 @@ pub struct FrictionModel {
 }
 
 impl FrictionModel {
-    /// Friction force on a truck with normal load `n` (N) moving at `v` (m/s),
-    /// on the rails or not, at time `t` (s). Opposes `v`.
+    /// Friction force on a truck (or wheel contact) at lateral position `y` (track
+    /// frame, m) with normal load `n` (N) moving at `v` (m/s), on the rails or not,
+    /// at time `t` (s): braking on the rails, [`Self::ground_force`] off them.
+    /// Opposes `v`.
     #[inline]
-    pub fn force(&self, v: Vector2<f64>, n: f64, on_track: bool, t: f64) -> Vector2<f64> {
-        let s = v.norm();
-        let mu = if on_track {
-            if t >= self.brake_response_s {
-                self.mu_on
-            } else {
-                0.0
-            }
+    pub fn force(&self, v: Vector2<f64>, n: f64, y: f64, on_track: bool, t: f64) -> Vector2<f64> {
+        if !on_track {
+            return self.ground_force(v, n, y);
+        }
+        let mu = if t >= self.brake_response_s {
+            self.mu_on
         } else {
-            self.off.mu(s)
+            0.0
         };
-        coulomb(v, s, mu * n, self.reg_speed_m_per_s)
+        coulomb(v, v.norm(), mu * n, self.reg_speed_m_per_s)
     }
 
     /// Friction force on a derailed wheel contact at lateral position `y` (track
@@ -193,11 +231,11 @@ mod tests {
             reg_speed_m_per_s: 0.01,
         };
         let v = Vector2::new(3.0, 4.0);
-        let off = f.force(v, 1000.0, false, 0.0);
+        let off = f.force(v, 1000.0, 0.0, false, 0.0);
         assert!((off.norm() - 500.0).abs() < 1e-9);
         assert!(off.dot(&v) < 0.0 && (off.normalize() + v.normalize()).norm() < 1e-12);
-        assert_eq!(f.force(v, 1000.0, true, 0.5).norm(), 0.0);
-        assert!((f.force(v, 1000.0, true, 1.5).norm() - 150.0).abs() < 1e-9);
+        assert_eq!(f.force(v, 1000.0, 0.0, true, 0.5).norm(), 0.0);
+        assert!((f.force(v, 1000.0, 0.0, true, 1.5).norm() - 150.0).abs() < 1e-9);
     }
 
     /// Contract: with a track surface, a wheel contact on it (|y| ≤ half-width) sees

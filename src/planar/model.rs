@@ -5,7 +5,7 @@
 //! give no value are named `DEFAULT_*` below, each with its reason.
 
 use super::coupler::CouplerModel;
-use super::friction::{FrictionModel, GroundFriction, Stribeck, TrackSurface};
+use super::friction::{stribeck_curve, CurveParts, FrictionModel, GroundFriction, TrackSurface};
 use super::spec::{CarSpec, FrictionModelSpec, ScenarioSpec};
 use super::step::step_rule;
 use crate::error::Result;
@@ -511,45 +511,37 @@ impl Model {
                         "missing table (needed by model = \"stribeck\")",
                     )
                 })?;
-                GroundFriction::Stribeck(Stribeck {
-                    boundary: ctx.non_negative("friction.stribeck.boundary", s.boundary)?,
-                    dynamic: ctx.non_negative("friction.stribeck.dynamic", s.dynamic)?,
-                    stribeck_speed_m_per_s: ctx.positive(
-                        "friction.stribeck.stribeck_speed_m_per_s",
-                        s.stribeck_speed_m_per_s,
-                    )?,
-                    exponent: ctx
-                        .positive("friction.stribeck.exponent", s.exponent.unwrap_or(2.0))?,
-                    viscous_s_per_m: ctx.non_negative(
-                        "friction.stribeck.viscous_s_per_m",
-                        s.viscous_s_per_m.unwrap_or(0.0),
-                    )?,
-                    ballast_multiplier: ctx.positive(
-                        "friction.stribeck.ballast_multiplier",
-                        s.ballast_multiplier.unwrap_or(1.0),
-                    )?,
-                })
+                GroundFriction::Stribeck(stribeck_curve(
+                    &ctx,
+                    "friction.stribeck.",
+                    CurveParts {
+                        boundary: s.boundary,
+                        dynamic: s.dynamic,
+                        stribeck_speed_m_per_s: s.stribeck_speed_m_per_s,
+                        exponent: s.exponent,
+                        viscous_s_per_m: s.viscous_s_per_m,
+                    },
+                    s.ballast_multiplier,
+                )?)
             }
         };
         let track_surface = match &f.track_surface {
-            Some(t) => {
-                let k = |name: &str| format!("friction.track_surface.{name}");
-                Some(TrackSurface {
-                    half_width_m: ctx.positive(&k("half_width_m"), t.half_width_m)?,
-                    curve: Stribeck {
-                        boundary: ctx.non_negative(&k("boundary"), t.boundary)?,
-                        dynamic: ctx.non_negative(&k("dynamic"), t.dynamic)?,
-                        stribeck_speed_m_per_s: ctx
-                            .positive(&k("stribeck_speed_m_per_s"), t.stribeck_speed_m_per_s)?,
-                        exponent: ctx.positive(&k("exponent"), t.exponent.unwrap_or(2.0))?,
-                        viscous_s_per_m: ctx.non_negative(
-                            &k("viscous_s_per_m"),
-                            t.viscous_s_per_m.unwrap_or(0.0),
-                        )?,
-                        ballast_multiplier: 1.0,
+            Some(t) => Some(TrackSurface {
+                half_width_m: ctx
+                    .positive("friction.track_surface.half_width_m", t.half_width_m)?,
+                curve: stribeck_curve(
+                    &ctx,
+                    "friction.track_surface.",
+                    CurveParts {
+                        boundary: t.boundary,
+                        dynamic: t.dynamic,
+                        stribeck_speed_m_per_s: t.stribeck_speed_m_per_s,
+                        exponent: t.exponent,
+                        viscous_s_per_m: t.viscous_s_per_m,
                     },
-                })
-            }
+                    None,
+                )?,
+            }),
             None => None,
         };
         if f.stribeck.is_some() && matches!(off, GroundFriction::Coulomb { .. }) {
@@ -719,9 +711,14 @@ impl Model {
             ));
         }
         // Friction ramp wide enough that the explicit step stays stable on it.
-        let mu_max = mu_on
-            .max(off.max_mu())
-            .max(track_surface.map_or(0.0, |t| GroundFriction::Stribeck(t.curve).max_mu()));
+        let mut friction = FrictionModel {
+            mu_on,
+            brake_response_s,
+            off,
+            track_surface,
+            reg_speed_m_per_s: reg_user,
+        };
+        let mu_max = friction.max_mu();
         let lever = cars
             .iter()
             .map(|c| {
@@ -734,15 +731,8 @@ impl Model {
                 c.mass_kg * (c.truck_half_spacing_m.powi(2) + across * across) / c.yaw_inertia_kg_m2
             })
             .fold(0.0, f64::max);
-        let reg_speed_m_per_s = reg_user.max(mu_max * G * dt_s * (1.0 + lever));
-        let friction = FrictionModel {
-            mu_on,
-            brake_response_s,
-            off,
-            track_surface,
-            reg_speed_m_per_s,
-        };
-        let stop_speed_m_per_s = stop_user.max(2.0 * reg_speed_m_per_s);
+        friction.reg_speed_m_per_s = reg_user.max(mu_max * G * dt_s * (1.0 + lever));
+        let stop_speed_m_per_s = stop_user.max(2.0 * friction.reg_speed_m_per_s);
 
         let lightest_car_kg = cars.iter().map(|c| c.mass_kg).fold(f64::INFINITY, f64::min);
         Ok(Model {

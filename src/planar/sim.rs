@@ -149,11 +149,7 @@ impl<'m> Sim<'m> {
                     continue;
                 }
                 let (p, v, r) = cs.axis_point(along);
-                let mut fr = if on {
-                    m.friction.force(v, normal, true, t)
-                } else {
-                    m.friction.ground_force(v, normal, p.y)
-                };
+                let mut fr = m.friction.force(v, normal, p.y, on, t);
                 if on && m.rail.guidance {
                     let m_eff =
                         car.mass_kg / (1.0 + along * along * car.mass_kg / car.yaw_inertia_kg_m2);

@@ -24,8 +24,13 @@ pub fn stable_step(run: &RunModel, k: f64) -> f64 {
     if k <= 0.0 {
         return run.dt_s;
     }
-    let dt = run.step_safety * 2.0 / (4.0 * (k / run.lightest_car_kg).sqrt());
-    dt.min(run.dt_s)
+    explicit_step(k, run.lightest_car_kg, run.step_safety).min(run.dt_s)
+}
+
+/// safety·2/ω with ω = 4·√(k/m): the step rule's formula (see [`step_rule`]).
+#[inline]
+fn explicit_step(k: f64, m: f64, safety: f64) -> f64 {
+    safety * 2.0 / (4.0 * (k / m).sqrt())
 }
 
 /// Step-size control of one run. The swing moment grows as the angle's 8th power,
@@ -111,6 +116,5 @@ pub fn step_rule(
             .max(c.stiffness_n_per_m)
             .max(c.swing_lateral_stiffness_n_per_m());
     }
-    let omega = 4.0 * (k_max / m_min).sqrt();
-    safety * 2.0 / omega
+    explicit_step(k_max, m_min, safety)
 }
