@@ -53,6 +53,7 @@ struct Flight {
 enum Stepping {
     Plain,
     Resolving,
+    ResolvingTo(f64),
     Fine(usize),
 }
 
@@ -100,6 +101,11 @@ fn fly(
         if let Stepping::Resolving = stepping {
             let n = integ
                 .advance_resolving(&model, &mut f, &mut state, &mut ws)
+                .unwrap();
+            out.max_sub = out.max_sub.max(n);
+        } else if let Stepping::ResolvingTo(omega_h) = stepping {
+            let n = integ
+                .advance_resolving_to(omega_h, &model, &mut f, &mut state, &mut ws)
                 .unwrap();
             out.max_sub = out.max_sub.max(n);
         } else {
@@ -176,6 +182,64 @@ fn wheelset_dropped_onto_the_rail_heads() {
     // The first rebound is the highest point after the first contact.
     let rebound = run.apex_after_contact - z0;
     assert!((rebound / h - 1.0).abs() < 0.03, "rebound {rebound} m");
+}
+
+/// Contract (the impact tolerance, scenario key `run.impact_omega_h`): the drop
+/// above resolved to ω·h = 1, 0.5 (the default) and 0.125: a tolerance k× tighter
+/// (k = 2, then 4) divides the impacts' steps into at least 0.8·k× as many parts
+/// and cuts the ledger error at least 0.75·k×. (RK4 loses the fraction π·(ω·h)⁵/72 of an
+/// impact's energy; where the contact begins inside a sub-step adds an error that
+/// falls more slowly, so the measured fall is 12× and 5× rather than 32× and 1024×, and
+/// between nearby tolerances, 0.5 and 0.25, it is not even monotone: 1.6 J and
+/// 2.6 J.) Resolving to the default explicitly is the default stepping, to the
+/// bit.
+#[test]
+fn a_tighter_impact_tolerance_shrinks_the_impact_error() {
+    let wr = WheelRailModel::standard();
+    let h = 0.05;
+    let z0 = touch_height(&wr);
+    let speed = 30.0;
+    let drop = |s| {
+        fly(
+            &wr,
+            Vector3::new(0.0, 0.0, z0 + h),
+            Vector3::new(speed, 0.0, 0.0),
+            speed / wr.geometry.r0,
+            1.0,
+            s,
+        )
+    };
+    let default = drop(Stepping::Resolving);
+    let same = drop(Stepping::ResolvingTo(
+        derail::dynamics::integrator::IMPACT_OMEGA_H,
+    ));
+    assert_eq!(
+        default.worst_balance.to_bits(),
+        same.worst_balance.to_bits()
+    );
+    assert_eq!(default.final_z.to_bits(), same.final_z.to_bits());
+    let loose = drop(Stepping::ResolvingTo(1.0));
+    let tight = drop(Stepping::ResolvingTo(0.125));
+    for (name, r) in [("1", &loose), ("0.5", &default), ("0.125", &tight)] {
+        eprintln!(
+            "ω·h {name}: worst balance {:.4} J, {} sub-steps at most",
+            r.worst_balance, r.max_sub
+        );
+    }
+    for (k, coarse, fine) in [(2.0, &loose, &default), (4.0, &default, &tight)] {
+        assert!(
+            fine.max_sub as f64 >= 0.8 * k * coarse.max_sub as f64,
+            "{} {}",
+            fine.max_sub,
+            coarse.max_sub
+        );
+        assert!(
+            fine.worst_balance < coarse.worst_balance / (0.75 * k),
+            "{} J against {} J",
+            fine.worst_balance,
+            coarse.worst_balance
+        );
+    }
 }
 
 /// Contract: the same wheelset shifted 200 mm to the left (left wheel on the field

@@ -132,3 +132,29 @@ fn set_overrides_reach_run_and_sweep() {
     assert!(err.contains("--set"), "{err}");
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+/// Contract: the impact tolerance `run.impact_omega_h` is refused with exit 2,
+/// naming the key, at 0, below 0, and above 1.39 (half of RK4's stability limit,
+/// which every step keeps anyway); 0.25 is accepted.
+#[test]
+fn the_impact_tolerance_is_checked() {
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/en15227-obstacle.toml");
+    for bad in ["0", "-0.5", "1.5", "nan"] {
+        let (code, err, _) = run(
+            &shipped,
+            &[
+                "--set",
+                &format!("run.impact_omega_h={bad}"),
+                "--duration-s",
+                "0.01",
+            ],
+        );
+        assert_eq!(code, Some(2), "{bad}: {err}");
+        assert!(err.contains("run.impact_omega_h"), "{bad}: {err}");
+    }
+    let (code, err, _) = run(
+        &shipped,
+        &["--set", "run.impact_omega_h=0.25", "--duration-s", "0.01"],
+    );
+    assert_eq!(code, Some(0), "{err}");
+}

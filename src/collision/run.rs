@@ -490,7 +490,13 @@ pub fn run_with(
         // resolves (impacts after derailment); the step's own evaluation is the
         // next step's first stage either way. The obstacle's crush field is
         // committed once per step.
-        integ.advance_resolving(&sc.model, &mut forces, &mut state, &mut ws)?;
+        integ.advance_resolving_to(
+            sc.run.impact_omega_h,
+            &sc.model,
+            &mut forces,
+            &mut state,
+            &mut ws,
+        )?;
         forces.commit(&sc.model, &state);
         forces.refresh_candidates(&sc.model, &state, dt);
         steps = k;

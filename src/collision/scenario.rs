@@ -11,6 +11,7 @@ use crate::analysis::equilibrium;
 use crate::contact::WheelRailModel;
 use crate::criteria::CriteriaSpec;
 use crate::dynamics::kinematics::Attachment;
+use crate::dynamics::Method;
 use crate::elements::coupler::AxialSpecValues;
 use crate::elements::{Coupler, CouplerLaw, EndContact, EndContactLaw, EndWall};
 use crate::error::{Error, Result};
@@ -332,6 +333,17 @@ impl Scenario {
         ctx.positive("run.duration_s", run.duration_s)?;
         ctx.non_negative("run.dt_s", run.dt_s)?;
         ctx.positive("run.output_interval_s", run.output_interval_s)?;
+        let omega_h_max = 0.5 * Method::Rk4.stability_limit();
+        // `positive` has refused NaN already.
+        if ctx.positive("run.impact_omega_h", run.impact_omega_h)? > omega_h_max {
+            return Err(ctx.err(
+                "run.impact_omega_h",
+                format!(
+                    "{} is above {omega_h_max} (half of RK4's stability limit, which every step keeps anyway)",
+                    run.impact_omega_h
+                ),
+            ));
+        }
         for (k, v) in [
             (
                 "criteria.lift_threshold_mm",

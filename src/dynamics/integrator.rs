@@ -169,9 +169,22 @@ impl Integrator {
         state: &mut State,
         ws: &mut Workspace,
     ) -> Result<usize> {
+        self.advance_resolving_to(IMPACT_OMEGA_H, model, ext, state, ws)
+    }
+
+    /// [`Integrator::advance_resolving`] resolving impacts to `impact_omega_h`
+    /// instead of [`IMPACT_OMEGA_H`] (the scenario key `run.impact_omega_h`).
+    pub fn advance_resolving_to<E: ExternalForces + ?Sized>(
+        &self,
+        impact_omega_h: f64,
+        model: &Model,
+        ext: &mut E,
+        state: &mut State,
+        ws: &mut Workspace,
+    ) -> Result<usize> {
         let limit = 0.5 * self.method.stability_limit();
         let needed = |r: [f64; 2], h: f64| -> f64 {
-            let x = (r[0] * h / limit).max(r[1] * h / IMPACT_OMEGA_H);
+            let x = (r[0] * h / limit).max(r[1] * h / impact_omega_h);
             if x.is_finite() {
                 x.ceil().max(1.0)
             } else {

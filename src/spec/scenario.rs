@@ -174,6 +174,16 @@ pub struct RunSpec {
     /// Output sample interval for logs and MCAP, s.
     #[serde(default = "d_output")]
     pub output_interval_s: f64,
+    /// ω·h to which a step is divided where a wheel contact impacts (normal speed
+    /// above 0.1 m/s): the integration tolerance of impacts, 0 < x ≤ 1.39 (the
+    /// step rule's own margin). Default 0.5: RK4 then loses about 0.14 % of an
+    /// impact's energy. Halve it to check that a result does not depend on it.
+    #[serde(default = "d_impact_omega_h")]
+    pub impact_omega_h: f64,
+}
+
+fn d_impact_omega_h() -> f64 {
+    crate::dynamics::integrator::IMPACT_OMEGA_H
 }
 
 fn d_duration() -> f64 {
@@ -189,6 +199,7 @@ impl Default for RunSpec {
             duration_s: d_duration(),
             dt_s: 0.0,
             output_interval_s: d_output(),
+            impact_omega_h: d_impact_omega_h(),
         }
     }
 }
