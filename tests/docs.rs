@@ -471,6 +471,30 @@ fn json_keys_are_the_documented_ones() {
     for (name, args) in cases {
         errors.extend(check_json(&doc, name, &derail(args)));
     }
+    let sweeps: Vec<PathBuf> = ["monotone", "non-monotone"]
+        .iter()
+        .map(|kind| {
+            let out = dir.join(format!("sweep-{kind}"));
+            derail(&[
+                "sweep",
+                "--synthetic",
+                kind,
+                "--angles",
+                "0:10:5",
+                "--force",
+                "--out-dir",
+                path_str(&out),
+            ]);
+            out
+        })
+        .collect();
+    let compare = derail(&[
+        "compare",
+        path_str(&sweeps[0]),
+        path_str(&sweeps[1]),
+        "--json",
+    ]);
+    errors.extend(check_json(&doc, "compare", &compare));
     assert!(
         errors.is_empty(),
         "docs/commands.md:\n{}",

@@ -1091,3 +1091,99 @@ fn a_panicking_run_is_a_named_run_error_and_the_journal_survives() {
     let n = store::load_journal(&dir, &mut resumed).unwrap();
     assert!(n > 0, "no finished run kept in the journal");
 }
+
+/// Contract (`derail compare`): two sweeps of the same synthetic function compare
+/// equal (no differing cell, no spread); a monotone and a non-monotone sweep
+/// differ in exactly the cells run in both where the closed-form verdicts
+/// differ, each angle's critical speeds are those of the sweeps' own
+/// `boundary.csv`, and the spread is their range. A directory without `grid.csv`
+/// is an input error (exit 2) that names the file.
+#[test]
+fn compare_reports_the_cells_that_differ() {
+    let root = tmp("compare");
+    let (a, b, c) = (root.join("a"), root.join("b"), root.join("c"));
+    for (dir, kind) in [(&a, "monotone"), (&b, "monotone"), (&c, "non-monotone")] {
+        let o = derail(&[
+            "sweep",
+            "--synthetic",
+            kind,
+            "--angles",
+            "0:45:15",
+            "--out-dir",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let json = |x: &Path, y: &Path| -> serde_json::Value {
+        let o = derail(&[
+            "compare",
+            x.to_str().unwrap(),
+            y.to_str().unwrap(),
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let same = json(&a, &b);
+    assert_eq!(same["differing_cells"].as_array().unwrap().len(), 0);
+    assert!(same["common_cells"].as_u64().unwrap() > 4 * 21);
+    for ang in same["angles"].as_array().unwrap() {
+        let r = &ang["range_kmh"];
+        assert_eq!(r[0], r[1], "{ang}");
+    }
+
+    let diff = json(&a, &c);
+    let rows = |d: &Path| -> Vec<(f64, f64)> {
+        let mut v = Vec::new();
+        for f in ["grid.csv", "refine.csv"] {
+            for r in store::read_rows(&d.join(f)).unwrap() {
+                v.push((r.angle_deg, r.speed_kmh));
+            }
+        }
+        v
+    };
+    let in_c = rows(&c);
+    let mut expected: Vec<(f64, f64)> = rows(&a)
+        .into_iter()
+        .filter(|p| in_c.contains(p))
+        .filter(|&(t, v)| {
+            SyntheticKind::Monotone.derails(t, v) != SyntheticKind::NonMonotone.derails(t, v)
+        })
+        .collect();
+    expected.sort_by(|x, y| x.partial_cmp(y).unwrap());
+    expected.dedup();
+    let got: Vec<(f64, f64)> = diff["differing_cells"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| {
+            (
+                d["angle_deg"].as_f64().unwrap(),
+                d["speed_kmh"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    assert!(!expected.is_empty());
+    assert_eq!(got, expected);
+    let boundary = |d: &Path| -> Vec<f64> {
+        std::fs::read_to_string(d.join("boundary.csv"))
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+            .collect()
+    };
+    let (ba, bc) = (boundary(&a), boundary(&c));
+    for (i, ang) in diff["angles"].as_array().unwrap().iter().enumerate() {
+        let v = |k: usize| ang["critical"][k]["critical_speed_kmh"].as_f64().unwrap();
+        assert_eq!((v(0), v(1)), (ba[i], bc[i]));
+        assert_eq!(ang["range_kmh"][0].as_f64().unwrap(), ba[i].min(bc[i]));
+        assert_eq!(ang["range_kmh"][1].as_f64().unwrap(), ba[i].max(bc[i]));
+    }
+
+    let empty = root.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = derail(&["compare", a.to_str().unwrap(), empty.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("grid.csv"));
+}

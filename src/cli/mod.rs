@@ -26,6 +26,7 @@ macro_rules! out {
 }
 
 pub mod bench_contact;
+pub mod compare;
 pub mod contact;
 pub mod crash_test;
 pub mod critical_speed;
@@ -125,6 +126,8 @@ pub enum Command {
     Sweep(sweep::Args),
     /// Combine `sweep --shard` outputs into one sweep's files.
     Merge(merge::Args),
+    /// Finished sweeps side by side: critical speeds, modes and the cells that differ.
+    Compare(compare::Args),
     /// Inspect an MCAP run log: topics, counts, time range, summary check, CSV, recovery.
     Replay(replay::Args),
     /// One collision with the obstacle at an angle and speed: verdict, maxima, energy, MCAP.
@@ -158,6 +161,7 @@ pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
         Command::Modes(a) => modes::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Merge(a) => merge::run(a),
+        Command::Compare(a) => compare::run(a),
         Command::Replay(a) => replay::run(a),
         Command::Run(a) => run::run(a),
         Command::Contact(a) => contact::run(a),

@@ -17,6 +17,7 @@
 
 pub mod boundary;
 pub mod collision;
+pub mod compare;
 pub mod grid;
 pub mod outcome;
 pub mod plot;
