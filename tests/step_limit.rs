@@ -37,9 +37,10 @@ fn run(scenario: &Path, extra: &[&str]) -> (Option<i32>, String, Duration) {
 }
 
 /// Contract: an obstacle of 1e-30 kg, a ground stiffness of 1e308 N/m and a
-/// coupler solid stiffness of 1e308 N/m (each accepted by the key checks: they
-/// are positive and finite) are refused with exit 2 within 20 s, the message
-/// naming the element that sets the step and the 1e8-step limit, and a sweep
+/// coupler solid stiffness of 1e308 or 9.2e18 N/m (each accepted by the key
+/// checks: they are positive and finite) are refused with exit 2 within 20 s,
+/// the message naming the element that sets the step and the limits (1e8
+/// steps, a 1 µs step; a run with `--out` leaves no file), and a sweep
 /// of them is refused before its output directory is created; so is
 /// `--duration-s 1e9` on the shipped scenario, naming the flag.
 #[test]
@@ -91,6 +92,26 @@ fn a_run_beyond_the_step_limit_is_refused_up_front() {
         err.contains("--duration-s") && err.contains("1e8 steps"),
         "{err}"
     );
+    // 9.2e18 N/m gives a 5 ns step: 8e5 steps for 4 ms, under the step count,
+    // but under the 1 µs floor (the input fuzzer found it as a 4-minute run).
+    // Refused before its MCAP log is started: no `.partial` is left.
+    let mcap = std::env::temp_dir().join(format!("derail-step-{}-floor.mcap", std::process::id()));
+    let (code, err, took) = run(
+        &shipped,
+        &[
+            "--set",
+            "couplers.solid_stiffness_n_per_m=9.2e18",
+            "--duration-s",
+            "0.004",
+            "--out",
+            mcap.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("coupler1") && err.contains("1e-6 s"), "{err}");
+    assert!(took < Duration::from_secs(20), "{took:?}");
+    let partial = mcap.with_extension("mcap.partial");
+    assert!(!mcap.exists() && !partial.exists(), "{}", partial.display());
 }
 
 /// Contract: `--set KEY=VALUE` reaches the scenario for `run` and `sweep`

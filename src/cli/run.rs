@@ -182,6 +182,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 }
             }
             let forces = CollisionForces::new(&sc);
+            // A run refused up front (step limits) leaves no file: check before
+            // the log's `.partial` exists (an interrupted run keeps its own).
+            crate::collision::run::step_and_duration(&sc, &forces, args.duration_s)?;
             let mut obs = McapObserver::create(path, &sc, &forces)?;
             let summary = {
                 let mut p = Progress {

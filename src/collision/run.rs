@@ -258,9 +258,10 @@ impl Observer for NoObserver {
 
 /// The step and the duration of a run (`duration_s`: the `--duration-s`
 /// override, else the scenario's), checked: the duration positive and finite,
-/// and at most [`MAX_STEPS`] steps of the stable step. A model whose stable
-/// step is tiny (a mass of 1e-30 kg, a stiffness of 1e308 N/m) would crawl for
-/// days; it is refused up front, naming the element that sets the step.
+/// at most [`MAX_STEPS`] steps of the stable step, and a stable step of at least
+/// [`MIN_STEP_S`]. A model whose stable step is tiny (a mass of 1e-30 kg, a
+/// stiffness of 1e308 N/m, or of 9e18 N/m, which gives 5 ns) would crawl for
+/// hours or days; it is refused up front, naming the element that sets the step.
 pub fn step_and_duration(
     sc: &Scenario,
     forces: &CollisionForces,
@@ -281,12 +282,12 @@ pub fn step_and_duration(
         ));
     }
     let dt_needed = dt.min(rule.dt);
-    if duration / dt_needed > MAX_STEPS {
+    if duration / dt_needed > MAX_STEPS || dt_needed < MIN_STEP_S {
         return Err(Error::input(
             &sc.file,
             "-",
             format!(
-                "{duration} s at the stable step of {dt_needed:.3e} s set by element `{}` is more than {MAX_STEPS:e} steps: shorten the duration ({}), or check that element's stiffness, damping and the masses it joins",
+                "{duration} s at the stable step of {dt_needed:.3e} s set by element `{}`: a step below {MIN_STEP_S:e} s, or more than {MAX_STEPS:e} steps, is refused. Shorten the duration ({}), or check that element's stiffness, damping and the masses it joins",
                 limiting_name(sc, forces, &rule.limiting_element),
                 if duration_s.is_some() { "--duration-s" } else { "run.duration_s" }
             ),
@@ -307,6 +308,14 @@ fn limiting_name(sc: &Scenario, forces: &CollisionForces, name: &str) -> String 
 /// Most steps a run may take (as the planar and severity models): beyond it
 /// the input, not the solver, is at fault.
 pub const MAX_STEPS: f64 = 1.0e8;
+
+/// Shortest stable step a collision run accepts, s. The shipped scenario runs
+/// at 1 ms; a stable step under 1 µs needs an element about 10⁶ times stiffer,
+/// or a mass 10⁶ times lighter, than the shipped vehicles' stiffest coupling,
+/// and at about 0.3 ms of wall time per step of the three-car unit one
+/// simulated second of it takes over 5 minutes (a planar or severity step is
+/// about 100× cheaper, so those models keep only [`MAX_STEPS`]).
+pub const MIN_STEP_S: f64 = 1.0e-6;
 
 /// The collision angles a run accepts, degrees (`flag` names the option).
 pub fn check_angle(flag: &str, angle_deg: f64) -> Result<()> {
