@@ -1096,13 +1096,24 @@ fn a_panicking_run_is_a_named_run_error_and_the_journal_survives() {
 /// equal (no differing cell, no spread); a monotone and a non-monotone sweep
 /// differ in exactly the cells run in both where the closed-form verdicts
 /// differ, each angle's critical speeds are those of the sweeps' own
-/// `boundary.csv`, and the spread is their range. A directory without `grid.csv`
-/// is an input error (exit 2) that names the file.
+/// `boundary.csv`, and the spread is their range; a sweep that derails at its
+/// lowest speed reports its speeds as `at_or_below`. A directory without
+/// `grid.csv` is an input error (exit 2) that names the file.
 #[test]
 fn compare_reports_the_cells_that_differ() {
     let root = tmp("compare");
-    let (a, b, c) = (root.join("a"), root.join("b"), root.join("c"));
-    for (dir, kind) in [(&a, "monotone"), (&b, "monotone"), (&c, "non-monotone")] {
+    let (a, b, c, d) = (
+        root.join("a"),
+        root.join("b"),
+        root.join("c"),
+        root.join("d"),
+    );
+    for (dir, kind) in [
+        (&a, "monotone"),
+        (&b, "monotone"),
+        (&c, "non-monotone"),
+        (&d, "always"),
+    ] {
         let o = derail(&[
             "sweep",
             "--synthetic",
@@ -1179,6 +1190,13 @@ fn compare_reports_the_cells_that_differ() {
         assert_eq!((v(0), v(1)), (ba[i], bc[i]));
         assert_eq!(ang["range_kmh"][0].as_f64().unwrap(), ba[i].min(bc[i]));
         assert_eq!(ang["range_kmh"][1].as_f64().unwrap(), ba[i].max(bc[i]));
+    }
+
+    // A sweep whose lowest speed derails already: its speeds are bounds.
+    let always = json(&a, &d);
+    for ang in always["angles"].as_array().unwrap() {
+        assert_eq!(ang["critical"][0]["censored"], "exact", "{ang}");
+        assert_eq!(ang["critical"][1]["censored"], "at_or_below", "{ang}");
     }
 
     let empty = root.join("empty");

@@ -18,6 +18,9 @@ pub struct Critical {
     pub critical_speed_kmh: Option<f64>,
     /// Mode at the critical speed (`none` without one).
     pub mode: String,
+    /// `exact`, `at_or_below` (the range's lowest speed derails already) or
+    /// `none_up_to`, as in `boundary.csv`.
+    pub censored: String,
 }
 
 /// What one finished sweep holds.
@@ -105,6 +108,7 @@ fn parse_boundary(path: &Path) -> Result<Vec<(f64, Critical)>> {
             Critical {
                 critical_speed_kmh: critical,
                 mode: f[3].to_string(),
+                censored: f[2].to_string(),
             },
         ));
     }
@@ -237,7 +241,7 @@ pub fn to_text(c: &Comparison) -> String {
     }
     let _ = writeln!(
         s,
-        "\ncritical speed per angle, km/h (J jumping, C climbing; - no derailment in the range)"
+        "\ncritical speed per angle, km/h (J jumping, C climbing; ≤ the range's lowest speed derails; - no derailment in the range)"
     );
     let mut head = format!("{:>7}", "angle");
     for i in 0..c.sweeps.len() {
@@ -256,7 +260,11 @@ pub fn to_text(c: &Comparison) -> String {
                 Some(Critical {
                     critical_speed_kmh: Some(v),
                     mode,
-                }) => format!("{v} {}", mode_letter(mode)),
+                    censored,
+                }) => {
+                    let at_or_below = if censored == "at_or_below" { "≤" } else { "" };
+                    format!("{at_or_below}{v} {}", mode_letter(mode))
+                }
             };
             let _ = write!(line, " {cell:>10}");
         }
