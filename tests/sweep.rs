@@ -1096,7 +1096,8 @@ fn a_panicking_run_is_a_named_run_error_and_the_journal_survives() {
 /// equal (no differing cell, no spread); a monotone and a non-monotone sweep
 /// differ in exactly the cells run in both where the closed-form verdicts
 /// differ, each angle's critical speeds are those of the sweeps' own
-/// `boundary.csv`, and the spread is their range; a sweep that derails at its
+/// `boundary.csv`, and the spread is their range; each sweep's grid row per
+/// angle marks exactly the closed-form derailing speeds; a sweep that derails at its
 /// lowest speed reports its speeds as `at_or_below`. A directory without
 /// `grid.csv` is an input error (exit 2) that names the file.
 #[test]
@@ -1190,6 +1191,27 @@ fn compare_reports_the_cells_that_differ() {
         assert_eq!((v(0), v(1)), (ba[i], bc[i]));
         assert_eq!(ang["range_kmh"][0].as_f64().unwrap(), ba[i].min(bc[i]));
         assert_eq!(ang["range_kmh"][1].as_f64().unwrap(), ba[i].max(bc[i]));
+    }
+
+    // Each grid row, one character per grid speed, is the closed-form verdict.
+    for ang in diff["angles"].as_array().unwrap() {
+        let theta = ang["angle_deg"].as_f64().unwrap();
+        let speeds: Vec<f64> = ang["grid_speeds_kmh"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        assert_eq!(speeds.len(), 21, "{ang}");
+        for (k, kind) in [SyntheticKind::Monotone, SyntheticKind::NonMonotone]
+            .into_iter()
+            .enumerate()
+        {
+            let row = ang["grid_outcomes"][k].as_str().unwrap();
+            let derails: Vec<bool> = row.chars().map(|c| c != '.').collect();
+            let expected: Vec<bool> = speeds.iter().map(|&v| kind.derails(theta, v)).collect();
+            assert_eq!(derails, expected, "{theta}° {kind:?}: {row}");
+        }
     }
 
     // A sweep whose lowest speed derails already: its speeds are bounds.

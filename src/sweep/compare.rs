@@ -32,6 +32,8 @@ pub struct SweepFiles {
     pub boundary: Vec<(f64, Critical)>,
     /// Every run, grid and refinement, by (angle, speed).
     pub runs: BTreeMap<(u64, u64), Run>,
+    /// The grid runs alone, sorted by (angle, speed) as in `grid.csv`.
+    pub grid: Vec<Run>,
 }
 
 /// One angle across the sweeps.
@@ -47,6 +49,11 @@ pub struct AngleComparison {
     pub derails_in_some_only: bool,
     /// The modes at the critical speed are not all the same.
     pub modes_differ: bool,
+    /// Per sweep, its grid row at this angle: one character per grid speed in
+    /// ascending order, `.` safe, `J` jumping, `C` climbing.
+    pub grid_outcomes: Vec<String>,
+    /// The grid speeds of those rows, km/h (of the first sweep that has the angle).
+    pub grid_speeds_kmh: Vec<f64>,
 }
 
 /// One cell whose outcome differs between sweeps.
@@ -126,19 +133,21 @@ pub fn read_sweep(dir: &Path) -> Result<SweepFiles> {
         ));
     }
     let mut runs = BTreeMap::new();
-    for name in [GRID, REFINE] {
-        let path = dir.join(name);
-        if name == REFINE && !path.exists() {
-            continue;
-        }
-        for r in store::read_rows(&path)? {
-            runs.insert((r.angle_deg.to_bits(), r.speed_kmh.to_bits()), r);
-        }
+    let grid_rows = store::read_rows(&grid)?;
+    let refine = dir.join(REFINE);
+    let refine_rows = if refine.exists() {
+        store::read_rows(&refine)?
+    } else {
+        Vec::new()
+    };
+    for r in grid_rows.iter().chain(&refine_rows) {
+        runs.insert((r.angle_deg.to_bits(), r.speed_kmh.to_bits()), r.clone());
     }
     Ok(SweepFiles {
         dir: dir.to_path_buf(),
         boundary: parse_boundary(&dir.join(BOUNDARY_CSV))?,
         runs,
+        grid: grid_rows,
     })
 }
 
@@ -147,6 +156,17 @@ fn outcome_label(r: &Run) -> String {
         r.outcome.mode.as_str().to_string()
     } else {
         "safe".to_string()
+    }
+}
+
+/// One grid cell as a character: `.` safe, `J` jumping, `C` climbing.
+fn outcome_char(r: &Run) -> char {
+    if !r.outcome.derailed {
+        '.'
+    } else if r.outcome.mode == Mode::Climbing {
+        'C'
+    } else {
+        'J'
     }
 }
 
@@ -181,8 +201,23 @@ pub fn compare(sweeps: &[SweepFiles]) -> Comparison {
                     speeds.iter().copied().fold(f64::NEG_INFINITY, f64::max),
                 ]
             });
+            let rows: Vec<Vec<&Run>> = sweeps
+                .iter()
+                .map(|s| s.grid.iter().filter(|r| r.angle_deg == a).collect())
+                .collect();
+            let grid_outcomes = rows
+                .iter()
+                .map(|row| row.iter().map(|r| outcome_char(r)).collect())
+                .collect();
+            let grid_speeds_kmh = rows
+                .iter()
+                .find(|row| !row.is_empty())
+                .map(|row| row.iter().map(|r| r.speed_kmh).collect())
+                .unwrap_or_default();
             AngleComparison {
                 angle_deg: a,
+                grid_outcomes,
+                grid_speeds_kmh,
                 derails_in_some_only: !speeds.is_empty() && speeds.len() < present.len(),
                 modes_differ: present.windows(2).any(|w| w[0].mode != w[1].mode),
                 critical,
@@ -279,6 +314,18 @@ pub fn to_text(c: &Comparison) -> String {
             notes.push("modes differ".into());
         }
         let _ = writeln!(s, "{line}   {}", notes.join(", "));
+    }
+    let _ = writeln!(
+        s,
+        "\ngrid outcomes per angle, one character per grid speed (. safe, J jumping, C climbing)"
+    );
+    for a in &c.angles {
+        if let (Some(lo), Some(hi)) = (a.grid_speeds_kmh.first(), a.grid_speeds_kmh.last()) {
+            let _ = writeln!(s, "{:>6}°  {lo}–{hi} km/h", a.angle_deg);
+        }
+        for (i, row) in a.grid_outcomes.iter().enumerate() {
+            let _ = writeln!(s, "{:>12} {row}", format!("[{}]", i + 1));
+        }
     }
     let _ = writeln!(
         s,
