@@ -2,7 +2,6 @@
 //! and mode per angle in each, and the cells whose verdict or mode differ
 //! (logic in `crate::sweep::compare`). Writes nothing.
 
-use crate::error::Error;
 use crate::sweep::compare::{compare, read_sweep, to_text};
 use std::path::PathBuf;
 
@@ -19,9 +18,6 @@ pub struct Args {
 
 /// Run the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if args.dirs.len() < 2 {
-        return Err(Error::input("-", "DIR", "give two or more sweep directories").into());
-    }
     let sweeps = args
         .dirs
         .iter()

@@ -82,46 +82,6 @@ pub struct Comparison {
     pub differing_cells: Vec<CellDifference>,
 }
 
-fn parse_boundary(path: &Path) -> Result<Vec<(f64, Critical)>> {
-    let what = path.display().to_string();
-    let text =
-        std::fs::read_to_string(path).map_err(|e| Error::input(&what, "-", e.to_string()))?;
-    let mut lines = text.lines();
-    if lines.next() != Some("angle_deg,critical_speed_kmh,censored,mode") {
-        return Err(Error::input(&what, "header", "not a derail boundary table"));
-    }
-    let mut out = Vec::new();
-    for (i, line) in lines.enumerate() {
-        let at = format!("{what} line {}", i + 2);
-        let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 4 {
-            return Err(Error::input(&at, "-", "wrong number of fields"));
-        }
-        let num = |key: &str, s: &str| -> Result<f64> {
-            s.parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| Error::input(&at, key, format!("{s:?} is not a number")))
-        };
-        let angle = num("angle_deg", f[0])?;
-        // `none_up_to`: the speed column is the range's top, not a critical speed.
-        let critical = if f[2] == "none_up_to" {
-            None
-        } else {
-            Some(num("critical_speed_kmh", f[1])?)
-        };
-        out.push((
-            angle,
-            Critical {
-                critical_speed_kmh: critical,
-                mode: f[3].to_string(),
-                censored: f[2].to_string(),
-            },
-        ));
-    }
-    Ok(out)
-}
-
 /// Read a finished sweep's `boundary.csv`, `grid.csv` and `refine.csv`.
 pub fn read_sweep(dir: &Path) -> Result<SweepFiles> {
     let grid = dir.join(GRID);
@@ -145,7 +105,19 @@ pub fn read_sweep(dir: &Path) -> Result<SweepFiles> {
     }
     Ok(SweepFiles {
         dir: dir.to_path_buf(),
-        boundary: parse_boundary(&dir.join(BOUNDARY_CSV))?,
+        boundary: store::read_boundary(&dir.join(BOUNDARY_CSV))?
+            .into_iter()
+            .map(|r| {
+                (
+                    r.angle_deg,
+                    Critical {
+                        critical_speed_kmh: r.critical_speed_kmh,
+                        mode: r.mode,
+                        censored: r.censored,
+                    },
+                )
+            })
+            .collect(),
         runs,
         grid: grid_rows,
     })
@@ -159,14 +131,12 @@ fn outcome_label(r: &Run) -> String {
     }
 }
 
-/// One grid cell as a character: `.` safe, `J` jumping, `C` climbing.
-fn outcome_char(r: &Run) -> char {
-    if !r.outcome.derailed {
-        '.'
-    } else if r.outcome.mode == Mode::Climbing {
-        'C'
+/// One grid cell as a character: `.` safe, else its mode's letter.
+fn outcome_char(r: &Run) -> &'static str {
+    if r.outcome.derailed {
+        mode_letter(r.outcome.mode.as_str())
     } else {
-        'J'
+        "."
     }
 }
 
@@ -258,7 +228,8 @@ pub fn compare(sweeps: &[SweepFiles]) -> Comparison {
     }
 }
 
-/// Short column label of a mode for the text table.
+/// Short label of a mode (`jumping` J, `climbing` C, else empty), for the
+/// critical speeds and the grid rows.
 fn mode_letter(mode: &str) -> &'static str {
     match mode {
         m if m == Mode::Jumping.as_str() => "J",

@@ -10,7 +10,7 @@
 //! the one file that differs between runs), rows are sorted by (angle, speed),
 //! and numbers use the shortest round-trip format of [`super::outcome::num`].
 
-use super::boundary::AngleBoundary;
+use super::boundary::{AngleBoundary, Censoring};
 use super::outcome::{num, CellOutcome, OUTCOME_COLUMNS, OUTCOME_FIELDS};
 use crate::error::{Error, Result};
 use crate::util::input_files::InputFile;
@@ -415,12 +415,15 @@ pub fn load_results(dir: &Path, cache: &mut Cache) -> Result<Option<Manifest>> {
     Ok(Some(manifest))
 }
 
-/// `boundary.csv`: `angle_deg,critical_speed_kmh,censored,mode`. `censored`
-/// is `exact` (bracketed by a safe speed below), `at_or_below` (the lowest
-/// speed of the range derails) or `none_up_to` (nothing derails; the speed
-/// column holds the top of the range and the mode is `none`).
+/// Header of `boundary.csv`.
+pub const BOUNDARY_HEADER: &str = "angle_deg,critical_speed_kmh,censored,mode";
+
+/// `boundary.csv`: [`BOUNDARY_HEADER`]. `censored` is `exact` (bracketed by a
+/// safe speed below), `at_or_below` (the lowest speed of the range derails) or
+/// `none_up_to` (nothing derails; the speed column holds the top of the range
+/// and the mode is `none`).
 pub fn boundary_csv(b: &[AngleBoundary]) -> String {
-    let mut s = String::from("angle_deg,critical_speed_kmh,censored,mode\n");
+    let mut s = format!("{BOUNDARY_HEADER}\n");
     for a in b {
         let speed = a.critical_speed_kmh.unwrap_or(a.top_kmh);
         s.push_str(&format!(
@@ -432,6 +435,64 @@ pub fn boundary_csv(b: &[AngleBoundary]) -> String {
         ));
     }
     s
+}
+
+/// One row of `boundary.csv` as read back.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoundaryRow {
+    /// θ0, degrees.
+    pub angle_deg: f64,
+    /// Critical speed, km/h; None for `none_up_to` (the file's speed column then
+    /// holds the range's top, not a critical speed).
+    pub critical_speed_kmh: Option<f64>,
+    /// The `censored` column.
+    pub censored: String,
+    /// The `mode` column.
+    pub mode: String,
+}
+
+/// Read `boundary.csv` written by [`boundary_csv`] (numbers finite).
+pub fn read_boundary(path: &Path) -> Result<Vec<BoundaryRow>> {
+    let what = path.display().to_string();
+    let text =
+        std::fs::read_to_string(path).map_err(|e| Error::input(&what, "-", e.to_string()))?;
+    let mut lines = text.lines();
+    if lines.next() != Some(BOUNDARY_HEADER) {
+        return Err(Error::input(&what, "header", "not a derail boundary table"));
+    }
+    let mut out = Vec::new();
+    for (i, line) in lines.enumerate() {
+        let at = format!("{what} line {}", i + 2);
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != 4 {
+            return Err(Error::input(&at, "-", "wrong number of fields"));
+        }
+        let finite = |col: &str, s: &str| -> Result<f64> {
+            let x = parse_num(&at, col, s)?;
+            if x.is_finite() {
+                Ok(x)
+            } else {
+                Err(Error::input(
+                    &at,
+                    col,
+                    format!("{s:?} is not a finite number"),
+                ))
+            }
+        };
+        let angle_deg = finite("angle_deg", f[0])?;
+        let critical_speed_kmh = if f[2] == Censoring::NoneUpTo.as_str() {
+            None
+        } else {
+            Some(finite("critical_speed_kmh", f[1])?)
+        };
+        out.push(BoundaryRow {
+            angle_deg,
+            critical_speed_kmh,
+            censored: f[2].to_string(),
+            mode: f[3].to_string(),
+        });
+    }
+    Ok(out)
 }
 
 /// `boundary.json`: manifest, run counts and every angle's diagnostics.
