@@ -21,6 +21,7 @@ pub mod compare;
 pub mod grid;
 pub mod outcome;
 pub mod plot;
+mod schedule;
 pub mod store;
 pub mod synthetic;
 
@@ -231,38 +232,36 @@ impl Context<'_> {
     }
 }
 
-/// Execute `plan` on a pool of `threads` threads (angles in parallel, and the
-/// speeds of each angle's grid row in parallel; an angle's bisection starts as
-/// soon as its row is done).
+/// Execute `plan` on `threads` threads: grid cells and each angle's bisection
+/// chain in the order [`schedule`] hands them out (a chain as soon as its row is
+/// known up to its first derailing cell), then each angle's boundary from its
+/// whole row and the chain's runs.
 pub fn execute(plan: &Plan, ctx: &Context, threads: usize) -> Result<SweepResult> {
     if plan.mcap != McapPolicy::None {
         let d = ctx.dir.join("mcap");
         std::fs::create_dir_all(&d).map_err(|e| Error::output(&d, e))?;
     }
+    let angles = plan.shard_angles();
+    let runs = schedule::run_all(plan, ctx, &angles, threads)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()
         .map_err(|e| Error::Run(format!("thread pool: {e}")))?;
-    let angles = plan.shard_angles();
     type AngleResult = (Vec<Run>, Vec<Run>, AngleBoundary);
     let per_angle: Vec<Result<AngleResult>> = pool.install(|| {
         angles
             .par_iter()
-            .map(|&angle| -> Result<AngleResult> {
-                let row: Vec<CellOutcome> = plan
-                    .speeds
-                    .par_iter()
-                    .map(|&v| ctx.cell(plan, Kind::Grid, angle, v))
-                    .collect::<Result<_>>()?;
-                let mut refine = Vec::new();
+            .zip(runs)
+            .map(|(&angle, (row, mut refine))| -> Result<AngleResult> {
+                // The search asks for the chain's speeds again, in the same order.
+                let mut ran = refine.iter();
                 let b = boundary::search(angle, &plan.speeds, &row, &plan.params, |v| {
-                    let o = ctx.cell(plan, Kind::Refine, angle, v)?;
-                    refine.push(Run {
-                        angle_deg: angle,
-                        speed_kmh: v,
-                        outcome: o.clone(),
-                    });
-                    Ok(o)
+                    match ran.next() {
+                        Some(r) if r.speed_kmh == v => Ok(r.outcome.clone()),
+                        _ => Err(Error::Run(format!(
+                            "internal error: bisection at {angle}° asked for {v} km/h, which its chain did not run"
+                        ))),
+                    }
                 })?;
                 ctx.boundary_logs(plan, &b)?;
                 refine.sort_by(|a, b| a.speed_kmh.total_cmp(&b.speed_kmh));
