@@ -38,7 +38,7 @@ mod minimum;
 mod scan;
 
 pub(crate) use minimum::{
-    fade_weight, gap_max_between, merge_coinciding, patch_of_minimum, refine_minimum,
+    fade_weight, gap_max_from_values, merge_coinciding, patch_of_minimum, refine_minimum,
     refine_minimum_converged, select_deepest, Minimum, P1,
 };
 pub(crate) use scan::MAX_NODES;
@@ -449,7 +449,13 @@ pub(crate) fn search_on_grid<const N: usize>(
             return (best, sm); // full weight whatever the refinement gives
         }
         // The weight is in doubt: the true maximum.
-        gap_max_between::<N>(g, f, sigma, &ss[j0..j1], sa, sb).unwrap_or((best, sm))
+        let (nodes, mut hv) = (&ss[j0..j1], [f64::NEG_INFINITY; N]);
+        let n = nodes.len().min(N);
+        for (v, &s) in hv.iter_mut().zip(&nodes[..n]) {
+            *v = gap_at(g, f, sigma, s).0;
+        }
+        gap_max_from_values(g, f, sigma, &nodes[..n], &hv[..n], sa, sb, gi + 2.0 * P1)
+            .unwrap_or((best, sm))
     };
     let mut depth = [0.0f64; MAX_CAND];
     for i in 0..nc {

@@ -50,7 +50,7 @@
 
 use super::geometry::P1;
 use super::geometry::{
-    fade_weight, gap_at, gap_max_between, merge_coinciding, patch_of_minimum,
+    fade_weight, gap_at, gap_max_from_values, merge_coinciding, patch_of_minimum,
     refine_minimum_converged, search_on_grid, select_deepest, GeomPatch, Minimum, PoseFrame,
     MAX_NODES, MAX_PATCHES,
 };
@@ -488,14 +488,29 @@ impl GeometryTable {
             let j0 = nodes.partition_point(|&s| s <= sa);
             let j1 = nodes.partition_point(|&s| s < sb).max(j0);
             let between = &nodes[j0..j1];
-            let mid = between.len() / 2;
-            let high = (0..between.len())
-                .map(|k| between[(mid + k) % between.len()])
-                .any(|s| gap_at(g, f, sigma, s).0 - gi >= 2.0 * P1);
+            let nb = between.len();
+            let mid = nb / 2;
+            // The node values, kept for the true maximum below (from the middle
+            // out, so a high node usually ends the test early).
+            let mut hv = [f64::NEG_INFINITY; MAX_NODES];
+            let mut high = false;
+            for k in 0..nb {
+                let i = (mid + k) % nb;
+                let v = gap_at(g, f, sigma, between[i]).0;
+                if v - gi >= 2.0 * P1 {
+                    high = true;
+                    break;
+                }
+                if i < MAX_NODES {
+                    hv[i] = v;
+                }
+            }
             if high {
                 continue;
             }
-            let (v, sp) = gap_max_between::<MAX_NODES>(g, f, sigma, between, sa, sb)
+            let n = nb.min(MAX_NODES);
+            let enough = gi + 2.0 * P1;
+            let (v, sp) = gap_max_from_values(g, f, sigma, &between[..n], &hv[..n], sa, sb, enough)
                 .unwrap_or((f64::NEG_INFINITY, 0.5 * (sa + sb)));
             w = w.min(fade_weight(v - gi, (sp - si) * side));
         }

@@ -21,6 +21,10 @@ pub(crate) const D0: f64 = 1.2e-3;
 pub(crate) const D1: f64 = 0.5e-3;
 pub(crate) const P1: f64 = 2e-5;
 
+/// Tolerance of an extremum's place along the profile, m: the refines stop at a
+/// step below it.
+const NEWTON_TOL: f64 = 5e-7;
+
 /// The fade-in weight from one neighbour: prominence `p` (m) over the saddle to
 /// it and the saddle's distance `dist` (m, along s, positive away from the
 /// minimum); a minimum's weight is the smaller over its two neighbours.
@@ -156,7 +160,7 @@ fn refine(
             }
             0.5 * (lo + hi)
         };
-        let done = (next - s).abs() < 5e-7 || hi - lo < 1e-6;
+        let done = (next - s).abs() < NEWTON_TOL || hi - lo < 1e-6;
         s = next;
         if done {
             converged = true;
@@ -252,7 +256,8 @@ fn bracket_end(
 }
 
 /// The highest maximum (value, position) of the gap strictly between two minima at
-/// `sa` < `sb`, from the scan nodes `nodes` between them: every local maximum of
+/// `sa` < `sb`, from the scan nodes `nodes` between them and their values `hv[k] =
+/// gap_at(nodes[k]).0`: every local maximum of
 /// the node values is refined to the true one and the highest kept (a switch of
 /// the highest node between two basins then does not move the result). Node values
 /// are taken on the C¹ interpolant the refine uses (the scan blends the rail
@@ -261,20 +266,21 @@ fn bracket_end(
 /// probed 1 µm inside, at the ends), each pulled back toward the node until g′ has
 /// the sign of a maximum's side, then runs safeguarded Newton on g′ = 0. `None`
 /// when no node value is finite.
-pub(crate) fn gap_max_between<const N: usize>(
+/// Returns as soon as a refined maximum reaches `enough` (a caller whose weight
+/// is full from there on needs no higher one; +∞ finds the highest).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn gap_max_from_values(
     g: &TrackGeometry,
     f: &PoseFrame,
     sigma: f64,
     nodes: &[f64],
+    hv: &[f64],
     sa: f64,
     sb: f64,
+    enough: f64,
 ) -> Option<(f64, f64)> {
-    let n = nodes.len().min(N);
+    let n = nodes.len().min(hv.len());
     let (pa, pb) = (sa + 1e-6, sb - 1e-6);
-    let mut hv = [f64::NEG_INFINITY; N];
-    for (v, &s) in hv.iter_mut().zip(&nodes[..n]) {
-        *v = gap_at(g, f, sigma, s).0;
-    }
     let mut top: Option<(f64, f64)> = None;
     for j in 0..n {
         let left = j == 0 || hv[j - 1] <= hv[j];
@@ -303,7 +309,7 @@ pub(crate) fn gap_max_between<const N: usize>(
                 } else {
                     0.5 * (lo + hi)
                 };
-                let done = (next - s).abs() < 5e-7 || hi - lo < 1e-6;
+                let done = (next - s).abs() < NEWTON_TOL || hi - lo < 1e-6;
                 s = next;
                 if done {
                     break;
@@ -316,6 +322,9 @@ pub(crate) fn gap_max_between<const N: usize>(
         }
         if top.is_none_or(|t| best.0 > t.0) {
             top = Some(best);
+        }
+        if best.0 >= enough {
+            return top;
         }
     }
     top
