@@ -5,6 +5,7 @@
 //! with the derailment monitor and energy ledger, and the MCAP log.
 
 pub mod broad_phase;
+pub mod clearance;
 pub mod crush_field;
 pub mod forces;
 pub mod ground;

@@ -2,6 +2,7 @@
 //! speed, integrate, evaluate the derailment criteria every step, keep the energy
 //! ledger, and hand samples to an observer (MCAP writer, progress).
 
+use super::clearance;
 use super::forces::CollisionForces;
 use super::scenario::Scenario;
 use crate::criteria::{Mode, Monitor, WheelSample};
@@ -416,22 +417,22 @@ pub fn initial_state(
 /// is settled when, for 0.3 s, every wheel has been within 3 mm of running
 /// height and 10 mm of its nominal lateral position (in contact or hopping a
 /// tenth of a millimetre above the rail), and the impact is over: the obstacle
-/// is either clear (not touching, laterally out of the train's path or 30 m
-/// behind) or carried on the nose (ahead of the head car's centre, moving along
-/// the track with it within `CARRY_SPEED`, pushed with less than `CARRY_FORCE`;
-/// it may still rock and bounce on the nose, touching or for a moment not).
+/// is either clear (not touching and out of reach of every contact sample of
+/// the train, beside or behind them: [`clearance`]) or carried on the nose
+/// (ahead of the head car's centre, moving along the track with it within
+/// `CARRY_SPEED`, pushed with less than `CARRY_FORCE`; it may still rock and
+/// bounce on the nose, touching or for a moment not).
 ///
 /// Checked against full-duration runs of every cell of the default sweep (246,
 /// 3 s each): no run that the rule stops derails later, and the simulated time
-/// falls from 208.7 s to 162.6 s (the rule up to 2026-12-24, which reset the
-/// quiet time whenever a wheel lost contact or the obstacle left the nose for a
-/// step, stopped no run wrongly either).
+/// falls from 738 s to 151.6 s. (The rule up to 2026-12-24 called the obstacle
+/// clear only with its bounding sphere 2 m off the centre line or 30 m behind
+/// the head car's centre, 162.6 s; before that it also reset the quiet time
+/// whenever a wheel lost contact or the obstacle left the nose for a step,
+/// 208.7 s; neither stopped a run wrongly.)
 pub fn settled_rule(derailed: bool, quiet_s: f64) -> bool {
     derailed || quiet_s >= 0.3
 }
-
-/// Half width of the train's swept path for the early-stop rule, m.
-const TRAIN_HALF_WIDTH: f64 = 2.0;
 
 /// Largest interface force on an obstacle that is only being carried, N: an
 /// eighth of the car-body structure's 4 MN crush force of the default train
@@ -491,7 +492,7 @@ pub fn run_with(
     let mut steps = 0;
     let acc = sc.model.n_internal;
     let lay = forces.layout;
-    let extent = sc.obstacle_extent();
+    let bounds = clearance::SampleBounds::of(&sc.nose);
     let mut impact = ImpactSummary::default();
     let mut region_impulse = vec![0.0; forces.interface.regions.len()];
     for k in 1..=steps_total {
@@ -544,11 +545,18 @@ pub fn run_with(
             .all(|s| s.lift.abs() < 0.003 && s.lateral.abs() < 0.010);
         let ob = &state.bodies[sc.obstacle];
         let head = &state.bodies[sc.head];
-        let clear = (ob.r.y.abs() - extent > TRAIN_HALF_WIDTH) || ob.r.x + extent < head.r.x - 30.0;
+        let z = &state.z[acc..];
+        let stroke = (0..lay.n_regions)
+            .map(|r| z[lay.absorber(r)])
+            .fold(0.0, f64::max)
+            + z[lay.structure()];
+        let reach = bounds.reach(head, stroke);
+        let clear =
+            clearance::obstacle_clear(touching, ob, &sc.obstacle_box.half, &reach, head.v.x);
         let carried = ob.r.x > head.r.x
             && forces.interface.force_on_train.norm() < CARRY_FORCE
             && (ob.v.x - head.v.x).abs() < CARRY_SPEED;
-        quiet = if steady && ((!touching && clear) || carried) {
+        quiet = if steady && (clear || carried) {
             quiet + dt
         } else {
             0.0

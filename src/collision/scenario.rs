@@ -414,11 +414,6 @@ impl Scenario {
             settled,
         })
     }
-
-    /// Radius of a sphere about the obstacle CG that holds the whole box, m.
-    pub fn obstacle_extent(&self) -> f64 {
-        self.obstacle_box.half.norm()
-    }
 }
 
 /// Wheel–rail forces plus a fixed support for the obstacle body, for settling

@@ -120,18 +120,27 @@ mod tests {
     /// Contract: early stop never changes a verdict or mode against the
     /// full-length run. Two derailing cells of the default scenario where it
     /// stops early (45°/250 km/h and 30°/80 km/h, stop at about 0.1 s of 3 s)
-    /// and two safe ones that stop well before 3 s: 0°/110 km/h (the obstacle
-    /// carried on the nose, every wheel steady) and 15°/100 km/h (wheels hopping
+    /// and three safe ones that stop well before 3 s: 0°/110 km/h (the obstacle
+    /// carried on the nose, every wheel steady), 15°/100 km/h (wheels hopping
     /// off the rail by 0.05–0.15 mm and the obstacle bouncing on the nose after
-    /// the impact; the rule before 2026-12-24 ran it to the end). The full-length
-    /// runs go in parallel to keep the test short.
+    /// the impact; the rule before 2026-12-24 ran it to the end) and 40°/50 km/h
+    /// (the obstacle pushed off beside the track and left behind, clear once it
+    /// is out of reach of the head car's contact samples; the rule that took its
+    /// bounding sphere ran it to the end). The full-length runs go in parallel
+    /// to keep the test short.
     #[test]
     fn early_stop_keeps_the_verdict() {
         use rayon::prelude::*;
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/en15227-obstacle.toml");
         let early = collision_runner(&path, true).unwrap();
         let full = collision_runner(&path, false).unwrap();
-        let cells = [(45.0, 250.0), (30.0, 80.0), (0.0, 110.0), (15.0, 100.0)];
+        let cells = [
+            (45.0, 250.0),
+            (30.0, 80.0),
+            (0.0, 110.0),
+            (15.0, 100.0),
+            (40.0, 50.0),
+        ];
         let runs: Vec<(RunSummary, RunSummary)> = cells
             .par_iter()
             .map(|&(a, v)| {
