@@ -159,7 +159,7 @@ fn worker(plan: &Plan, ctx: &Context, angles: &[f64], state: &Mutex<State>, wake
         };
         match task {
             Task::Cell(a, i) => {
-                let r = ctx.cell(plan, Kind::Grid, angles[a], plan.speeds[i]);
+                let r = guarded(|| ctx.cell(plan, Kind::Grid, angles[a], plan.speeds[i]));
                 let mut s = lock();
                 s.in_flight -= 1;
                 match r {
@@ -174,7 +174,7 @@ fn worker(plan: &Plan, ctx: &Context, angles: &[f64], state: &Mutex<State>, wake
                 wake.notify_all();
             }
             Task::Chain(a, prefix) => {
-                let r = run_chain(plan, ctx, angles[a], &prefix, &plan.params);
+                let r = guarded(|| run_chain(plan, ctx, angles[a], &prefix, &plan.params));
                 let mut s = lock();
                 s.in_flight -= 1;
                 match r {
@@ -190,6 +190,16 @@ fn worker(plan: &Plan, ctx: &Context, angles: &[f64], state: &Mutex<State>, wake
             }
         }
     }
+}
+
+/// `f()`, with a panic turned into an error: a worker must always report its task
+/// finished, or the others would wait for it for ever.
+fn guarded<T>(f: impl FnOnce() -> Result<T>) -> Result<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|_| {
+        Err(Error::Run(
+            "internal error (panic) in a sweep worker".into(),
+        ))
+    })
 }
 
 /// The bisection runs of one angle from its grid row up to the first derailing
@@ -212,4 +222,92 @@ fn run_chain(
         Ok(o)
     })?;
     Ok(runs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::criteria::Mode;
+
+    fn outcome(derailed: bool) -> CellOutcome {
+        CellOutcome {
+            derailed,
+            mode: if derailed { Mode::Jumping } else { Mode::None },
+            max_dc: None,
+            max_wlrr: None,
+            max_lift_mm: 0.0,
+            max_lateral_mm: 0.0,
+            absorbed_train_j: 0.0,
+            absorbed_obstacle_j: 0.0,
+            friction_j: 0.0,
+            damping_j: 0.0,
+            wheel_rail_j: 0.0,
+            balance_error_rel: 0.0,
+            derail_time_s: None,
+            simulated_s: 0.0,
+            stopped_early: false,
+            wall_s: 0.0,
+        }
+    }
+
+    fn state(angles: usize, speeds: usize) -> State {
+        State {
+            queue: (0..speeds)
+                .flat_map(|i| (0..angles).map(move |a| (a, i)))
+                .collect(),
+            next: 0,
+            rows: vec![vec![None; speeds]; angles],
+            chains: vec![Chain::Waiting; angles],
+            ready: VecDeque::new(),
+            refine: vec![Vec::new(); angles],
+            in_flight: 0,
+            error: None,
+        }
+    }
+
+    /// Contract: grid cells go out lowest speed first, angle by angle in turn;
+    /// a chain is ready only once its row is known from the lowest speed up to
+    /// the first derailing cell (a hole below it keeps it waiting), then it goes
+    /// out before any grid cell with exactly that part of the row; a row whose
+    /// lowest speed derails, or that never derails, has no chain.
+    #[test]
+    fn chains_start_once_their_row_is_known_to_the_first_derailment() {
+        let mut s = state(3, 4);
+        let order: Vec<(usize, usize)> = (0..4)
+            .map(|_| match s.take() {
+                Some(Task::Cell(a, i)) => (a, i),
+                _ => panic!("a grid cell was due"),
+            })
+            .collect();
+        assert_eq!(order, [(0, 0), (1, 0), (2, 0), (0, 1)]);
+        // Angle 0: safe, (hole), derails — not ready until the hole is filled.
+        s.rows[0][0] = Some(outcome(false));
+        s.rows[0][2] = Some(outcome(true));
+        s.update_chain(0);
+        assert_eq!(s.chains[0], Chain::Waiting);
+        s.rows[0][1] = Some(outcome(false));
+        s.update_chain(0);
+        assert_eq!(s.chains[0], Chain::Started);
+        match s.take() {
+            Some(Task::Chain(0, prefix)) => {
+                assert_eq!(
+                    prefix.iter().map(|o| o.derailed).collect::<Vec<_>>(),
+                    [false, false, true]
+                )
+            }
+            _ => panic!("the ready chain goes before grid cells"),
+        }
+        assert!(matches!(s.take(), Some(Task::Cell(1, 1))));
+        // Angle 1: the lowest speed derails — nothing to bisect.
+        s.rows[1][0] = Some(outcome(true));
+        s.update_chain(1);
+        assert_eq!(s.chains[1], Chain::Done);
+        // Angle 2: never derails.
+        for i in 0..4 {
+            s.rows[2][i] = Some(outcome(false));
+        }
+        s.update_chain(2);
+        assert_eq!(s.chains[2], Chain::Done);
+        assert!(s.ready.is_empty());
+    }
 }
