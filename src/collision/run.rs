@@ -425,11 +425,11 @@ pub fn initial_state(
 ///
 /// Checked against full-duration runs of every cell of the default sweep (246,
 /// 3 s each): no run that the rule stops derails later, and the simulated time
-/// falls from 738 s to 151.6 s. (The rule up to 2026-12-24 called the obstacle
-/// clear only with its bounding sphere 2 m off the centre line or 30 m behind
-/// the head car's centre, 162.6 s; before that it also reset the quiet time
-/// whenever a wheel lost contact or the obstacle left the nose for a step,
-/// 208.7 s; neither stopped a run wrongly.)
+/// falls from 738 s to 151.6 s. (The previous rule called the obstacle clear
+/// only with its bounding sphere 2 m off the centre line or 30 m behind the head
+/// car's centre, 162.6 s; the one before also reset the quiet time whenever a
+/// wheel lost contact or the obstacle left the nose for a step, 208.7 s; neither
+/// stopped a run wrongly.)
 pub fn settled_rule(derailed: bool, quiet_s: f64) -> bool {
     derailed || quiet_s >= 0.3
 }

@@ -4,7 +4,8 @@
 //!
 //! - [`grid`]: `FROM:TO:STEP` ranges and the shard split (by angle).
 //! - [`outcome`]: [`CellOutcome`], what one run yields, and its CSV codec.
-//! - [`boundary`]: the per-angle boundary search.
+//! - [`boundary`]: the per-angle boundary search; `schedule`: which run a free
+//!   thread takes next (bisection chains first, as soon as they can start).
 //! - [`store`]: manifest, journal, final files; [`plot`]: boundary.svg/png.
 //! - [`synthetic`]: closed-form outcome functions (testing aid).
 //!
