@@ -17,8 +17,8 @@ use nalgebra::{Matrix3, Vector3};
 
 /// Gap kept between the obstacle's box and the reach of the train's contact
 /// samples before the obstacle counts as clear, m (ASSUMPTION: 0.3 m, the margin
-/// the rule kept before 2026-12-24 between the 1.69 m half width of the car body
-/// and its 2.0 m swept half width).
+/// the previous rule kept between the 1.69 m half width of the car body and its
+/// 2.0 m swept half width).
 pub const CLEAR_MARGIN: f64 = 0.3;
 
 /// Track-frame reach of the head car's contact samples.
@@ -181,64 +181,18 @@ mod tests {
             min_y: -1.9,
         };
         let side = 1.9 + CLEAR_MARGIN + 1.5;
+        let clear =
+            |touching: bool, ob: &BodyState| obstacle_clear(touching, ob, &half, &reach, 25.0);
         let ahead = |y: f64, vy: f64| body(30.0, y, 0.0, 20.0, vy);
-        assert!(obstacle_clear(
-            false,
-            &ahead(side + 0.01, 0.0),
-            &half,
-            &reach,
-            25.0
-        ));
-        assert!(!obstacle_clear(
-            true,
-            &ahead(side + 0.01, 0.0),
-            &half,
-            &reach,
-            25.0
-        ));
-        assert!(!obstacle_clear(
-            false,
-            &ahead(side - 0.01, 0.0),
-            &half,
-            &reach,
-            25.0
-        ));
-        assert!(!obstacle_clear(
-            false,
-            &ahead(side + 0.01, -0.1),
-            &half,
-            &reach,
-            25.0
-        ));
-        assert!(obstacle_clear(
-            false,
-            &ahead(-side - 0.01, -0.1),
-            &half,
-            &reach,
-            25.0
-        ));
+        assert!(clear(false, &ahead(side + 0.01, 0.0)));
+        assert!(!clear(true, &ahead(side + 0.01, 0.0)));
+        assert!(!clear(false, &ahead(side - 0.01, 0.0)));
+        assert!(!clear(false, &ahead(side + 0.01, -0.1)));
+        assert!(clear(false, &ahead(-side - 0.01, -0.1)));
         let back = 10.0 - CLEAR_MARGIN - 1.25;
         let in_path = |x: f64, vx: f64| body(x, 0.0, 0.0, vx, 0.0);
-        assert!(obstacle_clear(
-            false,
-            &in_path(back - 0.01, 0.0),
-            &half,
-            &reach,
-            25.0
-        ));
-        assert!(!obstacle_clear(
-            false,
-            &in_path(back + 0.01, 0.0),
-            &half,
-            &reach,
-            25.0
-        ));
-        assert!(!obstacle_clear(
-            false,
-            &in_path(back - 0.01, 26.0),
-            &half,
-            &reach,
-            25.0
-        ));
+        assert!(clear(false, &in_path(back - 0.01, 0.0)));
+        assert!(!clear(false, &in_path(back + 0.01, 0.0)));
+        assert!(!clear(false, &in_path(back - 0.01, 26.0)));
     }
 }

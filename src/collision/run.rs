@@ -545,14 +545,17 @@ pub fn run_with(
             .all(|s| s.lift.abs() < 0.003 && s.lateral.abs() < 0.010);
         let ob = &state.bodies[sc.obstacle];
         let head = &state.bodies[sc.head];
-        let z = &state.z[acc..];
-        let stroke = (0..lay.n_regions)
-            .map(|r| z[lay.absorber(r)])
-            .fold(0.0, f64::max)
-            + z[lay.structure()];
-        let reach = bounds.reach(head, stroke);
-        let clear =
-            clearance::obstacle_clear(touching, ob, &sc.obstacle_box.half, &reach, head.v.x);
+        // Only a steady train with the obstacle off the nose can count as clear:
+        // the reach is formed only then.
+        let clear = steady && !touching && {
+            let z = &state.z[acc..];
+            let stroke = (0..lay.n_regions)
+                .map(|r| z[lay.absorber(r)])
+                .fold(0.0, f64::max)
+                + z[lay.structure()];
+            let reach = bounds.reach(head, stroke);
+            clearance::obstacle_clear(touching, ob, &sc.obstacle_box.half, &reach, head.v.x)
+        };
         let carried = ob.r.x > head.r.x
             && forces.interface.force_on_train.norm() < CARRY_FORCE
             && (ob.v.x - head.v.x).abs() < CARRY_SPEED;

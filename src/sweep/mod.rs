@@ -194,17 +194,7 @@ impl Context<'_> {
         // A panic inside one run (a bug) ends the sweep like a failed run — with the
         // cell named and the journal of finished runs intact for --resume — instead
         // of tearing down the thread pool.
-        let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            self.runner.run_cell(angle, speed, mcap.as_deref())
-        }))
-        .unwrap_or_else(|p| {
-            let msg = p
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| p.downcast_ref::<String>().cloned())
-                .unwrap_or_default();
-            Err(Error::Run(format!("internal error (panic): {msg}")))
-        });
+        let run = guarded(|| self.runner.run_cell(angle, speed, mcap.as_deref()));
         let o = run.map_err(|e| match e {
             Error::Input { .. } => e,
             other => Error::Run(format!("run at {angle}°, {speed} km/h: {other}")),
@@ -293,6 +283,20 @@ pub fn execute(plan: &Plan, ctx: &Context, threads: usize) -> Result<SweepResult
         result.boundaries.push(b);
     }
     Ok(result)
+}
+
+/// `f()`, with a panic (a bug) turned into an internal error carrying its
+/// message: a failed run, not a torn-down worker (which the other threads of
+/// the sweep would wait for).
+fn guarded<T>(f: impl FnOnce() -> Result<T>) -> Result<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|p| {
+        let msg = p
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| p.downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        Err(Error::Run(format!("internal error (panic): {msg}")))
+    })
 }
 
 /// A runner that only answers from a cache (merge: every run must already exist).

@@ -14,7 +14,7 @@
 
 use super::boundary::{self, BoundaryParams};
 use super::store::{Kind, Run};
-use super::{CellOutcome, Context, Plan};
+use super::{guarded, CellOutcome, Context, Plan};
 use crate::error::{Error, Result};
 use std::collections::VecDeque;
 use std::sync::{Condvar, Mutex};
@@ -96,6 +96,12 @@ enum Task {
     Chain(usize, Vec<CellOutcome>),
 }
 
+/// A task's result.
+enum Finished {
+    Cell(usize, usize, CellOutcome),
+    Chain(usize, Vec<Run>),
+}
+
 impl State {
     /// Mark angle `a`'s chain ready (or done) once its row is known up to the
     /// first derailing cell.
@@ -157,49 +163,33 @@ fn worker(plan: &Plan, ctx: &Context, angles: &[f64], state: &Mutex<State>, wake
                 s = wake.wait(s).unwrap_or_else(|p| p.into_inner());
             }
         };
-        match task {
-            Task::Cell(a, i) => {
-                let r = guarded(|| ctx.cell(plan, Kind::Grid, angles[a], plan.speeds[i]));
-                let mut s = lock();
-                s.in_flight -= 1;
-                match r {
-                    Ok(o) => {
-                        s.rows[a][i] = Some(o);
-                        s.update_chain(a);
-                    }
-                    Err(e) => {
-                        s.error.get_or_insert(e);
-                    }
-                }
-                wake.notify_all();
-            }
+        // A panic in a task becomes its error: a worker must always report its
+        // task finished, or the others would wait for it for ever.
+        let done = match task {
+            Task::Cell(a, i) => guarded(|| ctx.cell(plan, Kind::Grid, angles[a], plan.speeds[i]))
+                .map(|o| Finished::Cell(a, i, o)),
             Task::Chain(a, prefix) => {
-                let r = guarded(|| run_chain(plan, ctx, angles[a], &prefix, &plan.params));
-                let mut s = lock();
-                s.in_flight -= 1;
-                match r {
-                    Ok(runs) => {
-                        s.refine[a] = runs;
-                        s.chains[a] = Chain::Done;
-                    }
-                    Err(e) => {
-                        s.error.get_or_insert(e);
-                    }
-                }
-                wake.notify_all();
+                guarded(|| run_chain(plan, ctx, angles[a], &prefix, &plan.params))
+                    .map(|runs| Finished::Chain(a, runs))
+            }
+        };
+        let mut s = lock();
+        s.in_flight -= 1;
+        match done {
+            Ok(Finished::Cell(a, i, o)) => {
+                s.rows[a][i] = Some(o);
+                s.update_chain(a);
+            }
+            Ok(Finished::Chain(a, runs)) => {
+                s.refine[a] = runs;
+                s.chains[a] = Chain::Done;
+            }
+            Err(e) => {
+                s.error.get_or_insert(e);
             }
         }
+        wake.notify_all();
     }
-}
-
-/// `f()`, with a panic turned into an error: a worker must always report its task
-/// finished, or the others would wait for it for ever.
-fn guarded<T>(f: impl FnOnce() -> Result<T>) -> Result<T> {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|_| {
-        Err(Error::Run(
-            "internal error (panic) in a sweep worker".into(),
-        ))
-    })
 }
 
 /// The bisection runs of one angle from its grid row up to the first derailing
