@@ -303,8 +303,9 @@ impl Observer for CandidateWatch {
 /// Contract: the interface's broad phase (the candidate samples refreshed once
 /// per step) changes no evaluation: with `verify_candidates` every evaluation of
 /// every stage and sub-step is repeated over all samples and compared to the
-/// bit, at 0°/250, 15°/110, 20°/110, 30°/200 and 45°/250 km/h over 0.8 s (the
-/// impact, the nose digging in, the obstacle turning and sliding off). And it
+/// bit, at 0°/250, 15°/110, 20°/110, 30°/50, 30°/200 and 45°/250 km/h over
+/// 0.8 s (the impact, the nose digging in, the obstacle turning and sliding off
+/// along the car's side). And it
 /// does cull: while in contact, fewer than half of the front samples are kept.
 #[test]
 fn the_interface_broad_phase_changes_no_evaluation() {
@@ -313,6 +314,7 @@ fn the_interface_broad_phase_changes_no_evaluation() {
         (0.0, 250.0),
         (15.0, 110.0),
         (20.0, 110.0),
+        (30.0, 50.0),
         (30.0, 200.0),
         (45.0, 250.0),
     ] {

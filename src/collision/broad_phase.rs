@@ -16,15 +16,20 @@ use nalgebra::Vector3;
 /// of the penetration over a ball around it ([`CrushField::penetration_bound`])
 /// is below the activation depth. The ball's radius is what the sample can move
 /// relative to the obstacle within the horizon h (one step):
-/// `h·(1.5·(|v₀| + |ω|·|ρ|) + R) + 0.01 m`, with |v₀| + |ω|·|ρ| a bound of its
-/// speed relative to the obstacle (ρ from the car's CG) and R the sum of the
-/// front end's stroke rates at the refresh. The factor 1.5 leaves room for the
-/// relative speed to grow by half within the step: at 30 m/s that is 15 m/s in
-/// 1 ms, where the interface's largest forces (6 MN of core crush on the 15 t
-/// obstacle) change it by 0.4 m/s. A stroke that starts within the step moves a
-/// sample back along the car's x axis, away from the face it pushes on, at most
-/// as fast as the approach, so it does not add to the reach; the 0.01 m is the
-/// rest (it alone covers 10⁴ m/s² over a step).
+/// `h·(1.5·|v_rel| + R) + 0.01 m`, with v_rel the sample's own velocity
+/// relative to the obstacle at the refresh (`v₀ + ω × ρ`, ρ from the car's CG;
+/// a block of samples is tested first with the speed at its centre plus
+/// |ω| times its radius) and R the sum of the front end's stroke rates at the
+/// refresh. The factor 1.5 leaves room for the relative speed to grow by half
+/// within the step: at 30 m/s that is 15 m/s in 1 ms, where the interface's
+/// largest forces (6 MN of core crush on the 15 t obstacle) change it by
+/// 0.4 m/s. A stroke that starts within the step moves a sample back along the
+/// car's x axis, away from the face it pushes on, at most as fast as the
+/// approach, so it does not add to the reach; the 0.01 m is the rest (it alone
+/// covers 2·10⁴ m/s² of relative acceleration over a step, whatever the
+/// speed). (Bounding |v_rel| by |v₀| + |ω|·|ρ| instead, as before, kept twice
+/// the samples in an oblique impact: with the obstacle turning, v₀ and ω × ρ
+/// are each tens of m/s at the nose and cancel.)
 /// [`CollisionForces`](super::forces::CollisionForces) can check the list
 /// against every sample at every evaluation (`verify_candidates`).
 #[derive(Debug, Clone, Default)]
@@ -87,18 +92,21 @@ impl Candidates {
         self.front.clear();
         self.body.clear();
         let k = PairKinematics::new(car, obstacle, cg_in_face);
-        let (v0, w) = (k.v0.norm(), k.w.norm());
+        let w = k.w.norm();
         let eps = params.activation;
-        let reach = |rho: f64| horizon_s * (1.5 * (v0 + w * rho) + crush_rate) + CANDIDATE_SLACK_M;
+        // Reach of a point whose speed relative to the obstacle is at most `v`.
+        let reach = |v: f64| horizon_s * (1.5 * v + crush_rate) + CANDIDATE_SLACK_M;
+        // Speed relative to the obstacle of the car point at `p` (car frame).
+        let speed = |p: &Vector3<f64>| (k.v0 + k.w.cross(p)).norm();
         let size = field.size();
         let keep = |p: &Vector3<f64>| -> bool {
             let q = k.face.point(p);
-            field.penetration_bound(&[q.x, q.y, q.z], reach(p.norm())) > -eps
+            field.penetration_bound(&[q.x, q.y, q.z], reach(speed(p))) > -eps
         };
         for b in &nose.blocks {
             let (a, s) = (crush.absorbers[b.region], crush.structure);
             let c = Vector3::new(b.centre.x - a, b.centre.y, b.centre.z);
-            let r = reach(c.norm() + b.radius + s);
+            let r = reach(speed(&c) + w * (b.radius + s));
             if !k.near(&size, &c, b.radius + s + r, eps) {
                 continue;
             }
@@ -110,7 +118,7 @@ impl Candidates {
             }
         }
         for b in &nose.body_blocks {
-            let r = reach(b.centre.norm() + b.radius);
+            let r = reach(speed(&b.centre) + w * b.radius);
             if !k.near(&size, &b.centre, b.radius + r, eps) {
                 continue;
             }

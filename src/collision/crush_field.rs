@@ -142,24 +142,50 @@ impl Surface {
         (i, j, u - i as f64, v - j as f64)
     }
 
-    /// The least node depth of the cells that points within `r` of `q` (along
-    /// the grid axes) are interpolated from, m: a lower bound of the crush depth
-    /// anywhere in the ball of radius `r` around `q` (bilinear values lie between
-    /// their cell's nodes; look-ups outside the grid clamp to its edge cells).
+    /// The least crush depth anywhere in the square of half-side `r` around `q`
+    /// (along the grid axes), m: a lower bound of the crush depth in the ball of
+    /// radius `r` around `q`. Exact for the bilinear field: on each cell the
+    /// square covers a rectangle, and a bilinear function takes its least value
+    /// on a rectangle at one of its corners, so the minimum is among the depths
+    /// at the square's corners, where its edges cross grid lines, and at the
+    /// grid nodes inside it (look-ups outside the grid clamp to its edge, as
+    /// [`Surface::depth_at`] does).
     fn min_depth_near(&self, q: &[f64; 3], r: f64) -> f64 {
-        let range = |k: usize| {
+        // Grid coordinates (cells) of the square's ends along axis k, clamped,
+        // and the grid lines strictly between them.
+        let span = |k: usize| {
             let c = q[self.axes[k]] - self.origin[k];
             let n = self.n[k] as f64;
-            let lo = ((c - r) * self.inv_h[k]).clamp(0.0, n).floor() as usize;
-            let hi = ((c + r) * self.inv_h[k]).clamp(0.0, n).ceil() as usize;
+            let lo = ((c - r) * self.inv_h[k]).clamp(0.0, n);
+            let hi = ((c + r) * self.inv_h[k]).clamp(0.0, n);
             (lo, hi)
         };
-        let ((i0, i1), (j0, j1)) = (range(0), range(1));
+        let ((u0, u1), (v0, v1)) = (span(0), span(1));
         let w = self.n[0] + 1;
+        // Depth at grid coordinates (u, v) in the cell (i, j), 0 <= u - i <= 1.
+        let at = |u: f64, v: f64, i: usize, j: usize| {
+            let (fu, fv) = (u - i as f64, v - j as f64);
+            let k = j * w + i;
+            let (d00, d10, d01, d11) = (self.d[k], self.d[k + 1], self.d[k + w], self.d[k + w + 1]);
+            (1.0 - fv) * (d00 + fu * (d10 - d00)) + fv * (d01 + fu * (d11 - d01))
+        };
+        let cell = |u: f64, k: usize| (u as usize).min(self.n[k] - 1);
+        let (i0, i1) = (cell(u0, 0), cell(u1, 0));
+        let (j0, j1) = (cell(v0, 1), cell(v1, 1));
         let mut m = f64::INFINITY;
+        // Every cell the square touches, on the part of it the square covers:
+        // its four corners.
         for j in j0..=j1 {
-            for &d in &self.d[j * w + i0..=j * w + i1] {
-                m = m.min(d);
+            let va = v0.max(j as f64);
+            let vb = v1.min((j + 1) as f64);
+            for i in i0..=i1 {
+                let ua = u0.max(i as f64);
+                let ub = u1.min((i + 1) as f64);
+                m = m
+                    .min(at(ua, va, i, j))
+                    .min(at(ub, va, i, j))
+                    .min(at(ua, vb, i, j))
+                    .min(at(ub, vb, i, j));
             }
         }
         m
@@ -667,6 +693,58 @@ mod tests {
         assert!(e.to_string().contains("core_pressure_pa"), "{e}");
         let e = CrushField::new(&ctx, 3.0, 3.5, 2.5, &curve, 1.5, 5e6, 1.0).unwrap_err();
         assert!(e.to_string().contains("cell_size_m"), "{e}");
+    }
+
+    /// Contract: a surface's least depth over a square ([`Surface::min_depth_near`])
+    /// is the least of the bilinear field over it: never above the depth at any
+    /// point of the square (a 101 × 101 lattice over it, edges included), and
+    /// not below the lattice's least value by more than the field's slope times
+    /// the lattice spacing. Checked on a crushed face at 2 000 seeded squares of
+    /// half-side up to 0.3 m (several cells), inside, across and beyond the
+    /// grid's edges.
+    #[test]
+    fn least_depth_over_a_square_is_exact() {
+        let mut f = field();
+        for (y, z, x, gy, gz) in [
+            (0.0, 1.0, 0.9, 1.5, -0.5),
+            (0.3, 1.2, 0.6, -2.0, 1.0),
+            (-0.6, 2.0, 0.4, 0.0, 2.0),
+            (1.2, 0.2, 0.7, 1.0, 1.0),
+        ] {
+            f.splat(x, y, z, gy, gz);
+        }
+        let s = &f.face;
+        let slope = s.d.iter().fold(0.0f64, |m, &d| m.max(d)) / s.h[0].min(s.h[1]);
+        let mut seed = 11u64;
+        let mut rnd = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..2_000 {
+            let q = [0.0, -2.0 + 4.0 * rnd(), -0.3 + 4.1 * rnd()];
+            let r = 0.3 * rnd();
+            let m = s.min_depth_near(&q, r);
+            let n = 100;
+            let mut brute = f64::INFINITY;
+            for a in 0..=n {
+                for b in 0..=n {
+                    let p = [
+                        0.0,
+                        q[1] - r + 2.0 * r * a as f64 / n as f64,
+                        q[2] - r + 2.0 * r * b as f64 / n as f64,
+                    ];
+                    brute = brute.min(s.depth_at(&p));
+                }
+            }
+            assert!(m <= brute + 1e-12, "q {q:?} r {r}: {m} above {brute}");
+            let tol = 2.0 * slope * 2.0 * r / n as f64 + 1e-12;
+            assert!(
+                m >= brute - tol,
+                "q {q:?} r {r}: {m} below {brute} by more than {tol}"
+            );
+        }
     }
 
     /// Contract: `penetration_bound(q, r)` is at least the penetration at every
