@@ -14,6 +14,8 @@ use std::path::Path;
 struct Probe {
     next: f64,
     sum: (usize, usize, usize),
+    subs: usize,
+    rates: [f64; 2],
 }
 
 impl Observer for Probe {
@@ -21,23 +23,31 @@ impl Observer for Probe {
         &mut self,
         _: &Scenario,
         state: &State,
-        _: &Workspace,
+        ws: &Workspace,
         forces: &CollisionForces,
         _: &[WheelSample],
         _: &Monitor,
         _: bool,
     ) -> derail::Result<()> {
         let (f, b) = forces.candidate_count();
+        self.subs += ws.last_substeps;
+        self.rates[0] = self.rates[0].max(ws.eval.external_rates[0]);
+        self.rates[1] = self.rates[1].max(ws.eval.external_rates[1]);
         self.sum.0 += f;
         self.sum.1 += b;
         self.sum.2 += 1;
         if state.t + 1e-9 >= self.next {
             println!(
-                "t {:.3} cand front {f} body {b} area {:.3} m2 force {:.0} kN",
+                "t {:.3} cand front {f} body {b} area {:.3} m2 force {:.0} kN sub-steps {} rates {:.0} {:.0} 1/s",
                 state.t,
                 forces.interface.area,
-                forces.interface.force_on_train.norm() / 1e3
+                forces.interface.force_on_train.norm() / 1e3,
+                self.subs,
+                self.rates[0],
+                self.rates[1]
             );
+            self.subs = 0;
+            self.rates = [0.0; 2];
             self.next += 0.05;
         }
         Ok(())
@@ -56,6 +66,8 @@ fn main() -> derail::Result<()> {
     let mut p = Probe {
         next: 0.0,
         sum: (0, 0, 0),
+        subs: 0,
+        rates: [0.0; 2],
     };
     let s = run(&sc, &opts, &mut p)?;
     println!(

@@ -13,8 +13,8 @@ use nalgebra::Vector3;
 /// committed.
 ///
 /// A sample is kept unless the material stays out of its reach: the upper bound
-/// of the penetration over a ball around it ([`CrushField::penetration_bound`])
-/// is below the activation depth. The ball's radius is what the sample can move
+/// of the penetration over a ball around it ([`CrushField::penetration_bound`],
+/// decided by [`CrushField::may_reach`]) is below the activation depth. The ball's radius is what the sample can move
 /// relative to the obstacle within the horizon h (one step):
 /// `h·(1.5·|v_rel| + R) + 0.01 m`, with v_rel the sample's own velocity
 /// relative to the obstacle at the refresh (`v₀ + ω × ρ`, ρ from the car's CG;
@@ -101,7 +101,7 @@ impl Candidates {
         let size = field.size();
         let keep = |p: &Vector3<f64>| -> bool {
             let q = k.face.point(p);
-            field.penetration_bound(&[q.x, q.y, q.z], reach(speed(p))) > -eps
+            field.may_reach(&[q.x, q.y, q.z], reach(speed(p)), eps)
         };
         for b in &nose.blocks {
             let (a, s) = (crush.absorbers[b.region], crush.structure);

@@ -92,6 +92,10 @@ struct Surface {
     h: [f64; 2],
     /// Cells per metre along each grid axis (look-ups multiply).
     inv_h: [f64; 2],
+    /// Cells along each grid axis as f64 (look-ups clamp to it).
+    n_f: [f64; 2],
+    /// Index of the last cell along each grid axis.
+    last: [usize; 2],
     /// Crush depth per node, m; node (i, j) is entry j·(n0 + 1) + i.
     d: Vec<f64>,
     /// Deepest node, m (lets a look-up be skipped where it cannot matter).
@@ -122,6 +126,8 @@ impl Surface {
             n,
             h: [extent[0] / n[0] as f64, extent[1] / n[1] as f64],
             inv_h: [n[0] as f64 / extent[0], n[1] as f64 / extent[1]],
+            n_f: [n[0] as f64, n[1] as f64],
+            last: [n[0] - 1, n[1] - 1],
             d: vec![0.0; (n[0] + 1) * (n[1] + 1)],
             max_d: 0.0,
         }
@@ -133,12 +139,28 @@ impl Surface {
         self.sign * (q[self.inward] - self.plane)
     }
 
-    #[inline]
+    /// The cell of `q` and its place in it: grid coordinates clamped to the
+    /// grid (so look-ups outside it take its edge values), cell (i, j), and the
+    /// fractions (u − i, v − j). `max`/`min` rather than `clamp` and a `u32`
+    /// conversion rather than `usize`: the same values for every finite
+    /// coordinate, in fewer instructions (this is the interface's inner loop).
+    #[inline(always)]
     fn cell_of(&self, q: &[f64; 3]) -> (usize, usize, f64, f64) {
-        let u = ((q[self.axes[0]] - self.origin[0]) * self.inv_h[0]).clamp(0.0, self.n[0] as f64);
-        let v = ((q[self.axes[1]] - self.origin[1]) * self.inv_h[1]).clamp(0.0, self.n[1] as f64);
-        let i = (u as usize).min(self.n[0] - 1);
-        let j = (v as usize).min(self.n[1] - 1);
+        self.cell_at(q[self.axes[0]], q[self.axes[1]])
+    }
+
+    /// [`Surface::cell_of`] for the point's coordinates `a`, `b` along the
+    /// grid's two axes.
+    #[inline(always)]
+    fn cell_at(&self, a: f64, b: f64) -> (usize, usize, f64, f64) {
+        let u = ((a - self.origin[0]) * self.inv_h[0])
+            .max(0.0)
+            .min(self.n_f[0]);
+        let v = ((b - self.origin[1]) * self.inv_h[1])
+            .max(0.0)
+            .min(self.n_f[1]);
+        let i = (u as u32 as usize).min(self.last[0]);
+        let j = (v as u32 as usize).min(self.last[1]);
         (i, j, u - i as f64, v - j as f64)
     }
 
@@ -151,13 +173,31 @@ impl Surface {
     /// grid nodes inside it (look-ups outside the grid clamp to its edge, as
     /// [`Surface::depth_at`] does).
     fn min_depth_near(&self, q: &[f64; 3], r: f64) -> f64 {
-        // Grid coordinates (cells) of the square's ends along axis k, clamped,
-        // and the grid lines strictly between them.
+        let mut m = f64::INFINITY;
+        self.square_corners(q, r, |d| {
+            m = m.min(d);
+            false
+        });
+        m
+    }
+
+    /// True if the crush depth somewhere in the square of half-side `r` around
+    /// `q` is below `t`: [`Surface::min_depth_near`] `< t`, stopping at the
+    /// first corner value below `t`.
+    fn any_below(&self, q: &[f64; 3], r: f64, t: f64) -> bool {
+        self.square_corners(q, r, |d| d < t)
+    }
+
+    /// Visit the depths whose least is [`Surface::min_depth_near`]: the corners
+    /// of the square's part on each cell it touches. Stops, returning true, as
+    /// soon as `visit` does.
+    #[inline(always)]
+    fn square_corners(&self, q: &[f64; 3], r: f64, mut visit: impl FnMut(f64) -> bool) -> bool {
+        // Grid coordinates (cells) of the square's ends along axis k, clamped.
         let span = |k: usize| {
             let c = q[self.axes[k]] - self.origin[k];
-            let n = self.n[k] as f64;
-            let lo = ((c - r) * self.inv_h[k]).clamp(0.0, n);
-            let hi = ((c + r) * self.inv_h[k]).clamp(0.0, n);
+            let lo = ((c - r) * self.inv_h[k]).max(0.0).min(self.n_f[k]);
+            let hi = ((c + r) * self.inv_h[k]).max(0.0).min(self.n_f[k]);
             (lo, hi)
         };
         let ((u0, u1), (v0, v1)) = (span(0), span(1));
@@ -169,32 +209,38 @@ impl Surface {
             let (d00, d10, d01, d11) = (self.d[k], self.d[k + 1], self.d[k + w], self.d[k + w + 1]);
             (1.0 - fv) * (d00 + fu * (d10 - d00)) + fv * (d01 + fu * (d11 - d01))
         };
-        let cell = |u: f64, k: usize| (u as usize).min(self.n[k] - 1);
+        let cell = |u: f64, k: usize| (u as u32 as usize).min(self.last[k]);
         let (i0, i1) = (cell(u0, 0), cell(u1, 0));
         let (j0, j1) = (cell(v0, 1), cell(v1, 1));
-        let mut m = f64::INFINITY;
-        // Every cell the square touches, on the part of it the square covers:
-        // its four corners.
         for j in j0..=j1 {
             let va = v0.max(j as f64);
             let vb = v1.min((j + 1) as f64);
             for i in i0..=i1 {
                 let ua = u0.max(i as f64);
                 let ub = u1.min((i + 1) as f64);
-                m = m
-                    .min(at(ua, va, i, j))
-                    .min(at(ub, va, i, j))
-                    .min(at(ua, vb, i, j))
-                    .min(at(ub, vb, i, j));
+                if visit(at(ua, va, i, j))
+                    || visit(at(ub, va, i, j))
+                    || visit(at(ua, vb, i, j))
+                    || visit(at(ub, vb, i, j))
+                {
+                    return true;
+                }
             }
         }
-        m
+        false
     }
 
     /// Crush depth at the grid position of `q`, m.
     #[inline(always)]
     fn depth_at(&self, q: &[f64; 3]) -> f64 {
-        let (i, j, fu, fv) = self.cell_of(q);
+        self.depth_of(q[self.axes[0]], q[self.axes[1]])
+    }
+
+    /// Crush depth at coordinates `a`, `b` along the grid's two axes, m
+    /// (bilinear between nodes).
+    #[inline(always)]
+    fn depth_of(&self, a: f64, b: f64) -> f64 {
+        let (i, j, fu, fv) = self.cell_at(a, b);
         let w = self.n[0] + 1;
         let k = j * w + i;
         let (d00, d10, d01, d11) = (self.d[k], self.d[k + 1], self.d[k + w], self.d[k + w + 1]);
@@ -325,7 +371,7 @@ impl CrushField {
             ys,
             Extrapolation::Clamp,
         )?;
-        Ok(CrushField {
+        let field = CrushField {
             width,
             height,
             depth,
@@ -374,7 +420,8 @@ impl CrushField {
                     cell,
                 ),
             ],
-        })
+        };
+        Ok(field)
     }
 
     /// How deep face-frame point (x, y, z) is inside the obstacle's intact
@@ -384,7 +431,7 @@ impl CrushField {
     #[inline]
     pub fn penetration(&self, x: f64, y: f64, z: f64) -> f64 {
         let q = [x, y, z];
-        let mut e = (x - self.depth_at(y, z)).min(self.depth - x).min(z);
+        let mut e = (x - self.face.depth_of(y, z)).min(self.depth - x).min(z);
         for s in &self.sides {
             // A side crushed at most `max_d` cannot bring e lower unless the
             // point is that close to its plane: skip the look-up otherwise.
@@ -399,13 +446,12 @@ impl CrushField {
     /// An upper bound of [`CrushField::penetration`] over every point within `r`
     /// of face-frame point `q`, m: each of its terms bounded over the ball (the
     /// plane distances grow by at most `r`, a crushed surface's depth is at
-    /// least its least node nearby). For culling points that cannot reach the
+    /// least its least value over the square around `q`,
+    /// [`Surface::min_depth_near`]). The reference for the broad phase's test
+    /// [`CrushField::may_reach`], which culls points that cannot reach the
     /// material while they move by at most `r`.
     pub fn penetration_bound(&self, q: &[f64; 3], r: f64) -> f64 {
         let mut e = self.box_depth(q[0], q[1], q[2]) + r;
-        if e <= 0.0 {
-            return e;
-        }
         e = e.min(q[0] + r - self.face.min_depth_near(q, r));
         for s in &self.sides {
             let inward = s.inward_depth(q) + r;
@@ -415,6 +461,25 @@ impl CrushField {
             }
         }
         e
+    }
+
+    /// True unless every point within `r` of face-frame point `q` is more than
+    /// `eps` outside the intact material: [`CrushField::penetration_bound`]
+    /// `> −eps`, decided term by term, each crushed surface's look-up stopping
+    /// at the first depth that keeps the point (the broad phase's test).
+    pub fn may_reach(&self, q: &[f64; 3], r: f64, eps: f64) -> bool {
+        if self.box_depth(q[0], q[1], q[2]) + r <= -eps {
+            return false;
+        }
+        // x + r − d > −eps somewhere: d < x + r + eps there.
+        if !self.face.any_below(q, r, q[0] + r + eps) {
+            return false;
+        }
+        self.sides.iter().all(|s| {
+            let inward = s.inward_depth(q) + r;
+            // Even its deepest node leaves this side's term above −eps.
+            inward - s.max_d > -eps || s.any_below(q, r, inward + eps)
+        })
     }
 
     /// How deep face-frame point (x, y, z) is inside the obstacle's undeformed
@@ -752,7 +817,8 @@ mod tests {
     /// 0.9 m next to intact ones, a side and the top crushed too), checked at
     /// 20 000 seeded points (inside, outside, at pocket walls and edges) and
     /// offsets up to r in every direction; far from the material it is
-    /// negative (so it does cull).
+    /// negative (so it does cull); and [`CrushField::may_reach`] answers
+    /// exactly `bound > −eps` at every point for eps 0, 0.01 and 0.05 m.
     #[test]
     fn penetration_bound_holds_over_the_ball() {
         let mut f = field();
@@ -780,6 +846,13 @@ mod tests {
             let bound = f.penetration_bound(&q, r);
             if bound < -0.05 {
                 culled += 1;
+            }
+            for eps in [0.0, 0.01, 0.05] {
+                assert_eq!(
+                    f.may_reach(&q, r, eps),
+                    bound > -eps,
+                    "q {q:?} r {r} eps {eps}: bound {bound}"
+                );
             }
             for _ in 0..8 {
                 let d = [rnd() - 0.5, rnd() - 0.5, rnd() - 0.5];
