@@ -509,7 +509,12 @@ impl CrushField {
         }
         let mut best = (x - self.depth_at(y, z), None);
         for (k, s) in self.sides.iter().enumerate() {
-            let e = s.inward_depth(q) - s.depth_at(q);
+            // Its depth is at most `max_d`: it cannot be nearer otherwise.
+            let inward = s.inward_depth(q);
+            if inward - s.max_d >= best.0 {
+                continue;
+            }
+            let e = inward - s.depth_at(q);
             if e < best.0 {
                 best = (e, Some(k));
             }

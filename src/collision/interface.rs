@@ -352,8 +352,9 @@ pub fn evaluate_among(
             })
             .sum()
     };
-    let sdot = if total(0.0) > fs {
-        solve_decreasing(&total, fs, upper_rate(front))
+    let total_at_rest = total(0.0);
+    let sdot = if total_at_rest > fs {
+        solve_decreasing(&total, fs, upper_rate(front), total_at_rest)
     } else {
         0.0
     };
@@ -580,8 +581,9 @@ fn upper_rate(points: &[ContactPoint]) -> f64 {
 /// which it equals it.
 fn flow_rate(points: &[ContactPoint], v_reg: f64, fa: f64) -> f64 {
     let y = |rr: f64| x_force(points, rr, v_reg);
-    if y(0.0) > fa {
-        solve_decreasing(&y, fa, upper_rate(points))
+    let at_rest = y(0.0);
+    if at_rest > fa {
+        solve_decreasing(&y, fa, upper_rate(points), at_rest)
     } else {
         0.0
     }
@@ -590,10 +592,11 @@ fn flow_rate(points: &[ContactPoint], v_reg: f64, fa: f64) -> f64 {
 /// The root in [0, hi] of g(x) = target for a continuous non-increasing g with
 /// g(0) > target ≥ g(hi): false position with the Illinois modification (g is
 /// piecewise linear here, so it converges in a few steps), to 1e-12 of the
-/// target or of the bracket.
-fn solve_decreasing(g: &dyn Fn(f64) -> f64, target: f64, hi: f64) -> f64 {
+/// target or of the bracket. `g0` is g(0), which the caller has already
+/// computed to decide whether to solve.
+fn solve_decreasing(g: &dyn Fn(f64) -> f64, target: f64, hi: f64, g0: f64) -> f64 {
     let (mut a, mut b) = (0.0, hi.max(0.0));
-    let (mut fa, mut fb) = (g(a) - target, g(b) - target);
+    let (mut fa, mut fb) = (g0 - target, g(b) - target);
     if fb >= 0.0 {
         return b;
     }
