@@ -509,13 +509,15 @@ impl PairKinematics {
         if e <= -eps {
             return None;
         }
-        let pressure = field.pressure(q.x);
-        if pressure <= 0.0 {
-            return None;
-        }
+        // Receding samples (about half of those inside) first: the pressure
+        // look-up is dearer than the speed.
         let v_rel = self.v0 + self.w.cross(p);
         let vn = n.dot(&v_rel);
         if vn <= 0.0 {
+            return None;
+        }
+        let pressure = field.pressure(q.x);
+        if pressure <= 0.0 {
             return None;
         }
         let w = ((e + eps) / eps).min(1.0);
