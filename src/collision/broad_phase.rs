@@ -14,8 +14,9 @@ use nalgebra::Vector3;
 ///
 /// A sample is kept unless the material stays out of its reach: the upper bound
 /// of the penetration over a ball around it ([`CrushField::penetration_bound`],
-/// decided by [`CrushField::may_reach`]) is below the activation depth. The ball's radius is what the sample can move
-/// relative to the obstacle within the horizon h (one step):
+/// decided by [`CrushField::may_reach`]) is below the activation depth. The
+/// ball's radius is what the sample can move relative to the obstacle within
+/// the horizon h (one step):
 /// `h·(1.5·|v_rel| + R) + 0.01 m`, with v_rel the sample's own velocity
 /// relative to the obstacle at the refresh (`v₀ + ω × ρ`, ρ from the car's CG;
 /// a block of samples is tested first with the speed at its centre plus
@@ -25,11 +26,11 @@ use nalgebra::Vector3;
 /// largest forces (6 MN of core crush on the 15 t obstacle) change it by
 /// 0.4 m/s. A stroke that starts within the step moves a sample back along the
 /// car's x axis, away from the face it pushes on, at most as fast as the
-/// approach, so it does not add to the reach; the 0.01 m is the rest (it alone
-/// covers 2·10⁴ m/s² of relative acceleration over a step, whatever the
-/// speed). (Bounding |v_rel| by |v₀| + |ω|·|ρ| instead, as before, kept twice
-/// the samples in an oblique impact: with the obstacle turning, v₀ and ω × ρ
-/// are each tens of m/s at the nose and cancel.)
+/// approach, so it does not add to the reach; the 0.01 m is the rest (alone it
+/// covers a relative acceleration of 2·10⁴ m/s² over a 1 ms step, ½·a·h² =
+/// 0.01 m, whatever the speed). (Bounding |v_rel| by |v₀| + |ω|·|ρ| instead, as
+/// before, kept up to twice the samples in an oblique impact: with the obstacle
+/// turning, v₀ and ω × ρ are each tens of m/s at the nose and cancel.)
 /// [`CollisionForces`](super::forces::CollisionForces) can check the list
 /// against every sample at every evaluation (`verify_candidates`).
 #[derive(Debug, Clone, Default)]

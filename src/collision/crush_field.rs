@@ -371,7 +371,7 @@ impl CrushField {
             ys,
             Extrapolation::Clamp,
         )?;
-        let field = CrushField {
+        Ok(CrushField {
             width,
             height,
             depth,
@@ -420,8 +420,7 @@ impl CrushField {
                     cell,
                 ),
             ],
-        };
-        Ok(field)
+        })
     }
 
     /// How deep face-frame point (x, y, z) is inside the obstacle's intact
