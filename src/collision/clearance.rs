@@ -11,7 +11,7 @@
 //! with the head car, the crushed nose's box stretched back by the largest
 //! stroke.
 
-use super::nose::{Nose, NoseSample};
+use super::nose::{bounding_box, Nose};
 use crate::state::BodyState;
 use nalgebra::{Matrix3, Vector3};
 
@@ -44,16 +44,9 @@ pub struct SampleBounds {
 impl SampleBounds {
     /// The bounds of `nose`'s samples.
     pub fn of(nose: &Nose) -> SampleBounds {
-        let bounds = |s: &[NoseSample]| {
-            let first = s.first()?.p;
-            Some(
-                s.iter()
-                    .fold((first, first), |(lo, hi), x| (lo.inf(&x.p), hi.sup(&x.p))),
-            )
-        };
         SampleBounds {
-            nose: bounds(&nose.samples).unwrap_or((Vector3::zeros(), Vector3::zeros())),
-            body: bounds(&nose.body_samples),
+            nose: bounding_box(&nose.samples).unwrap_or((Vector3::zeros(), Vector3::zeros())),
+            body: bounding_box(&nose.body_samples),
         }
     }
 

@@ -784,13 +784,8 @@ mod tests {
         }
         let s = &f.face;
         let slope = s.d.iter().fold(0.0f64, |m, &d| m.max(d)) / s.h[0].min(s.h[1]);
-        let mut seed = 11u64;
-        let mut rnd = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::util::Rng::new(11);
+        let mut rnd = move || rng.uniform();
         for _ in 0..2_000 {
             let q = [0.0, -2.0 + 4.0 * rnd(), -0.3 + 4.1 * rnd()];
             let r = 0.3 * rnd();
@@ -836,13 +831,8 @@ mod tests {
         }
         f.record(&[0.5, 1.45, 1.0], &[0.0, 1.0, 0.0]);
         f.record(&[0.8, 0.0, 3.3], &[0.0, 0.0, 1.0]);
-        let mut seed = 7u64;
-        let mut rnd = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::util::Rng::new(7);
+        let mut rnd = move || rng.uniform();
         let mut culled = 0;
         for _ in 0..20_000 {
             let q = [-0.5 + 3.5 * rnd(), -2.0 + 4.0 * rnd(), -0.3 + 4.1 * rnd()];

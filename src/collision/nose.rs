@@ -539,6 +539,17 @@ impl Nose {
     }
 }
 
+/// The (least, largest) corners of the box around `samples`' positions, `None`
+/// for no samples.
+pub fn bounding_box(samples: &[NoseSample]) -> Option<(Vector3<f64>, Vector3<f64>)> {
+    let first = samples.first()?.p;
+    Some(
+        samples
+            .iter()
+            .fold((first, first), |(lo, hi), s| (lo.inf(&s.p), hi.sup(&s.p))),
+    )
+}
+
 /// Culling blocks: runs of at most `BLOCK` consecutive samples of one region.
 fn blocks_of(samples: &[NoseSample]) -> Vec<SampleBlock> {
     let mut out = Vec::new();
@@ -549,11 +560,7 @@ fn blocks_of(samples: &[NoseSample]) -> Vec<SampleBlock> {
         while end < samples.len() && end - start < BLOCK && samples[end].region == region {
             end += 1;
         }
-        let (mut lo, mut hi) = (samples[start].p, samples[start].p);
-        for s in &samples[start..end] {
-            lo = lo.inf(&s.p);
-            hi = hi.sup(&s.p);
-        }
+        let (lo, hi) = bounding_box(&samples[start..end]).expect("a block holds a sample");
         let centre = 0.5 * (lo + hi);
         let radius = samples[start..end]
             .iter()

@@ -548,11 +548,8 @@ pub fn run_with(
         // Only a steady train with the obstacle off the nose can count as clear:
         // the reach is formed only then.
         let clear = steady && !touching && {
-            let z = &state.z[acc..];
-            let stroke = (0..lay.n_regions)
-                .map(|r| z[lay.absorber(r)])
-                .fold(0.0, f64::max)
-                + z[lay.structure()];
+            let crush = forces.front_crush(&state.z[acc..]);
+            let stroke = crush.absorbers.iter().copied().fold(0.0, f64::max) + crush.structure;
             let reach = bounds.reach(head, stroke);
             clearance::obstacle_clear(touching, ob, &sc.obstacle_box.half, &reach, head.v.x)
         };
