@@ -3,9 +3,10 @@
 //! running position and in flange contact); set-up outside the timed loop.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use derail::contact::creep::{creep_forces, CreepLawKind, CreepParams};
+use derail::contact::creep::{creep_forces, CreepParams};
 use derail::contact::geometry::{search_wheel, GeomPatch, PoseFrame, MAX_PATCHES};
 use derail::contact::wheelset::WheelContact;
+use derail::contact::CreepLawKind;
 use derail::contact::{Side, WheelRailModel, WheelsetContact, WheelsetKinematics};
 use derail::util::rng::Rng;
 use nalgebra::{UnitQuaternion, Vector3};

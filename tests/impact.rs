@@ -10,10 +10,10 @@ use derail::collision::interface::{
 };
 use derail::collision::nose::{Mount, Nose};
 use derail::spec::nose::{NoseFileSpec, NoseRegionSpec, NoseShapeSpec, StructureSpec};
-use derail::spec::validate::Ctx;
 use derail::state::BodyKin;
 use derail::util::table::Extrapolation;
 use derail::util::PiecewiseLinear;
+use derail::validate::Ctx;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 const CURVE: [[f64; 2]; 3] = [[0.0, 0.0], [0.7, 4.5e6], [1.5, 3.0e6]];

@@ -7,9 +7,9 @@
 use derail::elements::coupler::CouplerLaw;
 use derail::elements::crush::CrushLaw;
 use derail::longitudinal::{BrakeShoe, Link, Sim1d, Train1d};
-use derail::spec::validate::Ctx;
 use derail::util::table::Extrapolation;
 use derail::util::PiecewiseLinear;
+use derail::validate::Ctx;
 
 /// The semi-permanent coupler of the collision scenario's couplers table
 /// (600 kN / 23 mm tension, 800 kN / 62 mm compression, 1500 kN / 380 mm tube).

@@ -5,9 +5,9 @@
 use crate::contact::bench::{self, BenchConfig, BenchReport, Stat};
 use crate::contact::loader::load_profile;
 use crate::contact::profile::{builtin, ProfileKind};
-use crate::contact::track::WheelRailSpec;
 use crate::contact::wheelset::WheelRailModel;
 use crate::error::Error;
+use crate::spec::wheel_rail::WheelRailSpec;
 use std::path::PathBuf;
 use std::time::Duration;
 

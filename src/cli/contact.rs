@@ -7,10 +7,10 @@ use crate::contact::profile::ProfileKind;
 use crate::contact::quasistatic::{
     equivalent_conicity, main_patch, solve, solve_rolling, QuasiStaticInput,
 };
-use crate::contact::track::WheelRailSpec;
 use crate::contact::wheelset::{WheelContact, WheelRailModel};
 use crate::contact::CreepLawKind;
 use crate::error::Error;
+use crate::spec::wheel_rail::WheelRailSpec;
 use serde_json::json;
 use std::path::PathBuf;
 

@@ -32,9 +32,9 @@
 //! not carried past the point: no core is removed that no nose point reached.
 
 use crate::error::Result;
-use crate::spec::validate::Ctx;
 use crate::util::table::Extrapolation;
 use crate::util::PiecewiseLinear;
+use crate::validate::Ctx;
 
 /// Steepest nose-surface slope (∂x/∂y, ∂x/∂z in the face frame) used to carry a
 /// sample's depth to the grid nodes around it. Steeper parts of the nose (its

@@ -18,7 +18,7 @@
 use crate::elements::PlasticCurve;
 use crate::error::Result;
 use crate::spec::nose::NoseFileSpec;
-use crate::spec::validate::Ctx;
+use crate::validate::Ctx;
 use nalgebra::Vector3;
 
 /// Upper bound on the number of samples (a guard against a tiny spacing on a

@@ -501,7 +501,8 @@ pub fn run_with(
         // next step's first stage either way. The obstacle's crush field is
         // committed once per step.
         integ.advance_resolving_to(
-            sc.run.impact_omega_h,
+            sc.run
+                .impact_omega_h_or(crate::dynamics::integrator::IMPACT_OMEGA_H),
             &sc.model,
             &mut forces,
             &mut state,

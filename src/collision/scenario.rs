@@ -21,10 +21,10 @@ use crate::spec::load::load_toml_with_sets;
 use crate::spec::load_toml;
 use crate::spec::nose::NoseFileSpec;
 use crate::spec::scenario::{EndContactSpec, RunSpec, ScenarioSpec};
-use crate::spec::validate::Ctx;
 use crate::state::State;
 use crate::util::table::Extrapolation;
 use crate::util::PiecewiseLinear;
+use crate::validate::Ctx;
 use crate::wheel_rail_forces::WheelRailForces;
 use nalgebra::{Matrix3, Vector3};
 use std::path::{Path, PathBuf};
@@ -335,12 +335,12 @@ impl Scenario {
         ctx.positive("run.output_interval_s", run.output_interval_s)?;
         let omega_h_max = 0.5 * Method::Rk4.stability_limit();
         // `positive` has refused NaN already.
-        if ctx.positive("run.impact_omega_h", run.impact_omega_h)? > omega_h_max {
+        let impact_omega_h = run.impact_omega_h_or(crate::dynamics::integrator::IMPACT_OMEGA_H);
+        if ctx.positive("run.impact_omega_h", impact_omega_h)? > omega_h_max {
             return Err(ctx.err(
                 "run.impact_omega_h",
                 format!(
-                    "{} is above {omega_h_max} (half of RK4's stability limit, which every step keeps anyway)",
-                    run.impact_omega_h
+                    "{impact_omega_h} is above {omega_h_max} (half of RK4's stability limit, which every step keeps anyway)"
                 ),
             ));
         }

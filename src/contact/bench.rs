@@ -34,11 +34,12 @@ pub use poses::{
 };
 pub use stats::{patch_force, time_calls, ErrorStats, Stat, Timing};
 
-use super::creep::{creep_forces, CreepLawKind, CreepParams};
+use super::creep::{creep_forces, CreepParams};
 use super::geometry::{reference_search, search_wheel, GeomPatch, MAX_PATCHES};
 use super::hertz::HertzSolution;
 use super::track::Side;
 use super::wheelset::{WheelContact, WheelRailModel, WheelsetContact};
+use crate::spec::wheel_rail::CreepLawKind;
 use crate::util::rng::Rng;
 use mesh::{MeshBaseline, MeshContact};
 use serde::Serialize;

@@ -16,23 +16,8 @@
 //! taken from \[Kalker1990\]); including it could only add dissipation.
 
 use super::kalker;
-use serde::{Deserialize, Serialize};
+use crate::spec::wheel_rail::CreepLawKind;
 use std::f64::consts::PI;
-
-/// Which saturation law turns creepages into forces.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum CreepLawKind {
-    /// Kalker linear forces scaled by Shen–Hedrick–Elkins (1983). Default.
-    #[default]
-    ShenHedrickElkins,
-    /// Polach (1999/2000) with his spin correction.
-    Polach,
-    /// Regularised Coulomb: F = −μN·s/√(|s|² + s_reg²), spin ignored.
-    Coulomb,
-    /// Kalker's simplified theory, FASTSIM ([`super::fastsim`]).
-    Fastsim,
-}
 
 /// Parameters of the tangential law shared by all patches.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -137,10 +137,13 @@ mod tests {
     /// `[wheel_rail.contact]`; an unknown law is refused naming the key.
     #[test]
     fn the_scenario_key_selects_fastsim() {
-        let spec: super::super::track::ContactLawSpec =
+        let spec: crate::spec::wheel_rail::ContactLawSpec =
             crate::spec::load::parse_toml("creep_law = \"fastsim\"", "t.toml").unwrap();
-        assert_eq!(spec.creep_law, super::super::creep::CreepLawKind::Fastsim);
-        let err = crate::spec::load::parse_toml::<super::super::track::ContactLawSpec>(
+        assert_eq!(
+            spec.creep_law,
+            crate::spec::wheel_rail::CreepLawKind::Fastsim
+        );
+        let err = crate::spec::load::parse_toml::<crate::spec::wheel_rail::ContactLawSpec>(
             "creep_law = \"fastsimm\"",
             "t.toml",
         )

@@ -54,10 +54,12 @@ pub mod table;
 pub mod track;
 pub mod wheelset;
 
-pub use creep::CreepLawKind;
 pub use geometry::{GeomPatch, MAX_PATCHES};
 pub use profile::{Profile, ProfileKind};
-pub use track::{
-    ContactGeometryKind, ContactLawSpec, Side, TrackGeometry, TrackSpec, WheelRailSpec, WheelSpec,
+// The input types live with the other file types in `spec`; the contact API
+// names them too.
+pub use crate::spec::wheel_rail::{
+    ContactGeometryKind, ContactLawSpec, CreepLawKind, TrackSpec, WheelRailSpec, WheelSpec,
 };
+pub use track::{Side, TrackGeometry};
 pub use wheelset::{Patch, WheelContact, WheelRailModel, WheelsetContact, WheelsetKinematics};

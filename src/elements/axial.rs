@@ -176,8 +176,8 @@ impl Axial {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::validate::Ctx;
     use crate::util::table::Extrapolation;
+    use crate::validate::Ctx;
 
     fn kin(pb: Vector3<f64>, vb: Vector3<f64>) -> Vec<BodyKin> {
         vec![

@@ -95,8 +95,8 @@ impl BumpStop {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::validate::Ctx;
     use crate::util::table::Extrapolation;
+    use crate::validate::Ctx;
 
     /// Contract: Manchester lateral stop (free 25 mm, then 600 N at 30 mm, 1760 N at
     /// 35 mm): no force inside the play; at +32 mm the force on b is −(600 + 2/5·1160)

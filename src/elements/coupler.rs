@@ -78,7 +78,7 @@ impl CouplerLaw {
     /// force and stroke not negative; loading/unloading switch at 0.01 m/s.
     /// No swing stops (limits π, stiffness 0): the 3-D scenario sets its own.
     pub fn axial_from_spec(
-        ctx: &crate::spec::validate::Ctx,
+        ctx: &crate::validate::Ctx,
         prefix: &str,
         v: &AxialSpecValues,
     ) -> crate::error::Result<CouplerLaw> {

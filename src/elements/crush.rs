@@ -19,9 +19,9 @@
 //! at stroke x, no spring-back, absorbed energy ∫F dx.
 
 use crate::error::Result;
-use crate::spec::validate::Ctx;
 use crate::util::table::Extrapolation;
 use crate::util::PiecewiseLinear;
+use crate::validate::Ctx;
 
 /// Rigid-plastic crush characteristic: the force (N, ≥ 0) at which the element
 /// crushes further, against its stroke (m, from 0). Beyond the last point the
@@ -119,8 +119,8 @@ impl CrushLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::validate::Ctx;
     use crate::util::table::Extrapolation;
+    use crate::validate::Ctx;
 
     fn obstacle_curve() -> CrushLaw {
         // EN 15227-inspired obstacle curve ([HST-FE], docs/references.md):

@@ -13,9 +13,9 @@
 
 use crate::collision::nose::Nose;
 use crate::error::Result;
-use crate::spec::validate::Ctx;
 use crate::util::table::Extrapolation;
 use crate::util::PiecewiseLinear;
+use crate::validate::Ctx;
 
 /// Crush step of the sampled front curve, m (the curve is then thinned to its
 /// corners).

@@ -9,7 +9,6 @@ use crate::dynamics::kinematics::Attachment;
 use crate::elements::{Axial, BumpAxis, BumpStop, DamperLaw, Elements, SpringDamper, Torsion};
 use crate::error::{Error, Result};
 use crate::model::{Body, BodyKind, Model, VehicleIndex, N_ACCUMULATORS};
-use crate::spec::validate::Ctx;
 use crate::spec::vehicle::{
     BodySpec, BumpAxisSpec, BumpStopsSpec, ConsistSpec, LinkSpec, PositioningSpec, StageSpec,
     VehicleSpec,
@@ -17,6 +16,7 @@ use crate::spec::vehicle::{
 use crate::spec::{load_toml, parse_toml};
 use crate::util::table::Extrapolation;
 use crate::util::PiecewiseLinear;
+use crate::validate::Ctx;
 use nalgebra::{Matrix3, Vector3};
 use std::path::Path;
 

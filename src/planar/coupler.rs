@@ -13,7 +13,7 @@ use super::model::units;
 use super::model::Bound;
 use super::spec::CouplerSpec;
 use crate::error::Result;
-use crate::spec::validate::Ctx;
+use crate::validate::Ctx;
 use nalgebra::Vector2;
 
 /// Excess swing angle used for the step rule when no moment limit is given, °.

@@ -4,7 +4,7 @@
 //! (ref: \[PLANAR\], docs/references.md).
 
 use crate::error::Result;
-use crate::spec::validate::Ctx;
+use crate::validate::Ctx;
 use nalgebra::Vector2;
 
 /// Slip-rate dependent friction of wheels in ballast:

@@ -9,7 +9,7 @@ use super::friction::{stribeck_curve, CurveParts, FrictionModel, GroundFriction,
 use super::spec::{CarSpec, FrictionModelSpec, ScenarioSpec};
 use super::step::step_rule;
 use crate::error::Result;
-use crate::spec::validate::Ctx;
+use crate::validate::Ctx;
 
 /// Standard gravity, m/s².
 pub const G: f64 = 9.80665;

@@ -8,8 +8,8 @@
 //! delayed by δ_brake (the brake pipe opens only when the train separates).
 
 use crate::error::Result;
-use crate::spec::validate::Ctx;
 use crate::util::table::{Extrapolation, PiecewiseLinear};
+use crate::validate::Ctx;
 
 /// Length of the baseline (Brainerd) train, ft. ref: [FRA-SEV]
 pub const BASELINE_LENGTH_FT: f64 = 2852.0;

@@ -11,7 +11,7 @@ use super::laws::Laws;
 use super::model::{Inputs, Model, Settings};
 use super::units::{KIP_KG, MLB_KG};
 use crate::error::Result;
-use crate::spec::validate::Ctx;
+use crate::validate::Ctx;
 use serde::Deserialize;
 use std::path::Path;
 

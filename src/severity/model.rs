@@ -170,7 +170,7 @@ impl Model {
                     let xs: Vec<f64> = t.xs().iter().map(|x| x + shift).collect();
                     // Shifting keeps x strictly increasing, so this cannot fail.
                     PiecewiseLinear::new(
-                        &crate::spec::validate::Ctx::new("brake curve"),
+                        &crate::validate::Ctx::new("brake curve"),
                         "time_s",
                         xs,
                         t.ys().to_vec(),

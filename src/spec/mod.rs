@@ -4,11 +4,12 @@
 //! Keys carry their unit as a suffix (`mass_kg`, `kz_n_per_m`); conversion to SI
 //! happens once, when a spec is compiled into a model.
 
+pub mod criteria;
 pub mod load;
 pub mod nose;
 pub mod overrides;
 pub mod scenario;
-pub mod validate;
 pub mod vehicle;
+pub mod wheel_rail;
 
 pub use load::{load_toml, parse_toml};

@@ -9,8 +9,8 @@
 //! from above (about +z, track frame), so its face normal points forward and to
 //! the left and the train is deflected to the right.
 
-use crate::contact::WheelRailSpec;
-use crate::criteria::CriteriaSpec;
+use super::criteria::CriteriaSpec;
+use super::wheel_rail::WheelRailSpec;
 use serde::Deserialize;
 
 /// A whole scenario file.
@@ -178,12 +178,17 @@ pub struct RunSpec {
     /// above 0.1 m/s): the integration tolerance of impacts, 0 < x ≤ 1.39 (the
     /// step rule's own margin). Default 0.5: RK4 then loses about 0.14 % of an
     /// impact's energy. Halve it to check that a result does not depend on it.
-    #[serde(default = "d_impact_omega_h")]
-    pub impact_omega_h: f64,
+    /// Absent: the integrator's own default (`dynamics::integrator::IMPACT_OMEGA_H`),
+    /// which [`RunSpec::impact_omega_h_or`] supplies.
+    #[serde(default)]
+    pub impact_omega_h: Option<f64>,
 }
 
-fn d_impact_omega_h() -> f64 {
-    crate::dynamics::integrator::IMPACT_OMEGA_H
+impl RunSpec {
+    /// The impact tolerance given, or `default` (the integrator's) when absent.
+    pub fn impact_omega_h_or(&self, default: f64) -> f64 {
+        self.impact_omega_h.unwrap_or(default)
+    }
 }
 
 fn d_duration() -> f64 {
@@ -199,7 +204,7 @@ impl Default for RunSpec {
             duration_s: d_duration(),
             dt_s: 0.0,
             output_interval_s: d_output(),
-            impact_omega_h: d_impact_omega_h(),
+            impact_omega_h: None,
         }
     }
 }

@@ -2,7 +2,7 @@
 //! characteristics, brake curves.
 
 use crate::error::Result;
-use crate::spec::validate::Ctx;
+use crate::validate::Ctx;
 use serde::{Deserialize, Serialize};
 
 /// What a table returns outside its first and last breakpoints.

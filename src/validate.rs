@@ -1,4 +1,4 @@
-//! Range checks used while compiling specs; each names the file and key it checks.
+//! Range checks used while compiling input files (specs); each names the file and key it checks.
 
 use crate::error::{Error, Result};
 
