@@ -22,6 +22,7 @@
 //! (s) counts sub-steps up to that time, `DUMP_W=car1.ws4.R DUMP_T0= DUMP_T1=`
 //! prints that wheel's evaluations in the window.
 
+use derail::body::{BodyKin, Loads};
 use derail::collision::forces::CollisionForces;
 use derail::collision::run::initial_state;
 use derail::collision::Scenario;
@@ -30,7 +31,7 @@ use derail::dynamics::forward::derivative;
 use derail::dynamics::{step_size, ExternalForces, ExternalPower, Integrator, Method};
 use derail::elements::Coupling;
 use derail::model::Model;
-use derail::state::{BodyKin, Loads, Workspace};
+use derail::state::Workspace;
 use nalgebra::Vector3;
 
 #[derive(Clone, Copy, Default, Debug)]

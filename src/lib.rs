@@ -19,6 +19,7 @@
 //!   input, 1 for a failed run.
 
 pub mod analysis;
+pub mod body;
 pub mod cli;
 pub mod collision;
 pub mod contact;

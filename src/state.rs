@@ -1,8 +1,9 @@
 //! Per-run data: the `State` that the integrator advances and the `Workspace` of
 //! everything computed from it. Both are allocated once per run; a step allocates nothing.
 
+use crate::body::{BodyKin, ElementReport, Loads};
 use crate::model::Model;
-use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use nalgebra::{UnitQuaternion, Vector3};
 
 /// Position and velocity of one rigid body.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -76,44 +77,6 @@ impl State {
     }
 }
 
-/// Kinematic quantities of one body, derived from its state each evaluation.
-#[derive(Debug, Clone, Copy)]
-pub struct BodyKin {
-    /// CG position, track frame, m.
-    pub r: Vector3<f64>,
-    /// CG velocity, track frame, m/s.
-    pub v: Vector3<f64>,
-    /// Rotation body → track.
-    pub rot: Matrix3<f64>,
-    /// The same rotation as the state's unit quaternion (kept so consumers that
-    /// need a quaternion do not recover it from `rot`).
-    pub q: UnitQuaternion<f64>,
-    /// Angular velocity, track frame, rad/s.
-    pub w: Vector3<f64>,
-    /// Rotation of the attachment frame → track: the body frame, or for a wheelset
-    /// the non-spinning axle-box frame (same axle direction, no pitch).
-    pub frame: Matrix3<f64>,
-    /// Angular velocity of the attachment frame, track frame, rad/s.
-    pub frame_w: Vector3<f64>,
-    /// Unit axle direction for spinning bodies (zero otherwise).
-    pub axle: Vector3<f64>,
-}
-
-impl Default for BodyKin {
-    fn default() -> Self {
-        BodyKin {
-            r: Vector3::zeros(),
-            v: Vector3::zeros(),
-            rot: Matrix3::identity(),
-            q: UnitQuaternion::identity(),
-            w: Vector3::zeros(),
-            frame: Matrix3::identity(),
-            frame_w: Vector3::zeros(),
-            axle: Vector3::zeros(),
-        }
-    }
-}
-
 impl State {
     /// Copy `src` into `self` without allocating (same model, same sizes).
     pub fn copy_from(&mut self, src: &State) {
@@ -164,19 +127,6 @@ impl Rate {
         self.bodies.copy_from_slice(&src.bodies);
         self.z.copy_from_slice(&src.z);
     }
-}
-
-/// Per-element output of the last force evaluation (for logs, energy, tests).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct ElementReport {
-    /// Force (N) or torque (N·m) in the element's local frame.
-    pub force: Vector3<f64>,
-    /// Deflection from the free state (m or rad) in the local frame.
-    pub deflection: Vector3<f64>,
-    /// Elastic energy stored, J.
-    pub energy: f64,
-    /// Power dissipated (≥ 0), W.
-    pub dissipation: f64,
 }
 
 /// What one evaluation of the equations of motion computes besides the rates.
@@ -250,71 +200,5 @@ impl Workspace {
                 Rate::with_external(model, n_ext),
             ],
         }
-    }
-}
-
-/// Applied forces and torques per body, accumulated by the force stages.
-#[derive(Debug, Clone)]
-pub struct Loads {
-    /// Force per body, track frame, N.
-    pub force: Vec<Vector3<f64>>,
-    /// Torque about the CG per body, track frame, N·m.
-    pub torque: Vec<Vector3<f64>>,
-}
-
-impl Loads {
-    /// Zero loads for `n` bodies.
-    pub fn new(n: usize) -> Self {
-        Loads {
-            force: vec![Vector3::zeros(); n],
-            torque: vec![Vector3::zeros(); n],
-        }
-    }
-
-    /// Set every load to zero.
-    pub fn clear(&mut self) {
-        self.force.iter_mut().for_each(|f| *f = Vector3::zeros());
-        self.torque.iter_mut().for_each(|t| *t = Vector3::zeros());
-    }
-
-    /// Add force `f` (track frame) acting at world point `p` on `body` (None = ground,
-    /// ignored). For a spinning body (`axle` non-zero) the torque component about the
-    /// axle is dropped: element forces reach a wheelset through its axle-box bearings.
-    pub fn add_element_force(
-        &mut self,
-        kin: &[BodyKin],
-        body: Option<usize>,
-        p: Vector3<f64>,
-        f: Vector3<f64>,
-    ) {
-        if let Some(i) = body {
-            let k = &kin[i];
-            self.force[i] += f;
-            let mut t = (p - k.r).cross(&f);
-            t -= k.axle * k.axle.dot(&t);
-            self.torque[i] += t;
-        }
-    }
-
-    /// Add a pure torque `t` (track frame) from an element; the axle component is
-    /// dropped for spinning bodies (bearings).
-    pub fn add_element_torque(&mut self, kin: &[BodyKin], body: Option<usize>, t: Vector3<f64>) {
-        if let Some(i) = body {
-            let a = kin[i].axle;
-            self.torque[i] += t - a * a.dot(&t);
-        }
-    }
-
-    /// Add force `f` at world point `p` on `body` with its full moment (wheel–rail and
-    /// ground contact: these forces do drive the wheelset spin).
-    pub fn add_contact_force(
-        &mut self,
-        kin: &[BodyKin],
-        body: usize,
-        p: Vector3<f64>,
-        f: Vector3<f64>,
-    ) {
-        self.force[body] += f;
-        self.torque[body] += (p - kin[body].r).cross(&f);
     }
 }

@@ -4,11 +4,11 @@
 //! longitudinal force. It plugs into the integrator through `ExternalForces`,
 //! exactly where the wheel–rail contact goes.
 
-use crate::dynamics::kinematics::Attachment;
+use crate::body::Attachment;
+use crate::body::{BodyKin, Loads};
 use crate::dynamics::{ExternalForces, ExternalPower};
 use crate::elements::Coupling;
 use crate::model::Model;
-use crate::state::{BodyKin, Loads};
 use nalgebra::Vector3;
 
 /// Default vertical stiffness per wheel, N/m: the order of the Hertz contact

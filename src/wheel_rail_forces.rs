@@ -3,13 +3,13 @@
 //! resultant force and moment to the wheelset bodies. It replaces the test
 //! support through the same `ExternalForces` interface.
 
+use crate::body::Attachment;
+use crate::body::{BodyKin, Loads};
 use crate::contact::{WheelContact, WheelRailModel, WheelsetContact, WheelsetKinematics};
 use crate::criteria::WheelSample;
-use crate::dynamics::kinematics::Attachment;
 use crate::dynamics::{ExternalForces, ExternalPower};
 use crate::elements::Coupling;
 use crate::model::Model;
-use crate::state::{BodyKin, Loads};
 use nalgebra::Vector3;
 
 /// Contact angle above which a patch counts as flange contact, rad (30°: the

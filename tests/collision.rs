@@ -3,6 +3,7 @@
 //! symmetric impact, no pass-through, determinism, MCAP round trip, bad input.
 //! Expected values come from conservation laws and the input data.
 
+use derail::body::BodyKin;
 use derail::collision::forces::CollisionForces;
 use derail::collision::interface::FaceTransform;
 use derail::collision::mcap_log::McapObserver;
@@ -10,7 +11,7 @@ use derail::collision::run::{run_with, NoObserver, Observer, RunOptions, RunSumm
 use derail::collision::{run, Scenario};
 use derail::criteria::{Monitor, WheelSample};
 use derail::output::reader::McapFile;
-use derail::state::{BodyKin, State, Workspace};
+use derail::state::{State, Workspace};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 

@@ -4,13 +4,13 @@
 //! expected value is closed-form: the whole-face curve, the incline's force
 //! ratio, friction μ·F_n, the work done against the energies booked.
 
+use derail::body::BodyKin;
 use derail::collision::crush_field::CrushField;
 use derail::collision::interface::{
     commit, evaluate, ContactPoint, FrontCrush, InterfaceOutput, InterfaceParams,
 };
 use derail::collision::nose::{Mount, Nose};
 use derail::spec::nose::{NoseFileSpec, NoseRegionSpec, NoseShapeSpec, StructureSpec};
-use derail::state::BodyKin;
 use derail::util::table::Extrapolation;
 use derail::util::PiecewiseLinear;
 use derail::validate::Ctx;

@@ -4,11 +4,12 @@
 //! the published data and the ASSUMPTION values in the vehicle and scenario files
 //! (quoted in each test), never read back from the code under test.
 
+use derail::body::{BodyKin, Loads};
 use derail::dynamics::kinematics;
 use derail::elements::DamperLaw;
 use derail::model::compile::load_model;
 use derail::model::Model;
-use derail::state::{BodyKin, Loads, State};
+use derail::state::State;
 use nalgebra::Vector3;
 use std::path::Path;
 

@@ -3,9 +3,9 @@
 //! from theory (m·g, √(k/m), log decrement, conservation), never from the code.
 
 use derail::analysis::{equilibrium, modes};
+use derail::body::Attachment;
 use derail::dynamics::energy::ledger;
 use derail::dynamics::forward::derivative;
-use derail::dynamics::kinematics::Attachment;
 use derail::dynamics::{step_size, ExternalForces, Integrator, Method, NoExternal};
 use derail::elements::SpringDamper;
 use derail::model::compile::{load_model, ModelBuilder};

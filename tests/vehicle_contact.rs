@@ -5,13 +5,14 @@ use derail::analysis::running::{
     critical_speed, run_straight, CriticalSpeedOptions, Disturbance, RunningSetup,
 };
 use derail::analysis::{equilibrium, modes};
+use derail::body::{BodyKin, Loads};
 use derail::contact::quasistatic::{self, QuasiStaticInput};
 use derail::contact::WheelRailModel;
 use derail::dynamics::{step_size, ExternalForces, ExternalPower, Integrator, Method};
 use derail::elements::Coupling;
 use derail::model::compile::{load_model, ModelBuilder};
 use derail::model::{Body, BodyKind, Model};
-use derail::state::{BodyKin, Loads, State, Workspace};
+use derail::state::{State, Workspace};
 use derail::wheel_rail_forces::WheelRailForces;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use std::path::Path;

@@ -6,7 +6,7 @@
 use super::crush_field::CrushField;
 use super::interface::{FrontCrush, InterfaceParams, PairKinematics};
 use super::nose::Nose;
-use crate::state::BodyKin;
+use crate::body::BodyKin;
 use nalgebra::Vector3;
 
 /// The nose samples that can touch the obstacle before the crush field is next

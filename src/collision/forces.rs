@@ -15,11 +15,13 @@ use super::interface::{
 };
 use super::nose::Nose;
 use super::scenario::{BoxPart, Scenario};
-use crate::dynamics::kinematics::{self, Attachment};
+use crate::body::Attachment;
+use crate::body::{BodyKin, Loads};
+use crate::dynamics::kinematics;
 use crate::dynamics::{ExternalForces, ExternalPower};
 use crate::elements::Coupling;
 use crate::model::Model;
-use crate::state::{BodyKin, Loads, State};
+use crate::state::State;
 use crate::wheel_rail_forces::WheelRailForces;
 use nalgebra::Vector3;
 use std::sync::Arc;

@@ -3,7 +3,7 @@
 //! and regularised Coulomb friction against the corner's sliding velocity.
 
 use super::scenario::BoxPart;
-use crate::state::{BodyKin, Loads};
+use crate::body::{BodyKin, Loads};
 use nalgebra::Vector3;
 
 /// Ground-contact parameters.

@@ -40,7 +40,7 @@
 pub use super::broad_phase::Candidates;
 use super::crush_field::CrushField;
 use super::nose::{Nose, NoseSample, MAX_REGIONS};
-use crate::state::BodyKin;
+use crate::body::BodyKin;
 use nalgebra::{Matrix3, Vector3};
 
 /// Contact-law parameters.

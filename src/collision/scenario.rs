@@ -8,9 +8,9 @@ use super::ground::GroundLaw;
 use super::interface::InterfaceParams;
 use super::nose::{Mount, Nose};
 use crate::analysis::equilibrium;
+use crate::body::Attachment;
 use crate::contact::WheelRailModel;
 use crate::criteria::CriteriaSpec;
-use crate::dynamics::kinematics::Attachment;
 use crate::dynamics::Method;
 use crate::elements::coupler::AxialSpecValues;
 use crate::elements::{Coupler, CouplerLaw, EndContact, EndContactLaw, EndWall};
@@ -428,9 +428,9 @@ impl crate::dynamics::ExternalForces for TrainOnly<'_> {
         &mut self,
         model: &Model,
         t: f64,
-        kin: &[crate::state::BodyKin],
+        kin: &[crate::body::BodyKin],
         z: &[f64],
-        loads: &mut crate::state::Loads,
+        loads: &mut crate::body::Loads,
         dz: &mut [f64],
     ) -> crate::dynamics::ExternalPower {
         let p = self.inner.apply(model, t, kin, z, loads, dz);

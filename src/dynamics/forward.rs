@@ -1,9 +1,10 @@
 //! The equations of motion: from a state to its time derivative.
 
+use crate::body::{BodyKin, Loads};
 use crate::dynamics::kinematics;
 use crate::elements::Coupling;
 use crate::model::{Model, Z_DAMPING_ENERGY, Z_EXTERNAL_ENERGY};
-use crate::state::{BodyKin, Eval, Loads, Rate, State};
+use crate::state::{Eval, Rate, State};
 use nalgebra::Quaternion;
 
 /// Power and energy of the external forces in one evaluation.

@@ -1,52 +1,10 @@
 //! Kinematics stage: rotation matrices, angular velocities and attachment frames of
-//! every body from the state; point positions and velocities on bodies.
+//! every body from the state.
 
+use crate::body::BodyKin;
 use crate::model::Model;
-use crate::state::{BodyKin, State};
+use crate::state::State;
 use nalgebra::{Matrix3, Vector3};
-
-/// A point fixed in a body's attachment frame, or in the track frame (`body: None`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Attachment {
-    /// Body index, None for ground (the track).
-    pub body: Option<usize>,
-    /// Point relative to the CG in the body's attachment frame (track frame for ground), m.
-    pub point: Vector3<f64>,
-}
-
-impl Attachment {
-    /// World position and velocity of the attachment point.
-    #[inline]
-    pub fn world(&self, kin: &[BodyKin]) -> (Vector3<f64>, Vector3<f64>) {
-        match self.body {
-            None => (self.point, Vector3::zeros()),
-            Some(i) => {
-                let k = &kin[i];
-                let rho = k.frame * self.point;
-                (k.r + rho, k.v + k.frame_w.cross(&rho))
-            }
-        }
-    }
-
-    /// World velocity of the material point of this attachment's body (its
-    /// attachment frame) that is currently at world position `p`.
-    #[inline]
-    pub fn velocity_of_frame_at(&self, kin: &[BodyKin], p: &Vector3<f64>) -> Vector3<f64> {
-        match self.body {
-            None => Vector3::zeros(),
-            Some(i) => kin[i].v + kin[i].frame_w.cross(&(p - kin[i].r)),
-        }
-    }
-}
-
-/// Attachment-frame rotation and angular velocity of a body (identity, zero for ground).
-#[inline]
-pub fn frame_of(kin: &[BodyKin], body: Option<usize>) -> (Matrix3<f64>, Vector3<f64>) {
-    match body {
-        None => (Matrix3::identity(), Vector3::zeros()),
-        Some(i) => (kin[i].frame, kin[i].frame_w),
-    }
-}
 
 /// The non-spinning axle-box frame of a wheelset whose axle direction (track frame)
 /// is `axle`: yaw ψ about z then roll φ about the new x, `R = Rz(ψ)·Rx(φ)`, so its y

@@ -11,7 +11,7 @@
 //! down to 1, 2 or 5 × 10ⁿ s, so a stiffer model never runs at the edge of
 //! stability.
 
-use crate::dynamics::kinematics::Attachment;
+use crate::body::Attachment;
 use crate::dynamics::Method;
 use crate::elements::Coupling;
 use crate::model::Model;

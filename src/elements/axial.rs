@@ -3,8 +3,8 @@
 //! series stiffness (yaw dampers: a Maxwell element with one internal state).
 
 use super::Coupling;
-use crate::dynamics::kinematics::Attachment;
-use crate::state::{BodyKin, ElementReport, Loads};
+use crate::body::Attachment;
+use crate::body::{BodyKin, ElementReport, Loads};
 use crate::util::PiecewiseLinear;
 use nalgebra::Vector3;
 

@@ -3,8 +3,8 @@
 //! lateral/vertical stops.
 
 use super::Coupling;
-use crate::dynamics::kinematics::{frame_of, Attachment};
-use crate::state::{BodyKin, ElementReport, Loads};
+use crate::body::{frame_of, Attachment};
+use crate::body::{BodyKin, ElementReport, Loads};
 use crate::util::PiecewiseLinear;
 use nalgebra::{Matrix3, Vector3};
 

@@ -16,8 +16,8 @@
 //! end to the step rule.
 
 use super::Coupling;
-use crate::dynamics::kinematics::{frame_of, Attachment};
-use crate::state::{BodyKin, ElementReport, Loads};
+use crate::body::{frame_of, Attachment};
+use crate::body::{BodyKin, ElementReport, Loads};
 use nalgebra::Vector3;
 
 /// Coupler parameters (SI).

@@ -22,8 +22,8 @@
 //! step would have to resolve.
 
 use super::Coupling;
-use crate::dynamics::kinematics::Attachment;
-use crate::state::{BodyKin, ElementReport, Loads};
+use crate::body::Attachment;
+use crate::body::{BodyKin, ElementReport, Loads};
 use nalgebra::Vector3;
 
 /// Corners of a wall: (lateral, vertical) signs.

@@ -25,8 +25,8 @@ pub use end_contact::{EndContact, EndContactLaw, EndWall};
 pub use spring_damper::SpringDamper;
 pub use torsion::Torsion;
 
-use crate::dynamics::kinematics::Attachment;
-use crate::state::{BodyKin, ElementReport, Loads};
+use crate::body::Attachment;
+use crate::body::{BodyKin, ElementReport, Loads};
 
 /// All force elements of a model, grouped by kind (each kind a dense array).
 #[derive(Debug, Clone, Default)]
@@ -158,7 +158,7 @@ impl Elements {
 /// Test helpers shared by the element kinds.
 #[cfg(test)]
 pub(crate) mod test_util {
-    use crate::state::{BodyKin, Loads};
+    use crate::body::{BodyKin, Loads};
     use nalgebra::{Rotation3, Vector3};
 
     /// A free (non-spinning) body at `r` turned by the rotation vector `phi`.

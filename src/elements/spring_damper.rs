@@ -2,8 +2,8 @@
 //! damping in a local frame, and a preload.
 
 use super::Coupling;
-use crate::dynamics::kinematics::{frame_of, Attachment};
-use crate::state::{BodyKin, ElementReport, Loads};
+use crate::body::{frame_of, Attachment};
+use crate::body::{BodyKin, ElementReport, Loads};
 use nalgebra::{Matrix3, Vector3};
 
 /// Linear 3-D spring–damper. Force on `b` in the local frame:

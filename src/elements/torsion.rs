@@ -2,8 +2,8 @@
 //! bogie yaw stiffness (about z), per-axis in a local frame.
 
 use super::Coupling;
-use crate::dynamics::kinematics::{frame_of, Attachment};
-use crate::state::{BodyKin, ElementReport, Loads};
+use crate::body::{frame_of, Attachment};
+use crate::body::{BodyKin, ElementReport, Loads};
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
 /// Torque on `b` in the local frame: `τ = −K·θ − C·θ̇`, θ the rotation vector of

@@ -19,15 +19,16 @@
 use super::crash_test::Layout;
 use super::model::Link;
 use super::sim::{Sim1d, State1d};
+use crate::body::Attachment;
+use crate::body::{BodyKin, Loads};
 use crate::contact::WheelRailModel;
-use crate::dynamics::kinematics::Attachment;
 use crate::dynamics::{step_size, ExternalForces, ExternalPower, Integrator, Method};
 use crate::elements::Coupling;
 use crate::error::{Error, Result};
 use crate::model::compile::{add_vehicle, ModelBuilder};
 use crate::model::Model;
 use crate::spec::vehicle::VehicleSpec;
-use crate::state::{BodyKin, Loads, State, Workspace};
+use crate::state::{State, Workspace};
 use crate::validate::Ctx;
 use crate::wheel_rail_forces::WheelRailForces;
 use nalgebra::Vector3;

@@ -5,7 +5,7 @@
 //! entry of `SpringDamper::k` of the four `carN.secondary.bogieM.{left,right}`
 //! elements (`add_stage` below), whose force `SpringDamper::evaluate` applies.
 
-use crate::dynamics::kinematics::Attachment;
+use crate::body::Attachment;
 use crate::elements::{Axial, BumpAxis, BumpStop, DamperLaw, Elements, SpringDamper, Torsion};
 use crate::error::{Error, Result};
 use crate::model::{Body, BodyKind, Model, VehicleIndex, N_ACCUMULATORS};
