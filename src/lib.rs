@@ -38,6 +38,7 @@ pub mod state;
 pub mod support;
 pub mod surrogate;
 pub mod sweep;
+pub mod units;
 pub mod util;
 pub mod validate;
 pub mod wheel_rail_forces;

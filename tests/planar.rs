@@ -1,9 +1,9 @@
 //! Planar pile-up: analytic checks, invariants and CLI contracts (issue 7).
 
 use derail::planar::coupler::{CouplerModel, CouplerState, Ends};
-use derail::planar::model::G;
 use derail::planar::vary::{self, Vary};
 use derail::planar::{load, load_text, Sim};
+use derail::units::G;
 use nalgebra::Vector2;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

@@ -77,7 +77,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "static equilibrium of {}  (total mass {:.1} kg, weight {:.1} N)",
         args.vehicle.display(),
         model.total_mass(),
-        model.total_mass() * 9.81
+        model.total_mass() * crate::units::G
     );
     for (vi, v) in model.vehicles.iter().enumerate() {
         outln!("\n{}: wheel loads, N (left, right)", v.name);

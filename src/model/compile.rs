@@ -14,14 +14,12 @@ use crate::spec::vehicle::{
     VehicleSpec,
 };
 use crate::spec::{load_toml, parse_toml};
+use crate::units::G;
 use crate::util::table::Extrapolation;
 use crate::util::PiecewiseLinear;
 use crate::validate::Ctx;
 use nalgebra::{Matrix3, Vector3};
 use std::path::Path;
-
-/// Standard gravity, m/s².
-pub const GRAVITY: f64 = 9.81;
 
 /// Accumulates bodies and elements while vehicles are compiled.
 #[derive(Debug, Default)]
@@ -95,7 +93,7 @@ impl ModelBuilder {
             bodies: self.bodies,
             elements,
             vehicles: self.vehicles,
-            gravity: Vector3::new(0.0, 0.0, -GRAVITY),
+            gravity: Vector3::new(0.0, 0.0, -G),
             n_internal: self.n_internal,
         }
     }
@@ -610,8 +608,8 @@ pub fn add_vehicle(
     }
 
     // Static load path of a symmetric vehicle (used when a stage is levelled).
-    let w_cb = spec.carbody.mass_kg * GRAVITY;
-    let w_b = spec.bogie.mass_kg * GRAVITY;
+    let w_cb = spec.carbody.mass_kg * G;
+    let w_b = spec.bogie.mass_kg * G;
     let secondary_load = w_cb / 4.0;
     let primary_load = (w_cb / 2.0 + w_b) / 4.0;
 

@@ -9,7 +9,6 @@
 //! angle *beyond* the swing limit: with slope 1.3·10⁵ lbf·ft/°⁸ the full angle
 //! (17.5°⁸ ≈ 9·10⁹) would give an absurd 10¹⁵ lbf·ft at the limit itself.
 
-use super::model::units;
 use super::model::Bound;
 use super::spec::CouplerSpec;
 use crate::error::Result;
@@ -135,7 +134,7 @@ impl CouplerModel {
     /// Compile `[coupler]` (also when `enabled = false`: its length still sets the
     /// spacing of the car ends).
     pub fn compile(ctx: &Ctx, s: &CouplerSpec) -> Result<CouplerModel> {
-        use units::*;
+        use crate::units::*;
         // Each quantity checked as given (its unit variant's key and number),
         // then converted to SI.
         let one = |a: (&str, Option<f64>, f64),
@@ -161,7 +160,7 @@ impl CouplerModel {
             }
         };
         let length_m = one(
-            ("length_ft", s.length_ft, FT),
+            ("length_ft", s.length_ft, FT_M),
             ("length_m", s.length_m, 1.0),
             true,
             Bound::Positive,
@@ -169,7 +168,7 @@ impl CouplerModel {
         .unwrap_or(0.0);
         ctx.positive("coupler.length_m", length_m)?;
         let play = one(
-            ("dead_band_ft", s.dead_band_ft, FT),
+            ("dead_band_ft", s.dead_band_ft, FT_M),
             ("dead_band_m", s.dead_band_m, 1.0),
             true,
             Bound::NonNegative,
@@ -192,7 +191,11 @@ impl CouplerModel {
             ));
         }
         let k = one(
-            ("stiffness_lbf_per_ft", s.stiffness_lbf_per_ft, LBF_PER_FT),
+            (
+                "stiffness_lbf_per_ft",
+                s.stiffness_lbf_per_ft,
+                LBF_PER_FT_N_PER_M,
+            ),
             ("stiffness_n_per_m", s.stiffness_n_per_m, 1.0),
             true,
             Bound::Positive,
@@ -207,7 +210,7 @@ impl CouplerModel {
             (
                 "torque_slope_lbf_ft_per_deg_n",
                 s.torque_slope_lbf_ft_per_deg_n,
-                LBF_FT,
+                LBF_FT_N_M,
             ),
             (
                 "torque_slope_nm_per_deg_n",
@@ -234,7 +237,7 @@ impl CouplerModel {
         };
         let break_force_n = limit(
             one(
-                ("break_force_lbf", s.break_force_lbf, LBF),
+                ("break_force_lbf", s.break_force_lbf, LBF_N),
                 ("break_force_n", s.break_force_n, 1.0),
                 false,
                 Bound::Positive,
@@ -243,7 +246,7 @@ impl CouplerModel {
         )?;
         let break_buff_force_n = limit(
             one(
-                ("break_buff_force_lbf", s.break_buff_force_lbf, LBF),
+                ("break_buff_force_lbf", s.break_buff_force_lbf, LBF_N),
                 ("break_buff_force_n", s.break_buff_force_n, 1.0),
                 false,
                 Bound::Positive,
@@ -252,7 +255,7 @@ impl CouplerModel {
         )?;
         let break_moment_nm = limit(
             one(
-                ("break_moment_lbf_ft", s.break_moment_lbf_ft, LBF_FT),
+                ("break_moment_lbf_ft", s.break_moment_lbf_ft, LBF_FT_N_M),
                 ("break_moment_nm", s.break_moment_nm, 1.0),
                 false,
                 Bound::Positive,
@@ -261,7 +264,7 @@ impl CouplerModel {
         )?;
         let yield_force_n = limit(
             one(
-                ("yield_force_lbf", s.yield_force_lbf, LBF),
+                ("yield_force_lbf", s.yield_force_lbf, LBF_N),
                 ("yield_force_n", s.yield_force_n, 1.0),
                 false,
                 Bound::Positive,

@@ -11,26 +11,6 @@ use super::step::step_rule;
 use crate::error::Result;
 use crate::validate::Ctx;
 
-/// Standard gravity, m/s².
-pub const G: f64 = 9.80665;
-/// Exact unit conversions to SI.
-pub mod units {
-    /// m per ft.
-    pub const FT: f64 = 0.3048;
-    /// kg per lb.
-    pub const LB: f64 = 0.453_592_37;
-    /// N per lbf.
-    pub const LBF: f64 = 4.448_221_615_260_5;
-    /// (m/s) per mph.
-    pub const MPH: f64 = 0.447_04;
-    /// (m/s) per (km/h).
-    pub const KMH: f64 = 1.0 / 3.6;
-    /// (N/m) per (lbf/ft).
-    pub const LBF_PER_FT: f64 = LBF / FT;
-    /// N·m per lbf·ft.
-    pub const LBF_FT: f64 = LBF * FT;
-}
-
 /// Time-step safety factor: fraction of the explicit stability limit (see [`step_rule`]).
 pub const DEFAULT_STEP_SAFETY: f64 = 0.3;
 /// Largest step, s; keeps slow scenarios (no stiff couplers) resolved.
@@ -271,13 +251,13 @@ struct CarParts {
 }
 
 fn car_parts(ctx: &Ctx, p: &str, c: &CarSpec) -> Result<CarParts> {
-    use units::*;
+    use crate::units::*;
     Ok(CarParts {
         length: pick(
             ctx,
             p,
             &[
-                ("length_ft", c.length_ft, FT),
+                ("length_ft", c.length_ft, FT_M),
                 ("length_m", c.length_m, 1.0),
             ],
             Bound::Positive,
@@ -285,20 +265,20 @@ fn car_parts(ctx: &Ctx, p: &str, c: &CarSpec) -> Result<CarParts> {
         width: pick(
             ctx,
             p,
-            &[("width_ft", c.width_ft, FT), ("width_m", c.width_m, 1.0)],
+            &[("width_ft", c.width_ft, FT_M), ("width_m", c.width_m, 1.0)],
             Bound::Positive,
         )?,
         mass: pick(
             ctx,
             p,
-            &[("mass_lb", c.mass_lb, LB), ("mass_kg", c.mass_kg, 1.0)],
+            &[("mass_lb", c.mass_lb, LB_KG), ("mass_kg", c.mass_kg, 1.0)],
             Bound::Positive,
         )?,
         trucks: pick(
             ctx,
             p,
             &[
-                ("truck_centers_ft", c.truck_centers_ft, FT),
+                ("truck_centers_ft", c.truck_centers_ft, FT_M),
                 ("truck_centers_m", c.truck_centers_m, 1.0),
             ],
             Bound::NonNegative,
@@ -307,7 +287,7 @@ fn car_parts(ctx: &Ctx, p: &str, c: &CarSpec) -> Result<CarParts> {
             ctx,
             p,
             &[
-                ("cg_height_ft", c.cg_height_ft, FT),
+                ("cg_height_ft", c.cg_height_ft, FT_M),
                 ("cg_height_m", c.cg_height_m, 1.0),
             ],
             Bound::Positive,
@@ -316,7 +296,7 @@ fn car_parts(ctx: &Ctx, p: &str, c: &CarSpec) -> Result<CarParts> {
             ctx,
             p,
             &[
-                ("contact_spacing_ft", c.contact_spacing_ft, FT),
+                ("contact_spacing_ft", c.contact_spacing_ft, FT_M),
                 ("contact_spacing_m", c.contact_spacing_m, 1.0),
             ],
             Bound::Positive,
@@ -328,7 +308,7 @@ fn car_parts(ctx: &Ctx, p: &str, c: &CarSpec) -> Result<CarParts> {
 impl Model {
     /// Validate `spec` (read from `file`) and convert it to SI.
     pub fn compile(spec: &ScenarioSpec, file: &str) -> Result<Model> {
-        use units::*;
+        use crate::units::*;
         let ctx = Ctx::new(file);
         // --- consist
         let n = spec.consist.cars;
@@ -436,8 +416,8 @@ impl Model {
             &ctx,
             "initial.",
             &[
-                ("speed_mph", i.speed_mph, MPH),
-                ("speed_kmh", i.speed_kmh, KMH),
+                ("speed_mph", i.speed_mph, MPH_MS),
+                ("speed_kmh", i.speed_kmh, KMH_MS),
                 ("speed_m_per_s", i.speed_m_per_s, 1.0),
             ],
             Bound::NonNegative,
@@ -731,7 +711,7 @@ impl Model {
                 c.mass_kg * (c.truck_half_spacing_m.powi(2) + across * across) / c.yaw_inertia_kg_m2
             })
             .fold(0.0, f64::max);
-        friction.reg_speed_m_per_s = reg_user.max(mu_max * G * dt_s * (1.0 + lever));
+        friction.reg_speed_m_per_s = reg_user.max(mu_max * crate::units::G * dt_s * (1.0 + lever));
         let stop_speed_m_per_s = stop_user.max(2.0 * friction.reg_speed_m_per_s);
 
         let lightest_car_kg = cars.iter().map(|c| c.mass_kg).fold(f64::INFINITY, f64::min);

@@ -8,7 +8,7 @@
 //! so that a few-millisecond penalty-contact spike, which carries too little
 //! impulse to rotate a car past its tipping angle, is not counted.
 
-use super::model::G;
+use crate::units::G;
 use serde::Serialize;
 
 /// Lateral acceleration limit, m/s²: g·(contact spacing/2)/CG height.
@@ -80,7 +80,7 @@ mod tests {
     #[test]
     fn emu_limit() {
         let a = tipping_limit(1.7, 1.4);
-        assert!((a - 9.80665 * 0.7 / 1.7).abs() < 1e-12);
+        assert!((a - 9.81 * 0.7 / 1.7).abs() < 1e-12);
         assert!((a - 4.0).abs() < 0.05);
     }
 

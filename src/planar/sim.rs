@@ -5,12 +5,13 @@
 
 use super::contact::ContactWorkspace;
 use super::coupler::{CouplerLoad, Ends};
-use super::model::{Model, G};
+use super::model::Model;
 use super::rollover::RolloverMonitor;
 use super::state::State;
 use super::step::StepControl;
 use super::summary::{CouplerBreak, Observer, RunEnd, Summary};
 use crate::error::{Error, Result};
+use crate::units::G;
 use nalgebra::Vector2;
 
 #[inline]

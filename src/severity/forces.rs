@@ -4,7 +4,7 @@
 //! ref: [FRA-SEV] (docs/references.md), the forces on the residual train; the
 //! classical Davis C term from \[Davis\].
 
-use super::units::{LBF_N, MPH_MS, TON_KG};
+use crate::units::{LBF_N, MPH_MS, TON_KG};
 
 /// Davis coefficient A's per-ton part, lbf/ton. ref: [FRA-SEV]
 pub const DAVIS_A_PER_TON_LBF: f64 = 1.3;
@@ -99,7 +99,7 @@ pub fn blockage_force(t_s: f64, delay_s: f64, ramp_s: f64, steady_n: f64) -> f64
 /// sin(atan G) differs by < 1e-5 relative below 0.5 % grades.
 #[inline]
 pub fn grade_force(mass_kg: f64, grade: f64) -> f64 {
-    mass_kg * super::units::G * grade
+    mass_kg * crate::units::G * grade
 }
 
 #[cfg(test)]

@@ -3,7 +3,7 @@
 //! model it is judged against.
 //!
 //! ref: [FRA-SEV] (docs/references.md). Source units (mph, kip, ft, lbf)
-//! are converted at the edges ([`units`]); everything inside is SI. Track frame:
+//! are converted at the edges ([`crate::units`]); everything inside is SI. Track frame:
 //! x forward along the track; the residual train moves in +x from the POD.
 //!
 //! Flow: case file / data-set row → [`model::Inputs`] + [`model::Settings`] →
@@ -19,4 +19,3 @@ pub mod laws;
 pub mod metrics;
 pub mod model;
 pub mod tg;
-pub mod units;

@@ -11,8 +11,8 @@
 
 use super::brake::{BrakeCurve, CurveShape};
 use super::forces::{blockage_force, grade_force, Davis, DavisC};
-use super::units::{FT_M, KIP_KG, KIP_N, LBF_N, LB_KG};
 use crate::error::{Error, Result};
+use crate::units::{FT_M, KIP_KG, KIP_N, LBF_N, LB_KG};
 use crate::util::table::PiecewiseLinear;
 
 /// Blockage force at the POD: zero during `delay_s`, linear ramp over `ramp_s`, then `force_n`.
@@ -198,7 +198,7 @@ impl Model {
             None => (None, None),
         };
         Model {
-            v0_ms: super::units::mph_to_ms(inp.speed_mph),
+            v0_ms: crate::units::mph_to_ms(inp.speed_mph),
             n_cars: inp.cars,
             car_length_m: inp.car_length_ft * FT_M,
             car_mass_kg,
