@@ -57,21 +57,20 @@ impl State {
         self
     }
 
-    /// Give every body the forward speed `speed` (m/s, +x) and wheelsets the matching
-    /// rolling spin for wheel radius `radius_of(body)`.
+    /// Give every body the forward speed `speed` (m/s, +x) and each vehicle's
+    /// wheelsets the matching rolling spin for that vehicle's wheel radius. (A
+    /// wheelset body outside every vehicle, as a hand-built test model may have, has
+    /// no radius and keeps its spin.)
     pub fn set_forward_speed(&mut self, model: &Model, speed: f64) {
-        for (b, s) in model.bodies.iter().zip(self.bodies.iter_mut()) {
+        for s in self.bodies.iter_mut() {
             s.v = Vector3::new(speed, 0.0, 0.0);
-            if b.kind == crate::model::BodyKind::Wheelset {
-                let r0 = model
-                    .vehicles
-                    .iter()
-                    .find(|v| v.wheelsets.iter().any(|&w| model.bodies[w].name == b.name))
-                    .map(|v| v.wheel_radius)
-                    .unwrap_or(0.46);
+        }
+        for v in &model.vehicles {
+            for &w in &v.wheelsets {
+                let s = &mut self.bodies[w];
                 // Rolling forward: positive spin about +y (axle to the left) moves the
                 // contact point backward, the centre forward.
-                s.w = s.q.inverse() * Vector3::new(0.0, speed / r0, 0.0);
+                s.w = s.q.inverse() * Vector3::new(0.0, speed / v.wheel_radius, 0.0);
             }
         }
     }

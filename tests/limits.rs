@@ -6,7 +6,7 @@
 
 use derail::body::{BodyKin, Loads};
 use derail::dynamics::kinematics;
-use derail::elements::DamperLaw;
+use derail::elements::{DamperLaw, ElementKind};
 use derail::model::compile::load_model;
 use derail::model::Model;
 use derail::state::State;
@@ -38,7 +38,7 @@ fn element_index(model: &Model, name: &str) -> usize {
 /// body b is moved by `shift` (track frame) from the nominal pose.
 fn stop_at(model: &Model, name: &str, shift: Vector3<f64>) -> (Vector3<f64>, f64) {
     let e = &model.elements;
-    let i = element_index(model, name) - e.spring_dampers.len() - e.axials.len();
+    let i = element_index(model, name) - e.report_range(ElementKind::BumpStop).start;
     let stop = &e.bump_stops[i];
     let mut kin = nominal_kin(model);
     kin[stop.b.body.unwrap()].r += shift;
@@ -161,7 +161,8 @@ fn yaw_dampers_blow_off_at_8_1_kn() {
         for bogie in 1..=2 {
             for side in ["left", "right"] {
                 let name = format!("car1.bogie{bogie}.yaw_damper.{side}");
-                let i = element_index(&m, &name) - m.elements.spring_dampers.len();
+                let i =
+                    element_index(&m, &name) - m.elements.report_range(ElementKind::Axial).start;
                 let d = &m.elements.axials[i];
                 assert!(matches!(d.damper, Some(DamperLaw::Table { .. })), "{name}");
                 assert!((d.maxwell_rate() - 500.0).abs() < 1e-9, "{name}");
@@ -552,8 +553,7 @@ impl Observer for MaxSwing {
         _: bool,
     ) -> derail::error::Result<()> {
         let e = &sc.model.elements;
-        let first = e.spring_dampers.len() + e.axials.len() + e.bump_stops.len() + e.torsions.len();
-        for r in &ws.eval.reports[first..first + e.couplers.len()] {
+        for r in &ws.eval.reports[e.report_range(ElementKind::Coupler)] {
             self.0 = self.0.max(r.deflection.z);
         }
         Ok(())
@@ -701,4 +701,39 @@ fn coupler_pivot_setback_moves_the_bases_into_the_cars() {
             "{msg}"
         );
     }
+}
+
+/// Contract: the report ranges of the element kinds tile `0..len` in
+/// `ElementKind::ALL` order, each as long as its kind's array, so a name, a report
+/// and a coupling found through `report_range` belong to the element of that kind:
+/// in the shipped collision scenario's three-car unit the yaw dampers are found
+/// among the axial elements and nowhere else, and every name is unique.
+#[test]
+fn report_ranges_tile_the_reports_in_kind_order() {
+    let sc = Scenario::load(&root().join("scenarios/en15227-obstacle.toml")).unwrap();
+    let e = &sc.model.elements;
+    let mut next = 0;
+    for kind in ElementKind::ALL {
+        let r = e.report_range(kind);
+        assert_eq!(r.start, next, "{kind:?}");
+        assert_eq!(r.len(), e.count(kind), "{kind:?}");
+        assert_eq!(e.names_of(kind).len(), e.count(kind), "{kind:?}");
+        next = r.end;
+    }
+    assert_eq!(next, e.len());
+    assert_eq!(e.names.len(), e.len());
+    assert_eq!(e.couplings().len(), e.len());
+    assert!(e.count(ElementKind::Coupler) > 0 && e.count(ElementKind::BumpStop) > 0);
+    for kind in ElementKind::ALL {
+        let yaw = e
+            .names_of(kind)
+            .iter()
+            .filter(|n| n.contains("yaw_damper"))
+            .count();
+        assert_eq!(yaw > 0, kind == ElementKind::Axial, "{kind:?}: {yaw}");
+    }
+    let mut names = e.names.clone();
+    names.sort();
+    names.dedup();
+    assert_eq!(names.len(), e.len());
 }

@@ -7,7 +7,7 @@ use derail::body::Attachment;
 use derail::dynamics::energy::ledger;
 use derail::dynamics::forward::derivative;
 use derail::dynamics::{step_size, ExternalForces, Integrator, Method, NoExternal};
-use derail::elements::SpringDamper;
+use derail::elements::{ElementKind, SpringDamper};
 use derail::model::compile::{load_model, ModelBuilder};
 use derail::model::{Body, BodyKind, Model};
 use derail::state::{Rate, State, Workspace};
@@ -600,7 +600,7 @@ fn bump_stop_height_moves_only_the_stops() {
         let names = &e.names;
         let mut out = Vec::new();
         if stops {
-            let off = e.spring_dampers.len() + e.axials.len();
+            let off = e.report_range(ElementKind::BumpStop).start;
             for (i, s) in e.bump_stops.iter().enumerate() {
                 if names[off + i].starts_with(prefix) {
                     let b = s.a.body.unwrap();

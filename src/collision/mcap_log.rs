@@ -27,6 +27,7 @@ use super::run::{Observer, RunSummary};
 use super::scenario::Scenario;
 use crate::criteria::{Monitor, WheelSample};
 use crate::dynamics::energy::ledger;
+use crate::elements::ElementKind;
 use crate::error::{Error, Result};
 use crate::output::foxglove::{
     Color, FrameTransform, FrameTransforms, Log, LogLevel, Pose, Quaternion, SceneEntity,
@@ -187,10 +188,7 @@ impl McapObserver {
         let interface_total =
             log.add_json_channel("/interface/total", "derail.Interface", &interface_schema)?;
         let _ = forces;
-        let offset = sc.model.elements.spring_dampers.len()
-            + sc.model.elements.axials.len()
-            + sc.model.elements.bump_stops.len()
-            + sc.model.elements.torsions.len();
+        let offset = sc.model.elements.report_range(ElementKind::Coupler).start;
         let mut couplers = Vec::new();
         for k in 0..sc.model.elements.couplers.len() {
             let name = &sc.model.elements.names[offset + k];

@@ -13,7 +13,7 @@
 
 use crate::body::Attachment;
 use crate::dynamics::Method;
-use crate::elements::Coupling;
+use crate::elements::{Coupling, ElementKind};
 use crate::model::Model;
 
 /// The stiffest coupling found and the step it implies.
@@ -109,13 +109,12 @@ pub fn for_model(model: &Model, external: &[Coupling], method: Method) -> StepRu
             .enumerate()
             .map(|(i, c)| (format!("external[{i}]"), *c)),
     );
-    let offset = model.elements.spring_dampers.len();
     let maxwell: Vec<(String, f64)> = model
         .elements
         .axials
         .iter()
-        .enumerate()
-        .map(|(i, a)| (model.elements.names[offset + i].clone(), a.maxwell_rate()))
+        .zip(model.elements.names_of(ElementKind::Axial))
+        .map(|(a, name)| (name.clone(), a.maxwell_rate()))
         .collect();
     rule(model, &all, &maxwell, method)
 }

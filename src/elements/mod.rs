@@ -28,6 +28,38 @@ pub use torsion::Torsion;
 use crate::body::Attachment;
 use crate::body::{BodyKin, ElementReport, Loads};
 
+/// The kinds of force element. Their order in [`ElementKind::ALL`] is the report
+/// order: reports, names and couplings list every spring–damper first, then every
+/// axial element, and so on; [`Elements::report_range`] is the one place that turns
+/// it into indices.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ElementKind {
+    /// [`SpringDamper`].
+    SpringDamper,
+    /// [`Axial`].
+    Axial,
+    /// [`BumpStop`].
+    BumpStop,
+    /// [`Torsion`].
+    Torsion,
+    /// [`Coupler`].
+    Coupler,
+    /// [`EndContact`].
+    EndContact,
+}
+
+impl ElementKind {
+    /// Every kind, in report order.
+    pub const ALL: [ElementKind; 6] = [
+        ElementKind::SpringDamper,
+        ElementKind::Axial,
+        ElementKind::BumpStop,
+        ElementKind::Torsion,
+        ElementKind::Coupler,
+        ElementKind::EndContact,
+    ];
+}
+
 /// All force elements of a model, grouped by kind (each kind a dense array).
 #[derive(Debug, Clone, Default)]
 pub struct Elements {
@@ -69,12 +101,38 @@ pub struct Coupling {
 impl Elements {
     /// Number of elements (= number of reports).
     pub fn len(&self) -> usize {
-        self.spring_dampers.len()
-            + self.axials.len()
-            + self.bump_stops.len()
-            + self.torsions.len()
-            + self.couplers.len()
-            + self.end_contacts.len()
+        ElementKind::ALL.iter().map(|&k| self.count(k)).sum()
+    }
+
+    /// Number of elements of `kind`.
+    pub fn count(&self, kind: ElementKind) -> usize {
+        match kind {
+            ElementKind::SpringDamper => self.spring_dampers.len(),
+            ElementKind::Axial => self.axials.len(),
+            ElementKind::BumpStop => self.bump_stops.len(),
+            ElementKind::Torsion => self.torsions.len(),
+            ElementKind::Coupler => self.couplers.len(),
+            ElementKind::EndContact => self.end_contacts.len(),
+        }
+    }
+
+    /// Indices of `kind`'s elements in report order (into the reports, `names`
+    /// and `couplings()`): element i of that kind is at `report_range(kind).start + i`.
+    pub fn report_range(&self, kind: ElementKind) -> std::ops::Range<usize> {
+        let mut start = 0;
+        for k in ElementKind::ALL {
+            let n = self.count(k);
+            if k == kind {
+                return start..start + n;
+            }
+            start += n;
+        }
+        unreachable!("every kind is in ElementKind::ALL")
+    }
+
+    /// Names of `kind`'s elements, in order.
+    pub fn names_of(&self, kind: ElementKind) -> &[String] {
+        &self.names[self.report_range(kind)]
     }
 
     /// True if there are no elements.

@@ -89,6 +89,7 @@ impl ModelBuilder {
             pad(n.end_contacts, elements.end_contacts.len(), "end_contact"),
         ]
         .concat();
+        debug_assert_eq!(elements.names.len(), elements.len());
         Model {
             bodies: self.bodies,
             elements,
@@ -685,33 +686,24 @@ pub fn add_vehicle(
             body: Some(cb),
             point: Vector3::zeros(),
         };
-        if let Some(t) = &spec.anti_roll_bar {
-            let k = ctx.non_negative("anti_roll_bar.k_n_m_per_rad", t.k_n_m_per_rad)?;
-            let c = ctx.non_negative("anti_roll_bar.c_n_m_s_per_rad", t.c_n_m_s_per_rad)?;
-            b.elements.torsions.push(Torsion {
-                a: zero,
-                b: top,
-                axes: Matrix3::identity(),
-                k: Vector3::new(k, 0.0, 0.0),
-                c: Vector3::new(c, 0.0, 0.0),
-            });
-            b.names
-                .torsions
-                .push(format!("{car}.bogie{}.anti_roll_bar", j + 1));
-        }
-        if let Some(t) = &spec.bogie_yaw {
-            let k = ctx.non_negative("bogie_yaw.k_n_m_per_rad", t.k_n_m_per_rad)?;
-            let c = ctx.non_negative("bogie_yaw.c_n_m_s_per_rad", t.c_n_m_s_per_rad)?;
-            b.elements.torsions.push(Torsion {
-                a: zero,
-                b: top,
-                axes: Matrix3::identity(),
-                k: Vector3::new(0.0, 0.0, k),
-                c: Vector3::new(0.0, 0.0, c),
-            });
-            b.names
-                .torsions
-                .push(format!("{car}.bogie{}.bogie_yaw", j + 1));
+        // One torsion block per secondary rotational spring: the anti-roll bar
+        // about x (roll), the bogie's yaw stiffness about z.
+        for (t, key, axis) in [
+            (&spec.anti_roll_bar, "anti_roll_bar", Vector3::x()),
+            (&spec.bogie_yaw, "bogie_yaw", Vector3::z()),
+        ] {
+            if let Some(t) = t {
+                let k = ctx.non_negative(&format!("{key}.k_n_m_per_rad"), t.k_n_m_per_rad)?;
+                let c = ctx.non_negative(&format!("{key}.c_n_m_s_per_rad"), t.c_n_m_s_per_rad)?;
+                b.elements.torsions.push(Torsion {
+                    a: zero,
+                    b: top,
+                    axes: Matrix3::identity(),
+                    k: axis * k,
+                    c: axis * c,
+                });
+                b.names.torsions.push(format!("{car}.bogie{}.{key}", j + 1));
+            }
         }
     }
     b.vehicles.push(VehicleIndex {
