@@ -48,11 +48,10 @@
 //! brute-force scan on every 0.1 mm node agrees with the table
 //! (tests/contact_table.rs).
 
-use super::geometry::P1;
 use super::geometry::{
     fade_weight, gap_at, gap_max_from_values, merge_coinciding, patch_of_minimum,
-    refine_minimum_converged, search_on_grid, select_deepest, GeomPatch, Minimum, PoseFrame,
-    MAX_NODES, MAX_PATCHES,
+    refine_minimum_converged, search_on_grid, select_deepest, Candidate, GeomPatch, PoseFrame,
+    FULL_WEIGHT_PROMINENCE, MAX_NODES, MAX_PATCHES,
 };
 use super::track::{Side, TrackGeometry};
 use nalgebra::{Matrix3, Vector3};
@@ -351,7 +350,7 @@ impl GeometryTable {
             let half = 0.5 * MAX_CELL_SPREAD;
             // A refine that did not converge leaves the pose to the search.
             let min = refine_minimum_converged(g, f, sigma, s, lo - half, hi + half)?;
-            let gap = min.0;
+            let gap = min.gap;
             if !(gap < 0.0) || -gap > max_pen {
                 continue;
             }
@@ -393,8 +392,7 @@ impl GeometryTable {
         }
         let vals = &mut vals[..nv];
         vals.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-        let mut mins: [Minimum; MAX_VALS] =
-            [(f64::INFINITY, 0.0, f.c, [0.0; 3], [0.0; 3]); MAX_VALS];
+        let mut mins = [Candidate::none(0.0, f.c); MAX_VALS];
         let mut nm = 0;
         let mut k = 0;
         while k < nv {
@@ -427,7 +425,7 @@ impl GeometryTable {
             // places, in a flat basin) leaves the pose to the search.
             let min =
                 refine_minimum_converged(g, f, sigma, start, lo - MIXED_REACH, hi + MIXED_REACH)?;
-            if min.0.is_finite() {
+            if min.gap.is_finite() {
                 mins[nm] = min;
                 nm += 1;
             }
@@ -435,13 +433,13 @@ impl GeometryTable {
         // Profile order, coinciding minima merged (keeping the deeper evaluation),
         // as in the search.
         let mins = &mut mins[..nm];
-        mins.sort_unstable_by(|a, b| a.1.total_cmp(&b.1));
+        mins.sort_unstable_by(|a, b| a.s.total_cmp(&b.s));
         let kept = merge_coinciding(mins);
         let mins = &mins[..kept];
         let mut depth = [0.0f64; MAX_VALS];
         for (i, m) in mins.iter().enumerate() {
-            if m.0 < 0.0 && -m.0 <= max_pen {
-                depth[i] = -m.0 * self.weight(g, f, sigma, mins, i);
+            if m.gap < 0.0 && -m.gap <= max_pen {
+                depth[i] = -m.gap * self.weight(g, f, sigma, mins, i);
             }
         }
         // The MAX_PATCHES deepest, in profile order.
@@ -468,10 +466,10 @@ impl GeometryTable {
         g: &TrackGeometry,
         f: &PoseFrame,
         sigma: f64,
-        mins: &[Minimum],
+        mins: &[Candidate],
         m: usize,
     ) -> f64 {
-        let (gi, si) = (mins[m].0, mins[m].1);
+        let (gi, si) = (mins[m].gap, mins[m].s);
         let nodes = &g.wheel_scan.s;
         let mut w = 1.0f64;
         for (j, side) in [(m.wrapping_sub(1), -1.0), (m + 1, 1.0)] {
@@ -481,10 +479,10 @@ impl GeometryTable {
             // The saddle is at least as high as either minimum, and as any point
             // between them: full weight from this side as soon as one of them is
             // 2·P1 above this minimum (the weight's own test), else the true maximum.
-            if nb.0 - gi >= 2.0 * P1 {
+            if nb.gap - gi >= FULL_WEIGHT_PROMINENCE {
                 continue;
             }
-            let (sa, sb) = if side < 0.0 { (nb.1, si) } else { (si, nb.1) };
+            let (sa, sb) = if side < 0.0 { (nb.s, si) } else { (si, nb.s) };
             let j0 = nodes.partition_point(|&s| s <= sa);
             let j1 = nodes.partition_point(|&s| s < sb).max(j0);
             let between = &nodes[j0..j1];
@@ -497,7 +495,7 @@ impl GeometryTable {
             for k in 0..nb {
                 let i = (mid + k) % nb;
                 let v = gap_at(g, f, sigma, between[i]).0;
-                if v - gi >= 2.0 * P1 {
+                if v - gi >= FULL_WEIGHT_PROMINENCE {
                     high = true;
                     break;
                 }
@@ -509,7 +507,7 @@ impl GeometryTable {
                 continue;
             }
             let n = nb.min(MAX_NODES);
-            let enough = gi + 2.0 * P1;
+            let enough = gi + FULL_WEIGHT_PROMINENCE;
             let (v, sp) = gap_max_from_values(g, f, sigma, &between[..n], &hv[..n], sa, sb, enough)
                 .unwrap_or((f64::NEG_INFINITY, 0.5 * (sa + sb)));
             w = w.min(fade_weight(v - gi, (sp - si) * side));

@@ -36,19 +36,51 @@ pub(crate) fn fade_weight(p: f64, dist: f64) -> f64 {
     (p / P0).clamp(0.0, 1.0) * wd
 }
 
-/// A refined minimum of the gap along the locus: (gap, s, locus point, wheel
-/// table values [r, r′, r″], rail table values [z, z′, z″]); gap +∞ when the
-/// refine failed.
-pub(crate) type Minimum = (f64, f64, Vector3<f64>, [f64; 3], [f64; 3]);
+/// Prominence over its saddle from which a minimum has full weight whatever its
+/// distance to the saddle (where `fade_weight` reaches 1 in both its factors), m.
+/// A saddle known to be at least this high need not be refined.
+pub(crate) const FULL_WEIGHT_PROMINENCE: f64 = 2.0 * P1;
+/// Two refined minima closer than this along the profile are the same one, m.
+pub(crate) const SAME_MINIMUM: f64 = 1e-5;
+
+/// A contact candidate: a refined minimum of the gap along the locus, with what
+/// its patch is made from.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Candidate {
+    /// Vertical gap at the minimum, m (+∞ when the refine failed).
+    pub gap: f64,
+    /// Profile abscissa of the minimum, m.
+    pub s: f64,
+    /// The locus point there (on the wheel surface), track frame, m.
+    pub point: Vector3<f64>,
+    /// Wheel table values [r, r′, r″] at `s`.
+    pub wheel: [f64; 3],
+    /// Rail table values [z, z′, z″] under the point.
+    pub rail: [f64; 3],
+}
+
+impl Candidate {
+    /// A failed refine started at `s` (gap +∞; `c` stands in for the point).
+    #[inline]
+    pub(crate) fn none(s: f64, c: Vector3<f64>) -> Candidate {
+        Candidate {
+            gap: f64::INFINITY,
+            s,
+            point: c,
+            wheel: [0.0; 3],
+            rail: [0.0; 3],
+        }
+    }
+}
 
 /// Merge the minima of `mins` (sorted along the profile) that are the same one,
-/// closer than 10 µm (keeping the deeper evaluation), in place; returns how many
-/// distinct minima remain at the front.
-pub(crate) fn merge_coinciding(mins: &mut [Minimum]) -> usize {
+/// closer than [`SAME_MINIMUM`] (keeping the deeper evaluation), in place; returns
+/// how many distinct minima remain at the front.
+pub(crate) fn merge_coinciding(mins: &mut [Candidate]) -> usize {
     let mut kept = 0;
     for i in 0..mins.len() {
-        if kept > 0 && (mins[i].1 - mins[kept - 1].1).abs() < 1e-5 {
-            if mins[i].0 < mins[kept - 1].0 {
+        if kept > 0 && (mins[i].s - mins[kept - 1].s).abs() < SAME_MINIMUM {
+            if mins[i].gap < mins[kept - 1].gap {
                 mins[kept - 1] = mins[i];
             }
             continue;
@@ -94,7 +126,7 @@ pub(crate) fn refine_minimum(
     start: f64,
     lo: f64,
     hi: f64,
-) -> Minimum {
+) -> Candidate {
     refine(g, f, sigma, start, lo, hi).0
 }
 
@@ -109,7 +141,7 @@ pub(crate) fn refine_minimum_converged(
     start: f64,
     lo: f64,
     hi: f64,
-) -> Option<Minimum> {
+) -> Option<Candidate> {
     let (m, converged) = refine(g, f, sigma, start, lo, hi);
     converged.then_some(m)
 }
@@ -123,38 +155,102 @@ fn refine(
     start: f64,
     lo: f64,
     hi: f64,
-) -> (Minimum, bool) {
-    let none = ((f64::INFINITY, start, f.c, [0.0; 3], [0.0; 3]), true);
-    let end = |e: f64, sign: f64, to: f64| bracket_end(g, f, sigma, e, to, sign);
-    // The ends are checked only when a bisection step needs them: Newton from a
-    // good start usually converges inside the nominal bracket, and every iterate
-    // is itself a checked end (g′ < 0 on the left, ≥ 0 on the right).
+) -> (Candidate, bool) {
+    let converged = match newton_extremum(g, f, sigma, Extremum::Minimum, start, lo, hi, false) {
+        Refined::Converged(s) => Some((s, true)),
+        Refined::OutOfIterations(s) => Some((s, false)),
+        Refined::Failed(_) => None,
+    };
+    let Some((s, converged)) = converged else {
+        return (Candidate::none(start, f.c), true);
+    };
+    let (gap, point, wheel, rail) = gap_at(g, f, sigma, s);
+    let m = Candidate {
+        gap,
+        s,
+        point,
+        wheel,
+        rail,
+    };
+    (m, converged)
+}
+
+/// Which extremum of the gap a Newton refine seeks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Extremum {
+    /// A minimum (a contact candidate): g′ < 0 to its left.
+    Minimum,
+    /// A maximum (a saddle between two candidates): g′ > 0 to its left.
+    Maximum,
+}
+
+/// How a Newton refine ended, with its last iterate.
+#[derive(Debug, Clone, Copy)]
+enum Refined {
+    /// The step (or the bracket) fell below the tolerance.
+    Converged(f64),
+    /// Its iterations ran out first.
+    OutOfIterations(f64),
+    /// The gap or its slope was undefined at an iterate (off the wheel or the
+    /// rail), or no bracket end with the right slope was found.
+    Failed(f64),
+}
+
+/// Most iterations of one Newton refine.
+const NEWTON_ITERATIONS: usize = 40;
+
+/// Safeguarded Newton on g′(s) = 0 for the extremum `kind` inside [lo, hi], from
+/// `start`: Newton steps while they stay inside the bracket, bisection otherwise;
+/// every iterate becomes the end of the bracket on its side (with σ = +1 for a
+/// minimum and −1 for a maximum, σ·g′ < 0 left of the extremum). Ends whose slope
+/// is not yet known to have that sign (`ends_checked` false) are pulled in by
+/// `bracket_end` when a bisection first needs them: from a good start Newton
+/// usually converges inside the nominal bracket. Stops at a step below
+/// [`NEWTON_TOL`] or a bracket below 1 µm. The one Newton iteration of the
+/// search, the contact table and the saddles.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn newton_extremum(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    kind: Extremum,
+    start: f64,
+    lo: f64,
+    hi: f64,
+    ends_checked: bool,
+) -> Refined {
+    let side = match kind {
+        Extremum::Minimum => 1.0,
+        Extremum::Maximum => -1.0,
+    };
+    let end = |e: f64, sign: f64, to: f64| bracket_end(g, f, sigma, e, to, sign * side);
     let (mut lo, mut hi) = (lo, hi);
-    let (mut lo_ok, mut hi_ok) = (false, false);
+    let (mut lo_ok, mut hi_ok) = (ends_checked, ends_checked);
     let mut s = start.clamp(lo, hi);
-    let mut converged = false;
-    for _ in 0..40 {
+    for _ in 0..NEWTON_ITERATIONS {
         let Some((g1, g2)) = gap_d(g, f, sigma, s) else {
-            return none;
+            return Refined::Failed(s);
         };
-        if g1 < 0.0 {
+        let (h1, h2) = (side * g1, side * g2);
+        if h1 < 0.0 {
             (lo, lo_ok) = (s, true);
         } else {
             (hi, hi_ok) = (s, true);
         }
-        let newton = if g2 > 0.0 { s - g1 / g2 } else { f64::NAN };
+        let newton = if h2 > 0.0 { s - h1 / h2 } else { f64::NAN };
         let next = if newton > lo && newton < hi {
             newton
         } else {
             if !lo_ok {
                 let Some(e) = end(lo, -1.0, s) else {
-                    return none;
+                    return Refined::Failed(s);
                 };
                 (lo, lo_ok) = (e, true);
             }
             if !hi_ok {
                 let Some(e) = end(hi, 1.0, s) else {
-                    return none;
+                    return Refined::Failed(s);
                 };
                 (hi, hi_ok) = (e, true);
             }
@@ -163,12 +259,10 @@ fn refine(
         let done = (next - s).abs() < NEWTON_TOL || hi - lo < 1e-6;
         s = next;
         if done {
-            converged = true;
-            break;
+            return Refined::Converged(s);
         }
     }
-    let (gs, p, w, rz) = gap_at(g, f, sigma, s);
-    ((gs, s, p, w, rz), converged)
+    Refined::OutOfIterations(s)
 }
 
 /// The patch of a penetrating minimum `m` whose faded-in depth is `depth` (m, > 0):
@@ -177,12 +271,18 @@ fn refine(
 pub(crate) fn patch_of_minimum(
     g: &TrackGeometry,
     sigma: f64,
-    m: &Minimum,
+    m: &Candidate,
     depth: f64,
     s_first: f64,
     s_last: f64,
 ) -> GeomPatch {
-    let (gap, s, p, w, rz) = *m;
+    let Candidate {
+        gap,
+        s,
+        point: p,
+        wheel: w,
+        rail: rz,
+    } = *m;
     let rail_slope = rz[1];
     let cos_g = 1.0 / (1.0 + rail_slope * rail_slope).sqrt();
     let (r, r1, r2) = (w[0], w[1], w[2]);
@@ -292,29 +392,10 @@ pub(crate) fn gap_max_from_values(
         let lo = pull(if j == 0 { pa } else { nodes[j - 1] }, 1.0);
         let hi = pull(if j + 1 == n { pb } else { nodes[j + 1] }, -1.0);
         let mut best = (hv[j], nodes[j]);
-        if let (Some(mut lo), Some(mut hi)) = (lo, hi) {
-            let mut s = nodes[j].clamp(lo, hi);
-            for _ in 0..40 {
-                let Some((g1, g2)) = gap_d(g, f, sigma, s) else {
-                    break;
-                };
-                if g1 > 0.0 {
-                    lo = s;
-                } else {
-                    hi = s;
-                }
-                let newton = if g2 < 0.0 { s - g1 / g2 } else { f64::NAN };
-                let next = if newton > lo && newton < hi {
-                    newton
-                } else {
-                    0.5 * (lo + hi)
-                };
-                let done = (next - s).abs() < NEWTON_TOL || hi - lo < 1e-6;
-                s = next;
-                if done {
-                    break;
-                }
-            }
+        if let (Some(lo), Some(hi)) = (lo, hi) {
+            let s = match newton_extremum(g, f, sigma, Extremum::Maximum, nodes[j], lo, hi, true) {
+                Refined::Converged(s) | Refined::OutOfIterations(s) | Refined::Failed(s) => s,
+            };
             let v = gap_at(g, f, sigma, s).0;
             if v.is_finite() && v >= best.0 {
                 best = (v, s);
