@@ -10,8 +10,8 @@
 //! (17.5°⁸ ≈ 9·10⁹) would give an absurd 10¹⁵ lbf·ft at the limit itself.
 
 use super::model::Bound;
-use super::spec::CouplerSpec;
 use crate::error::Result;
+use crate::spec::planar::CouplerSpec;
 use crate::validate::Ctx;
 use nalgebra::Vector2;
 

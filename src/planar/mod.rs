@@ -19,12 +19,14 @@ pub mod mcap;
 pub mod model;
 pub mod rollover;
 pub mod sim;
-pub mod spec;
 pub mod state;
 pub mod step;
 pub mod summary;
 pub mod svg;
 pub mod vary;
+
+// The scenario file types live with the other input types in `spec`.
+use crate::spec::planar as spec;
 
 pub use model::Model;
 pub use sim::{Recording, Sim};

@@ -6,9 +6,9 @@
 
 use super::coupler::CouplerModel;
 use super::friction::{stribeck_curve, CurveParts, FrictionModel, GroundFriction, TrackSurface};
-use super::spec::{CarSpec, FrictionModelSpec, ScenarioSpec};
 use super::step::step_rule;
 use crate::error::Result;
+use crate::spec::planar::{CarSpec, FrictionModelSpec, ScenarioSpec};
 use crate::validate::Ctx;
 
 /// Time-step safety factor: fraction of the explicit stability limit (see [`step_rule`]).

@@ -6,8 +6,10 @@
 
 pub mod criteria;
 pub mod load;
+pub mod longitudinal;
 pub mod nose;
 pub mod overrides;
+pub mod planar;
 pub mod scenario;
 pub mod vehicle;
 pub mod wheel_rail;

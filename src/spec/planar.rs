@@ -4,7 +4,7 @@
 //!
 //! Quantities the reference gives in US units may be written in either unit
 //! (`length_ft` or `length_m`); exactly one of each pair may appear. Conversion to
-//! SI happens once, in [`super::model::Model::compile`].
+//! SI happens once, in [`crate::planar::model::Model::compile`].
 
 use crate::error::{Error, Result};
 pub use crate::spec::overrides::{apply_set, parse_tree, parse_value, split_assignment};
