@@ -86,7 +86,7 @@ pub(crate) fn search_on_grid<const N: usize>(
     scan_nodes(g, f, sigma, grid, &range, &mut gaps[..n], &mut slopes[..n]);
     let rims = rims(g, f, sigma, grid, &range, ss, &gaps[..n], &mut slopes[..n]);
     // Detect and refine.
-    let mut cand = [Candidate::none(0.0, f.c); MAX_CAND];
+    let mut cand = [Candidate::ZERO; MAX_CAND];
     let nc = detect_and_refine(g, f, sigma, ss, &gaps[..n], &slopes[..n], &rims, &mut cand);
     let nc = sort_and_merge(&mut cand[..nc]);
     // Weigh.
@@ -117,7 +117,7 @@ pub(crate) fn search_on_grid<const N: usize>(
 /// can lie over the rail, plus one node beyond each end (nodes off the rail have
 /// an infinite gap and only matter as the first such neighbour of an on-rail
 /// node); `None` when the wheel cannot touch.
-#[inline]
+#[inline(always)]
 fn node_range(
     g: &TrackGeometry,
     grid: &ScanTable,
@@ -148,7 +148,7 @@ fn node_range(
 }
 
 /// Step 1, scan: the gap and its slope at every node of `range`, in chunks.
-#[inline]
+#[inline(always)]
 fn scan_nodes(
     g: &TrackGeometry,
     f: &PoseFrame,
@@ -188,7 +188,7 @@ fn scan_nodes(
 /// minimum far below the end's own gap. In service no profile end is over the
 /// rail, so this costs nothing there.)
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 fn rims(
     g: &TrackGeometry,
     f: &PoseFrame,
@@ -231,18 +231,13 @@ fn rims(
 /// from ≤ 0 to > 0 across the cell (also a minimum whose basin is narrower than
 /// the cell) and the tangent lines' intersection comes within [`TANGENT_NEAR`] of
 /// contact; (b) node k+1 is lower than both neighbours and within [`NODE_NEAR`]
-/// of contact.
-#[inline]
+/// of contact. Called for the cells that pass [`may_hold_minimum`].
+#[inline(always)]
 fn detect_in_cell(ss: &[f64], gaps: &[f64], slopes: &[f64], k: usize) -> [Option<Start>; 2] {
     let n = ss.len();
     let (ga, gb, da, db) = (gaps[k], gaps[k + 1], slopes[k], slopes[k + 1]);
     let h = ss[k + 1] - ss[k];
     let mut found = [None, None];
-    // Cheap pre-test, implied by the two detections (most cells fail it).
-    let sign_change = da <= 0.0 && db > 0.0;
-    if !sign_change && !(gb < NODE_NEAR) {
-        return found;
-    }
     if ga.is_finite() && gb.is_finite() && da <= 0.0 && db > 0.0 {
         let x = ((gb - ga - db * h) / (da - db)).clamp(0.0, h);
         if !(ga + da * x > TANGENT_NEAR && ga.min(gb) > 0.0) {
@@ -284,11 +279,21 @@ fn detect_in_cell(ss: &[f64], gaps: &[f64], slopes: &[f64], k: usize) -> [Option
     found
 }
 
+/// The cheap pre-test of cell k, implied by both detections of [`detect_in_cell`]
+/// (most cells fail it): the slope turns from ≤ 0 to > 0, or node k+1 is within
+/// [`NODE_NEAR`] of contact.
+#[inline(always)]
+fn may_hold_minimum(gaps: &[f64], slopes: &[f64], k: usize) -> bool {
+    let sign_change = slopes[k] <= 0.0 && slopes[k + 1] > 0.0;
+    sign_change || gaps[k + 1] < NODE_NEAR
+}
+
 /// Steps 2 and 3, detect and refine, cell by cell along the profile: the rims'
 /// candidates first and last, every detection refined (a detection next to the
 /// last refined minimum skipped, a repeat of it merged). Returns how many
 /// candidates `cand` holds.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn detect_and_refine(
     g: &TrackGeometry,
     f: &PoseFrame,
@@ -334,6 +339,9 @@ fn detect_and_refine(
         if nc == MAX_CAND {
             break;
         }
+        if !may_hold_minimum(gaps, slopes, k) {
+            continue;
+        }
         let h = ss[k + 1] - ss[k];
         for st in detect_in_cell(ss, gaps, slopes, k).into_iter().flatten() {
             if nc > 0 && (cand[nc - 1].s - st.s).abs() < REPEAT_SKIP_CELLS * h {
@@ -378,7 +386,7 @@ fn detect_and_refine(
 /// cell, so a minimum found from a later cell can lie before one found earlier.
 /// The saddle and fade-in logic needs the minima sorted and distinct (insertion
 /// sort, nc ≤ 16). Returns how many distinct minima remain at the front.
-#[inline]
+#[inline(always)]
 fn sort_and_merge(cand: &mut [Candidate]) -> usize {
     for i in 1..cand.len() {
         let mut j = i;
@@ -398,6 +406,7 @@ fn sort_and_merge(cand: &mut [Candidate]) -> usize {
 /// value leaves the weight in doubt, the true maximum: continuous in the pose
 /// whichever way the minima were found.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn weigh<const N: usize>(
     g: &TrackGeometry,
     f: &PoseFrame,
@@ -454,7 +463,7 @@ fn weigh<const N: usize>(
 
 /// Step 5, emit: the [`MAX_PATCHES`] deepest minima (with `keep_faded_out`, also
 /// penetrating ones of zero weight) as patches, in profile order; returns how many.
-#[inline]
+#[inline(always)]
 fn emit(
     g: &TrackGeometry,
     sigma: f64,
