@@ -43,12 +43,14 @@ mod minimum;
 mod scan;
 mod search;
 
+pub use super::scan_table::{
+    ScanTable, SCAN_FLAT_CURVATURE, SCAN_FLAT_SLOPE, SCAN_STEP_FINE, SCAN_STEP_FLAT,
+};
 pub(crate) use minimum::{
     fade_weight, gap_max_from_values, merge_coinciding, patch_of_minimum, refine_minimum_converged,
     select_deepest, Candidate, FULL_WEIGHT_PROMINENCE,
 };
 pub(crate) use scan::MAX_NODES;
-pub use scan::{ScanTable, SCAN_FLAT_CURVATURE, SCAN_FLAT_SLOPE, SCAN_STEP_FINE, SCAN_STEP_FLAT};
 pub(crate) use search::search_on_grid;
 
 /// Most patches reported per wheel.

@@ -49,6 +49,7 @@ pub mod loader;
 pub mod profile;
 pub mod quasistatic;
 pub mod sampled;
+pub mod scan_table;
 pub mod side;
 pub mod table;
 pub mod track;

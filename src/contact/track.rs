@@ -12,12 +12,10 @@
 //! Side-local lateral coordinate: ℓ = σ·y with σ = +1 for the left and −1 for the
 //! right side, so ℓ grows from the track centre toward each field side.
 
-use super::geometry::{
-    ScanTable, SCAN_FLAT_CURVATURE, SCAN_FLAT_SLOPE, SCAN_STEP_FINE, SCAN_STEP_FLAT,
-};
 use super::loader::load_profile;
 use super::profile::{builtin, Profile, ProfileKind};
 use super::sampled::{graph_run, Sampled};
+use super::scan_table::ScanTable;
 use crate::error::{Error, Result};
 use crate::spec::wheel_rail::WheelRailSpec;
 use crate::validate::Ctx;
@@ -49,7 +47,7 @@ pub struct TrackGeometry {
     /// Wheel radius r(s) (m) over the profile lateral coordinate s (m, from the
     /// taping line, positive toward the field side), with dr/ds, d²r/ds².
     pub wheel: Sampled,
-    /// The contact search's scan nodes (see [`SCAN_STEP_FLAT`]) in
+    /// The contact search's scan nodes (see [`super::scan_table::SCAN_STEP_FLAT`]) in
     /// structure-of-arrays form.
     pub wheel_scan: ScanTable,
     /// Rail top height z(ℓ) in the track frame (m) over side-local lateral ℓ (m).
@@ -214,13 +212,7 @@ impl TrackGeometry {
         let ys: Vec<f64> = run.iter().map(|p| (p[1] - ztop) * 1e-3).collect();
         let rail_t = Sampled::from_spline(&xs, &ys, RAIL_STEP);
 
-        let wheel_scan = ScanTable::new(
-            &wheel_t,
-            SCAN_STEP_FINE,
-            SCAN_STEP_FLAT,
-            SCAN_FLAT_SLOPE,
-            SCAN_FLAT_CURVATURE,
-        );
+        let wheel_scan = ScanTable::for_wheel(&wheel_t);
         Ok(TrackGeometry {
             wheel_scan,
             wheel: wheel_t,

@@ -9,8 +9,9 @@ use super::minimum::{
     fade_weight, gap_max_from_values, merge_coinciding, patch_of_minimum, refine_minimum,
     select_deepest, Candidate, FULL_WEIGHT_PROMINENCE, SAME_MINIMUM,
 };
-use super::scan::{on_rail_range, scan, ScanTable, SCAN_CHUNK};
+use super::scan::{on_rail_range, scan, SCAN_CHUNK};
 use super::{gap_at, gap_d, GeomPatch, PoseFrame, MAX_PATCHES};
+use crate::contact::scan_table::ScanTable;
 use crate::contact::track::{Side, TrackGeometry};
 
 /// Most candidates one search refines (distinct minima along one profile are far
