@@ -3,7 +3,7 @@
 //! file (CSV, JSON, SVG, PNG). The physical sweep's cost is the runs themselves.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use derail::sweep::store::{self, Cache, Manifest};
+use derail::sweep::store::{Cache, Manifest};
 use derail::sweep::synthetic::{SyntheticKind, SyntheticRunner};
 use derail::sweep::{execute, Context, Plan};
 use indicatif::ProgressBar;
@@ -46,7 +46,7 @@ fn sweep(c: &mut Criterion) {
     }
     let result = execute(&plan, &ctx, 1).unwrap();
     c.bench_function("sweep/write_results", |b| {
-        b.iter(|| store::write_results(&dir, &result).unwrap())
+        b.iter(|| derail::sweep::write_results(&dir, &result).unwrap())
     });
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -230,7 +230,7 @@ fn thread_count_does_not_change_files() {
     for (dir, threads) in [(&a, 1), (&b, 2)] {
         let r = sweep(SyntheticKind::NonMonotone, threads, dir);
         store::write_manifest(dir, &r.manifest).unwrap();
-        store::write_results(dir, &r).unwrap();
+        derail::sweep::write_results(dir, &r).unwrap();
     }
     assert_same_files(&a, &b);
     let names: Vec<String> = files(&a).into_iter().map(|f| f.0).collect();
@@ -918,7 +918,7 @@ fn plots_are_well_formed() {
     let white = |c: [u8; 3]| c == [255; 3];
     let dir = tmp("plots");
     let r = sweep(SyntheticKind::NonMonotone, 2, &dir);
-    store::write_results(&dir, &r).unwrap();
+    derail::sweep::write_results(&dir, &r).unwrap();
     let svg = std::fs::read_to_string(dir.join("boundary.svg")).unwrap();
     let png = std::fs::read(dir.join("boundary.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
@@ -962,7 +962,7 @@ fn plots_are_well_formed() {
 
     let all = tmp("plots-always");
     let r = sweep(SyntheticKind::Always, 2, &all);
-    store::write_results(&all, &r).unwrap();
+    derail::sweep::write_results(&all, &r).unwrap();
     let p = Pixmap::decode_png(&std::fs::read(all.join("boundary.png")).unwrap()).unwrap();
     let l = layout(&std::fs::read_to_string(all.join("boundary.svg")).unwrap());
     let censored = count(&p, l.plot, white);

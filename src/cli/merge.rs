@@ -114,7 +114,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> crate::Result<Manifest> {
     for d in dirs {
         copy_mcaps(d, out)?;
     }
-    store::write_results(out, &result)?;
+    crate::sweep::write_results(out, &result)?;
     Ok(manifest)
 }
 

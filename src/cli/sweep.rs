@@ -189,7 +189,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let result = execute(&plan, &ctx, threads)?;
     bar.finish();
-    store::write_results(dir, &result)?;
+    crate::sweep::write_results(dir, &result)?;
     journal.remove()?;
     let runs = result.grid.len() + result.refine.len();
     let reused = cache.len().min(runs);

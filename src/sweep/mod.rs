@@ -36,6 +36,14 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use store::{key, Cache, Journal, Kind, Manifest, Run, SweepResult};
 
+/// Write a finished sweep's files into `dir`: every data file first
+/// ([`store::write_data`]), then the plots ([`plot::write_plots`]), so a plot that
+/// fails leaves the data intact.
+pub fn write_results(dir: &Path, r: &SweepResult) -> Result<()> {
+    store::write_data(dir, r)?;
+    plot::write_plots(dir, r)
+}
+
 /// One grid cell's run. Implementations are shared by all threads of a sweep.
 pub trait CellRunner: Sync {
     /// Run the cell at θ0 = `angle_deg` (degrees) and v0 = `speed_kmh` (km/h);

@@ -10,10 +10,11 @@
 //! rendered ([`crate::output::png`]): the same picture, as fully labelled.
 
 use super::boundary::Censoring;
-use super::store::{write_atomic, SweepResult};
+use super::store::SweepResult;
 use crate::criteria::Mode;
 use crate::error::Result;
 use crate::output::svg::{Chart, Marker};
+use crate::output::write_atomic;
 use std::path::Path;
 
 const SAFE: &str = "#cfe8cf";

@@ -340,7 +340,7 @@ fn rows_csv(rows: &[Run]) -> String {
     s
 }
 
-/// Read `grid.csv` or `refine.csv` written by [`write_results`].
+/// Read `grid.csv` or `refine.csv` written by [`write_data`].
 pub fn read_rows(path: &Path) -> Result<Vec<Run>> {
     let what = path.display().to_string();
     let text =
@@ -508,8 +508,9 @@ pub fn boundary_json(r: &SweepResult) -> Result<String> {
     Ok(text)
 }
 
-/// Write every final file except the plots, then the plots.
-pub fn write_results(dir: &Path, r: &SweepResult) -> Result<()> {
+/// Write every final data file (grid, refinement, boundary CSV and JSON, timing);
+/// [`crate::sweep::write_results`] writes the plots after them.
+pub fn write_data(dir: &Path, r: &SweepResult) -> Result<()> {
     write_atomic(&dir.join(GRID), rows_csv(&r.grid).as_bytes())?;
     write_atomic(&dir.join(REFINE), rows_csv(&r.refine).as_bytes())?;
     write_atomic(
@@ -529,6 +530,5 @@ pub fn write_results(dir: &Path, r: &SweepResult) -> Result<()> {
             ));
         }
     }
-    write_atomic(&dir.join(TIMING), t.as_bytes())?;
-    super::plot::write_plots(dir, r)
+    write_atomic(&dir.join(TIMING), t.as_bytes())
 }
