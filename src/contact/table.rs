@@ -392,7 +392,7 @@ impl GeometryTable {
         }
         let vals = &mut vals[..nv];
         vals.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-        let mut mins = [Candidate::none(0.0, f.c); MAX_VALS];
+        let mut mins = [Candidate::ZERO; MAX_VALS];
         let mut nm = 0;
         let mut k = 0;
         while k < nv {

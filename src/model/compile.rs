@@ -6,7 +6,9 @@
 //! elements (`add_stage` below), whose force `SpringDamper::evaluate` applies.
 
 use crate::body::Attachment;
-use crate::elements::{Axial, BumpAxis, BumpStop, DamperLaw, Elements, SpringDamper, Torsion};
+use crate::elements::{
+    Axial, BumpAxis, BumpStop, DamperLaw, ElementKind, Elements, SpringDamper, Torsion,
+};
 use crate::error::{Error, Result};
 use crate::model::{Body, BodyKind, Model, VehicleIndex, N_ACCUMULATORS};
 use crate::spec::vehicle::{
@@ -68,7 +70,7 @@ impl ModelBuilder {
     /// Finish: elements sorted into report order with their names.
     pub fn build(self) -> Model {
         let mut elements = self.elements;
-        let n = self.names;
+        let mut n = self.names;
         // Elements added directly (tests, other models) get generic names.
         let pad = |mut v: Vec<String>, len: usize, kind: &str| {
             for i in v.len()..len {
@@ -76,19 +78,15 @@ impl ModelBuilder {
             }
             v
         };
-        elements.names = [
-            pad(
-                n.spring_dampers,
-                elements.spring_dampers.len(),
-                "spring_damper",
-            ),
-            pad(n.axials, elements.axials.len(), "axial"),
-            pad(n.bump_stops, elements.bump_stops.len(), "bump_stop"),
-            pad(n.torsions, elements.torsions.len(), "torsion"),
-            pad(n.couplers, elements.couplers.len(), "coupler"),
-            pad(n.end_contacts, elements.end_contacts.len(), "end_contact"),
-        ]
-        .concat();
+        // In report order, the one `ElementKind::ALL` gives.
+        let names: Vec<String> = ElementKind::ALL
+            .into_iter()
+            .flat_map(|k| {
+                let (v, label) = n.take(k);
+                pad(v, elements.count(k), label)
+            })
+            .collect();
+        elements.names = names;
         debug_assert_eq!(elements.names.len(), elements.len());
         Model {
             bodies: self.bodies,
@@ -109,6 +107,22 @@ struct Names {
     torsions: Vec<String>,
     couplers: Vec<String>,
     end_contacts: Vec<String>,
+}
+
+impl Names {
+    /// The names given to elements of `kind` (taken out), and the label of the
+    /// generic name of one added without a name.
+    fn take(&mut self, kind: ElementKind) -> (Vec<String>, &'static str) {
+        let (v, label) = match kind {
+            ElementKind::SpringDamper => (&mut self.spring_dampers, "spring_damper"),
+            ElementKind::Axial => (&mut self.axials, "axial"),
+            ElementKind::BumpStop => (&mut self.bump_stops, "bump_stop"),
+            ElementKind::Torsion => (&mut self.torsions, "torsion"),
+            ElementKind::Coupler => (&mut self.couplers, "coupler"),
+            ElementKind::EndContact => (&mut self.end_contacts, "end_contact"),
+        };
+        (std::mem::take(v), label)
+    }
 }
 
 /// Front and rear car-body end of one placed car, x in the track frame, m.
