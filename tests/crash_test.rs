@@ -290,8 +290,9 @@ fn cosim_impact_hands_over_and_keeps_momentum() {
     let setup = ct.cosim.as_ref().unwrap();
     let n = ct.car_masses.len();
     let v = r.phases[1].end_speed_kmh / 3.6;
-    let i_yy = setup.vehicle.wheelset.inertia_kg_m2[1];
-    let r0 = setup.vehicle.geometry.wheel_radius_m;
+    let gear = &setup.vehicle.bogies[0];
+    let i_yy = gear.wheelset.inertia_kg_m2[1];
+    let r0 = gear.geometry.wheel_radius_m;
     // Every moving car's wheelsets at its own speed: all equal while coasting.
     let expected = 4.0 * n as f64 * 0.5 * i_yy * (v / r0).powi(2);
     assert!(

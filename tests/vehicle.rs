@@ -381,8 +381,32 @@ fn write_tmp(name: &str, text: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("derail-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join(name);
+    std::fs::create_dir_all(p.parent().unwrap()).unwrap();
     std::fs::write(&p, text).unwrap();
     p
+}
+
+/// The shipped HST head car on the bogie template `bogie` (its text), written
+/// as `running-gear/{file}` beside a copy of the car that names it; returns the
+/// car's path.
+fn hst_head_with_bogie(file: &str, bogie: &str) -> std::path::PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let car = std::fs::read_to_string(root.join("vehicles/hst-head.toml"))
+        .unwrap()
+        .replace(
+            "running-gear/hst-bogie.toml",
+            &format!("running-gear/{file}"),
+        );
+    assert!(car.contains(file), "hst-head.toml names its bogie template");
+    write_tmp(&format!("running-gear/{file}"), bogie);
+    write_tmp(&format!("hst-head-on-{file}"), &car)
+}
+
+fn hst_bogie_text() -> String {
+    std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles/running-gear/hst-bogie.toml"),
+    )
+    .unwrap()
 }
 
 fn manchester_text() -> String {
@@ -511,21 +535,21 @@ fn modes_json_has_the_named_modes() {
 }
 
 /// Contract: the axle-box positioning node (`[primary_positioning]`) acts in
-/// parallel with the primary spring: removing it from the HST head car lowers the
-/// linearised stiffness of the first wheelset by exactly the closed-form values of
-/// two nodes — longitudinal 2·kx, lateral 2·ky, yaw 2·kx·b² (b the primary half
-/// spacing, 1.0 m) — within 0.1 %, and leaves its vertical stiffness unchanged
-/// (the node carries no vertical load). A negative node stiffness is an input
-/// error naming the key.
+/// parallel with the primary spring: removing it from the HST bogie template
+/// under the head car lowers the linearised stiffness of the first wheelset by
+/// exactly the closed-form values of two nodes — longitudinal 2·kx, lateral
+/// 2·ky, yaw 2·kx·b² (b the primary half spacing, 1.0 m) — within 0.1 %, and
+/// leaves its vertical stiffness unchanged (the node carries no vertical load).
+/// A negative node stiffness is an input error naming the key.
 #[test]
 fn positioning_node_adds_its_stiffness_in_parallel() {
     use derail::analysis::linearise::stiffness_damping;
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles/hst-head.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
+    let text = hst_bogie_text();
     let start = text.find("[primary_positioning]").unwrap();
     let end = start + text[start..].find("\n\n").unwrap();
     let without = format!("{}{}", &text[..start], &text[end..]);
-    let p = write_tmp("no-node.toml", &without);
+    let p = hst_head_with_bogie("no-node.toml", &without);
     let with_node = load_model(&path).unwrap();
     let no_node = load_model(&p).unwrap();
     let k = |m: &Model| stiffness_damping(m, &mut NoExternal, &State::nominal(m)).0;
@@ -548,7 +572,7 @@ fn positioning_node_adds_its_stiffness_in_parallel() {
         "vertical changed by {}",
         d(2)
     );
-    let bad = write_tmp(
+    let bad = hst_head_with_bogie(
         "bad-node.toml",
         &text.replace("kx_n_per_m = 84.31e6", "kx_n_per_m = -84.31e6"),
     );
@@ -591,10 +615,11 @@ fn modes_are_exact_across_widely_separated_stiffnesses() {
 #[test]
 fn bump_stop_height_moves_only_the_stops() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let base = std::fs::read_to_string(root.join("vehicles/hst-head.toml")).unwrap();
+    let base = std::fs::read_to_string(root.join("vehicles/running-gear/hst-bogie.toml")).unwrap();
     let marker = "[secondary.bump_stops.x]";
     assert!(base.contains(marker));
-    let at = |text: &str, file: &str| load_model(&write_tmp(file, text));
+    let at = |text: &str, file: &str| load_model(&hst_head_with_bogie(file, text));
+    let at_inline = |text: &str, file: &str| load_model(&write_tmp(file, text));
     let world_z = |m: &Model, prefix: &str, stops: bool| -> Vec<f64> {
         let e = &m.elements;
         let names = &e.names;
@@ -655,15 +680,27 @@ fn bump_stop_height_moves_only_the_stops() {
         "[primary.bump_stops]\nheight_m = 0.3\n\n[primary]",
         1,
     );
-    for (file, text, key) in [
-        ("stop-height-neg.toml", neg, "secondary.bump_stops.height_m"),
+    for (file, text, key, inline) in [
+        (
+            "stop-height-neg.toml",
+            neg,
+            "secondary.bump_stops.height_m",
+            false,
+        ),
         (
             "stop-height-alone.toml",
             alone,
             "primary.bump_stops.height_m",
+            true,
         ),
     ] {
-        let e = at(&text, file).map(|_| ()).unwrap_err();
+        let e = if inline {
+            at_inline(&text, file)
+        } else {
+            at(&text, file)
+        }
+        .map(|_| ())
+        .unwrap_err();
         let msg = e.to_string();
         assert_eq!(e.exit_code(), 2, "{msg}");
         assert!(msg.contains(file) && msg.contains(key), "{msg}");

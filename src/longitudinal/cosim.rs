@@ -241,7 +241,11 @@ impl ExternalForces for CosimForces {
 /// (kg): car-body mass = mass − bogies − wheelsets, inertias scaled with it.
 fn scaled_vehicle(setup: &CosimSetup, mass: f64) -> Result<VehicleSpec> {
     let t = &setup.vehicle;
-    let running_gear = 2.0 * t.bogie.mass_kg + 4.0 * t.wheelset.mass_kg;
+    let running_gear: f64 = t
+        .bogies
+        .iter()
+        .map(|g| g.bogie.mass_kg + 2.0 * g.wheelset.mass_kg)
+        .sum();
     let carbody = mass - running_gear;
     if carbody < 0.2 * t.carbody.mass_kg {
         return Err(Error::input(

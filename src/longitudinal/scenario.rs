@@ -320,7 +320,7 @@ fn cosim_setup(ctx: &Ctx, c: &CosimSpec, path: &Path) -> Result<super::cosim::Co
             format!("vehicle file {} not found", vpath.display()),
         ));
     }
-    let vehicle: crate::spec::vehicle::VehicleSpec = load_toml(&vpath)?;
+    let vehicle = crate::spec::vehicle::load_vehicle(&vpath)?;
     let h = ctx.positive("cosim.coupler_height_m", c.coupler_height_m)?;
     if h > vehicle.geometry.carbody_height_m {
         return Err(ctx.err(

@@ -11,11 +11,11 @@ use crate::elements::{
 };
 use crate::error::{Error, Result};
 use crate::model::{Body, BodyKind, Model, VehicleIndex, N_ACCUMULATORS};
+use crate::spec::parse_toml;
 use crate::spec::vehicle::{
-    BodySpec, BumpAxisSpec, BumpStopsSpec, ConsistSpec, LinkSpec, PositioningSpec, StageSpec,
-    VehicleSpec,
+    load_vehicle, resolve_vehicle, BodySpec, BumpAxisSpec, BumpStopsSpec, ConsistSpec, LinkSpec,
+    PositioningSpec, RunningGear, StageSpec, VehicleFile, VehicleSpec,
 };
-use crate::spec::{load_toml, parse_toml};
 use crate::units::G;
 use crate::util::table::Extrapolation;
 use crate::util::PiecewiseLinear;
@@ -187,7 +187,7 @@ pub fn add_train(builder: &mut ModelBuilder, path: &Path) -> Result<Vec<CarEnds>
                     format!("vehicle file {} not found", vpath.display()),
                 ));
             }
-            let spec: VehicleSpec = load_toml(&vpath)?;
+            let spec = load_vehicle(&vpath)?;
             let len = spec.geometry.carbody_length_m;
             add_vehicle(
                 builder,
@@ -203,7 +203,7 @@ pub fn add_train(builder: &mut ModelBuilder, path: &Path) -> Result<Vec<CarEnds>
             x_front -= len + consist.gap_m;
         }
     } else {
-        let spec: VehicleSpec = parse_toml(&text, &file)?;
+        let spec = resolve_vehicle(parse_toml::<VehicleFile>(&text, &file)?, path)?;
         let len = spec.geometry.carbody_length_m;
         add_vehicle(builder, &spec, &Ctx::new(&file), "car1", 0.0)?;
         ends.push(CarEnds {
@@ -515,19 +515,36 @@ fn add_link(
     Ok(())
 }
 
-/// Compile one vehicle into `b`, its car-body centre at x = `x_centre`.
-pub fn add_vehicle(
-    b: &mut ModelBuilder,
-    spec: &VehicleSpec,
-    ctx: &Ctx,
-    car: &str,
-    x_centre: f64,
-) -> Result<()> {
+/// One bogie's running gear, checked and converted: what `add_vehicle` needs
+/// of each end of the car.
+struct GearParts<'a> {
+    spec: &'a RunningGear,
+    ctx: Ctx,
+    half_wb: f64,
+    r0: f64,
+    h_b: f64,
+    i_b: (Matrix3<f64>, Matrix3<f64>),
+    i_w: (Matrix3<f64>, Matrix3<f64>),
+    positioning: Option<StageSpec>,
+    primary_stops: Option<StageStops>,
+    secondary_stops: Option<StageStops>,
+}
+
+/// Check one bogie's running gear against the car it sits under; errors name
+/// the file the gear was given in (vehicle file or template).
+fn gear_parts<'a>(
+    car_ctx: &Ctx,
+    gear: &'a RunningGear,
+    half_spacing: f64,
+    len: f64,
+    h_cb: f64,
+) -> Result<GearParts<'a>> {
+    let ctx = Ctx::new(&gear.file);
     // Link names label their elements (and what the step rule and logs
     // report): each must be unique within its list.
     for (list, links) in [
-        ("primary_links", &spec.primary_links),
-        ("secondary_links", &spec.secondary_links),
+        ("primary_links", &gear.primary_links),
+        ("secondary_links", &gear.secondary_links),
     ] {
         for (n, l) in links.iter().enumerate() {
             if let Some(k) = links[..n].iter().position(|o| o.name == l.name) {
@@ -538,22 +555,37 @@ pub fn add_vehicle(
             }
         }
     }
-    let g = &spec.geometry;
-    let half_spacing = ctx.positive("geometry.half_bogie_spacing_m", g.half_bogie_spacing_m)?;
+    let g = &gear.geometry;
     let half_wb = ctx.positive("geometry.half_wheelbase_m", g.half_wheelbase_m)?;
     let r0 = ctx.positive("geometry.wheel_radius_m", g.wheel_radius_m)?;
-    let e0 = ctx.positive("geometry.contact_half_spacing_m", g.contact_half_spacing_m)?;
-    let h_cb = ctx.positive("geometry.carbody_cg_height_m", g.carbody_cg_height_m)?;
+    ctx.positive("geometry.contact_half_spacing_m", g.contact_half_spacing_m)?;
     let h_b = ctx.positive("geometry.bogie_cg_height_m", g.bogie_cg_height_m)?;
-    let len = ctx.positive("geometry.carbody_length_m", g.carbody_length_m)?;
-    ctx.positive("geometry.carbody_width_m", g.carbody_width_m)?;
-    ctx.positive("geometry.carbody_height_m", g.carbody_height_m)?;
+    // A check between the car and its running gear: inline, the key it always
+    // had; from a template, the vehicle file's key with the template's key and
+    // file in the message.
+    let cross = |inline_key: &str, car_key: &str, gear_key: &str, msg: String| {
+        if gear.file == car_ctx.file {
+            car_ctx.err(inline_key, msg)
+        } else {
+            car_ctx.err(
+                car_key,
+                format!("{msg} (bogie template {}, {gear_key})", gear.file),
+            )
+        }
+    };
     if half_wb >= half_spacing {
-        return Err(ctx.err("geometry.half_wheelbase_m", format!("half wheelbase {half_wb} m must be below half the bogie spacing {half_spacing} m (the bogies would overlap)")));
+        return Err(cross(
+            "geometry.half_wheelbase_m",
+            "geometry.half_bogie_spacing_m",
+            "geometry.half_wheelbase_m",
+            format!("half wheelbase {half_wb} m must be below half the bogie spacing {half_spacing} m (the bogies would overlap)"),
+        ));
     }
     if half_spacing + half_wb > 0.5 * len + 2.0 * half_wb {
-        return Err(ctx.err(
+        return Err(cross(
             "geometry.carbody_length_m",
+            "geometry.carbody_length_m",
+            "geometry.half_wheelbase_m",
             format!(
                 "car body of {len} m is too short for wheelsets at ±{} m",
                 half_spacing + half_wb
@@ -561,31 +593,69 @@ pub fn add_vehicle(
         ));
     }
     if h_cb <= h_b {
-        return Err(ctx.err(
+        return Err(cross(
             "geometry.carbody_cg_height_m",
-            "car-body CG must lie above the bogie CG",
+            "geometry.carbody_cg_height_m",
+            "geometry.bogie_cg_height_m",
+            "car-body CG must lie above the bogie CG".to_string(),
         ));
     }
-    let (i_cb, i_cb_inv) = inertia(ctx, "carbody", &spec.carbody)?;
-    let (i_b, i_b_inv) = inertia(ctx, "bogie", &spec.bogie)?;
-    let (i_w, i_w_inv) = inertia(ctx, "wheelset", &spec.wheelset)?;
-    check_stage(ctx, "primary", &spec.primary)?;
-    check_stage(ctx, "secondary", &spec.secondary)?;
-    let positioning = spec
+    let i_b = inertia(&ctx, "bogie", &gear.bogie)?;
+    let i_w = inertia(&ctx, "wheelset", &gear.wheelset)?;
+    check_stage(&ctx, "primary", &gear.primary)?;
+    check_stage(&ctx, "secondary", &gear.secondary)?;
+    let positioning = gear
         .primary_positioning
         .as_ref()
-        .map(|n| positioning_stage(n, &spec.primary));
+        .map(|n| positioning_stage(n, &gear.primary));
     if let Some(node) = &positioning {
-        check_rates(ctx, "primary_positioning", node)?;
+        check_rates(&ctx, "primary_positioning", node)?;
     }
-    if spec.secondary.height_m <= spec.primary.height_m {
+    if gear.secondary.height_m <= gear.primary.height_m {
         return Err(ctx.err(
             "secondary.height_m",
             "secondary suspension must sit above the primary",
         ));
     }
-    let primary_stops = bump_stops(ctx, "primary.bump_stops", &spec.primary.bump_stops)?;
-    let secondary_stops = bump_stops(ctx, "secondary.bump_stops", &spec.secondary.bump_stops)?;
+    let primary_stops = bump_stops(&ctx, "primary.bump_stops", &gear.primary.bump_stops)?;
+    let secondary_stops = bump_stops(&ctx, "secondary.bump_stops", &gear.secondary.bump_stops)?;
+    Ok(GearParts {
+        spec: gear,
+        ctx,
+        half_wb,
+        r0,
+        h_b,
+        i_b,
+        i_w,
+        positioning,
+        primary_stops,
+        secondary_stops,
+    })
+}
+
+/// Compile one vehicle into `b`, its car-body centre at x = `x_centre`.
+pub fn add_vehicle(
+    b: &mut ModelBuilder,
+    spec: &VehicleSpec,
+    ctx: &Ctx,
+    car: &str,
+    x_centre: f64,
+) -> Result<()> {
+    let g = &spec.geometry;
+    let half_spacing = ctx.positive("geometry.half_bogie_spacing_m", g.half_bogie_spacing_m)?;
+    let h_cb = ctx.positive("geometry.carbody_cg_height_m", g.carbody_cg_height_m)?;
+    let len = ctx.positive("geometry.carbody_length_m", g.carbody_length_m)?;
+    ctx.positive("geometry.carbody_width_m", g.carbody_width_m)?;
+    ctx.positive("geometry.carbody_height_m", g.carbody_height_m)?;
+    let (i_cb, i_cb_inv) = inertia(ctx, "carbody", &spec.carbody)?;
+    let gears = [
+        gear_parts(ctx, &spec.bogies[0], half_spacing, len, h_cb)?,
+        gear_parts(ctx, &spec.bogies[1], half_spacing, len, h_cb)?,
+    ];
+    // One nominal wheel radius and contact spacing per vehicle (resolved specs
+    // give both bogies the same).
+    let r0 = gears[0].r0;
+    let e0 = spec.bogies[0].geometry.contact_half_spacing_m;
 
     let cb = b.add_body(Body {
         name: format!("{car}.carbody"),
@@ -598,43 +668,46 @@ pub fn add_vehicle(
     });
     let mut bogies = [0; 2];
     let mut wheelsets = [0; 4];
-    for (j, s) in [1.0, -1.0].iter().enumerate() {
+    for (j, (s, gp)) in [1.0, -1.0].iter().zip(&gears).enumerate() {
         let xb = x_centre + s * half_spacing;
         bogies[j] = b.add_body(Body {
             name: format!("{car}.bogie{}", j + 1),
             kind: BodyKind::Bogie,
-            mass: spec.bogie.mass_kg,
-            inertia: i_b,
-            inertia_inv: i_b_inv,
+            mass: gp.spec.bogie.mass_kg,
+            inertia: gp.i_b.0,
+            inertia_inv: gp.i_b.1,
             spins: false,
-            nominal_position: Vector3::new(xb, 0.0, h_b),
+            nominal_position: Vector3::new(xb, 0.0, gp.h_b),
         });
         for (i, t) in [1.0, -1.0].iter().enumerate() {
             wheelsets[2 * j + i] = b.add_body(Body {
                 name: format!("{car}.ws{}", 2 * j + i + 1),
                 kind: BodyKind::Wheelset,
-                mass: spec.wheelset.mass_kg,
-                inertia: i_w,
-                inertia_inv: i_w_inv,
+                mass: gp.spec.wheelset.mass_kg,
+                inertia: gp.i_w.0,
+                inertia_inv: gp.i_w.1,
                 spins: true,
-                nominal_position: Vector3::new(xb + t * half_wb, 0.0, r0),
+                nominal_position: Vector3::new(xb + t * gp.half_wb, 0.0, gp.r0),
             });
         }
     }
 
-    // Static load path of a symmetric vehicle (used when a stage is levelled).
+    // Static load path (used when a stage is levelled): the bogies sit
+    // symmetrically about the car-body CG, so each carries half its weight.
     let w_cb = spec.carbody.mass_kg * G;
-    let w_b = spec.bogie.mass_kg * G;
     let secondary_load = w_cb / 4.0;
-    let primary_load = (w_cb / 2.0 + w_b) / 4.0;
 
-    for j in 0..2 {
+    for (j, gp) in gears.iter().enumerate() {
+        let gear = gp.spec;
+        let ctx = &gp.ctx;
+        let w_b = gear.bogie.mass_kg * G;
+        let primary_load = (w_cb / 2.0 + w_b) / 4.0;
         let bogie = bogies[j];
         let cbody = b.bodies[bogie].nominal_position;
         add_stage(
             b,
-            &spec.secondary,
-            &secondary_stops,
+            &gear.secondary,
+            &gp.secondary_stops,
             bogie,
             cb,
             cbody,
@@ -647,15 +720,15 @@ pub fn add_vehicle(
             // The wheelset is the upper body of nothing: the primary spring pushes it down.
             add_stage_primary(
                 b,
-                &spec.primary,
-                &primary_stops,
+                &gear.primary,
+                &gp.primary_stops,
                 bogie,
                 ws,
                 c,
                 primary_load,
                 &format!("{car}.primary.ws{}", 2 * j + i + 1),
             );
-            if let Some(node) = &positioning {
+            if let Some(node) = &gp.positioning {
                 add_stage(
                     b,
                     node,
@@ -667,7 +740,7 @@ pub fn add_vehicle(
                     &format!("{car}.primary_positioning.ws{}", 2 * j + i + 1),
                 );
             }
-            for (n, l) in spec.primary_links.iter().enumerate() {
+            for (n, l) in gear.primary_links.iter().enumerate() {
                 add_link(
                     b,
                     ctx,
@@ -680,7 +753,7 @@ pub fn add_vehicle(
                 )?;
             }
         }
-        for (n, l) in spec.secondary_links.iter().enumerate() {
+        for (n, l) in gear.secondary_links.iter().enumerate() {
             add_link(
                 b,
                 ctx,
@@ -703,8 +776,8 @@ pub fn add_vehicle(
         // One torsion block per secondary rotational spring: the anti-roll bar
         // about x (roll), the bogie's yaw stiffness about z.
         for (t, key, axis) in [
-            (&spec.anti_roll_bar, "anti_roll_bar", Vector3::x()),
-            (&spec.bogie_yaw, "bogie_yaw", Vector3::z()),
+            (&gear.anti_roll_bar, "anti_roll_bar", Vector3::x()),
+            (&gear.bogie_yaw, "bogie_yaw", Vector3::z()),
         ] {
             if let Some(t) = t {
                 let k = ctx.non_negative(&format!("{key}.k_n_m_per_rad"), t.k_n_m_per_rad)?;

@@ -2,45 +2,154 @@
 //! frames and four wheelsets, its geometry and its suspension, every key with its
 //! unit. Positions are given in the track frame of the vehicle at rest on level
 //! track: x from the car-body centre forward, y to the left, z above the rail top.
+//!
+//! The running gear (bogie frame, wheelsets, their stages) is given inline or by
+//! bogie template files (`vehicles/running-gear/*.toml`) that several vehicles
+//! share; [`load_vehicle`] reads either into one [`VehicleSpec`].
 
+use super::load_toml;
+use crate::error::Result;
+use crate::validate::Ctx;
 use serde::Deserialize;
+use std::path::Path;
 
-/// A whole vehicle file.
+/// A vehicle file as written. Its running gear (bogie frames, wheelsets and
+/// their suspension stages) is given either inline (`[bogie]`, `[wheelset]`,
+/// `[primary]`, …, with the bogie's four keys in `[geometry]`) or by bogie
+/// template files (`[running_gear]`); [`load_vehicle`] resolves either form
+/// into a [`VehicleSpec`].
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct VehicleSpec {
+pub struct VehicleFile {
     /// Name and description.
     pub vehicle: VehicleInfo,
     /// Main dimensions.
-    pub geometry: GeometrySpec,
+    pub geometry: GeometryFile,
     /// Car body.
     pub carbody: BodySpec,
-    /// Each of the two bogie frames.
+    /// Bogie template files (instead of the inline running gear below).
+    #[serde(default)]
+    pub running_gear: Option<RunningGearRef>,
+    /// Each of the two bogie frames (inline running gear).
+    #[serde(default)]
+    pub bogie: Option<BodySpec>,
+    /// Each of the four wheelsets (inline running gear).
+    #[serde(default)]
+    pub wheelset: Option<BodySpec>,
+    /// Primary suspension, per axle box (inline running gear).
+    #[serde(default)]
+    pub primary: Option<StageSpec>,
+    /// Axle-box positioning node (inline running gear; see [`RunningGear`]).
+    #[serde(default)]
+    pub primary_positioning: Option<PositioningSpec>,
+    /// Secondary suspension, per side of each bogie (inline running gear).
+    #[serde(default)]
+    pub secondary: Option<StageSpec>,
+    /// Anti-roll torsion bar per bogie (inline running gear).
+    #[serde(default)]
+    pub anti_roll_bar: Option<TorsionSpec>,
+    /// Bogie yaw stiffness per bogie (inline running gear).
+    #[serde(default)]
+    pub bogie_yaw: Option<TorsionSpec>,
+    /// Axial elements between bogie frame and car body (inline running gear).
+    #[serde(default)]
+    pub secondary_links: Option<Vec<LinkSpec>>,
+    /// Axial elements between axle box and bogie frame (inline running gear).
+    #[serde(default)]
+    pub primary_links: Option<Vec<LinkSpec>>,
+}
+
+/// `[running_gear]` of a vehicle file: which bogie template each bogie uses.
+/// Paths are relative to the vehicle file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunningGearRef {
+    /// Bogie template of both bogies (of the front one when `rear_bogie` is given).
+    pub bogie: String,
+    /// Bogie template of the rear bogie, when it differs from the front one
+    /// (a motor and a trailer bogie under one car).
+    #[serde(default)]
+    pub rear_bogie: Option<String>,
+}
+
+/// A bogie template file (`vehicles/running-gear/*.toml`): one bogie frame, its
+/// two wheelsets, the primary stage per axle box and the secondary stage to the
+/// car body, in the same sections and keys as the inline running gear of a
+/// vehicle file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BogieTemplateFile {
+    /// Name and description of the template.
+    pub template: VehicleInfo,
+    /// The bogie's dimensions.
+    pub geometry: BogieGeometry,
+    /// The bogie frame.
     pub bogie: BodySpec,
-    /// Each of the four wheelsets.
+    /// Each of its two wheelsets.
     pub wheelset: BodySpec,
     /// Primary suspension, per axle box.
     pub primary: StageSpec,
-    /// Axle-box positioning node, per axle box, in parallel with the primary spring
-    /// (absent: the primary spring alone guides the wheelset).
+    /// Axle-box positioning node, per axle box.
     #[serde(default)]
     pub primary_positioning: Option<PositioningSpec>,
-    /// Secondary suspension, per side of each bogie.
+    /// Secondary suspension, per side.
     pub secondary: StageSpec,
-    /// Anti-roll torsion bar per bogie (between bogie and car body).
+    /// Anti-roll torsion bar (between bogie and car body).
     #[serde(default)]
     pub anti_roll_bar: Option<TorsionSpec>,
-    /// Bogie yaw stiffness per bogie (between bogie and car body).
+    /// Bogie yaw stiffness (between bogie and car body).
     #[serde(default)]
     pub bogie_yaw: Option<TorsionSpec>,
-    /// Axial elements between bogie frame and car body (yaw dampers, lateral and
-    /// vertical dampers, traction rods), given once per bogie in bogie-centred
-    /// coordinates.
+    /// Axial elements between bogie frame and car body.
     #[serde(default)]
     pub secondary_links: Vec<LinkSpec>,
-    /// Axial elements between wheelset (axle box) and bogie frame (primary vertical
-    /// dampers), given once per axle box in axle-centred coordinates.
+    /// Axial elements between axle box and bogie frame.
     #[serde(default)]
+    pub primary_links: Vec<LinkSpec>,
+}
+
+/// A vehicle resolved from its file and templates: one car body on two bogies,
+/// each with two wheelsets (front bogie first).
+#[derive(Debug, Clone)]
+pub struct VehicleSpec {
+    /// Name and description.
+    pub vehicle: VehicleInfo,
+    /// The car's dimensions.
+    pub geometry: CarGeometry,
+    /// Car body.
+    pub carbody: BodySpec,
+    /// Front and rear running gear.
+    pub bogies: [RunningGear; 2],
+}
+
+/// The running gear under one end of a car: bogie frame, two wheelsets and the
+/// stages between them and to the car body.
+#[derive(Debug, Clone)]
+pub struct RunningGear {
+    /// The file it was given in (the vehicle file, or the template), for errors.
+    pub file: String,
+    /// The bogie's dimensions.
+    pub geometry: BogieGeometry,
+    /// The bogie frame.
+    pub bogie: BodySpec,
+    /// Each of its two wheelsets.
+    pub wheelset: BodySpec,
+    /// Primary suspension, per axle box.
+    pub primary: StageSpec,
+    /// Axle-box positioning node per axle box ([`PositioningSpec`]); absent: the
+    /// primary spring alone guides the wheelset.
+    pub primary_positioning: Option<PositioningSpec>,
+    /// Secondary suspension, per side.
+    pub secondary: StageSpec,
+    /// Anti-roll torsion bar (between bogie and car body).
+    pub anti_roll_bar: Option<TorsionSpec>,
+    /// Bogie yaw stiffness (between bogie and car body).
+    pub bogie_yaw: Option<TorsionSpec>,
+    /// Axial elements between bogie frame and car body (yaw dampers, lateral and
+    /// vertical dampers, traction rods), in bogie-centred coordinates.
+    pub secondary_links: Vec<LinkSpec>,
+    /// Axial elements between wheelset (axle box) and bogie frame (primary
+    /// vertical dampers), in axle-centred coordinates.
     pub primary_links: Vec<LinkSpec>,
 }
 
@@ -55,22 +164,28 @@ pub struct VehicleInfo {
     pub description: String,
 }
 
-/// Main dimensions.
+/// `[geometry]` of a vehicle file: the car's dimensions, and the bogie's
+/// (the four optional keys) when the running gear is inline.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct GeometrySpec {
+pub struct GeometryFile {
     /// Half the distance between bogie centres, m.
     pub half_bogie_spacing_m: f64,
-    /// Half the bogie wheelbase, m.
-    pub half_wheelbase_m: f64,
-    /// Nominal wheel rolling radius, m.
-    pub wheel_radius_m: f64,
-    /// Lateral half distance between the nominal wheel–rail contact points, m.
-    pub contact_half_spacing_m: f64,
+    /// Half the bogie wheelbase, m (inline running gear).
+    #[serde(default)]
+    pub half_wheelbase_m: Option<f64>,
+    /// Nominal wheel rolling radius, m (inline running gear).
+    #[serde(default)]
+    pub wheel_radius_m: Option<f64>,
+    /// Lateral half distance between the nominal wheel–rail contact points, m
+    /// (inline running gear).
+    #[serde(default)]
+    pub contact_half_spacing_m: Option<f64>,
     /// Car-body centre of gravity above rail top, m.
     pub carbody_cg_height_m: f64,
-    /// Bogie-frame centre of gravity above rail top, m.
-    pub bogie_cg_height_m: f64,
+    /// Bogie-frame centre of gravity above rail top, m (inline running gear).
+    #[serde(default)]
+    pub bogie_cg_height_m: Option<f64>,
     /// Car-body length over the ends, m (used to place cars of a train).
     pub carbody_length_m: f64,
     /// Car-body width, m (for drawing).
@@ -79,6 +194,35 @@ pub struct GeometrySpec {
     /// Car-body height, m (for drawing).
     #[serde(default = "default_height")]
     pub carbody_height_m: f64,
+}
+
+/// The car's dimensions.
+#[derive(Debug, Clone)]
+pub struct CarGeometry {
+    /// Half the distance between bogie centres, m.
+    pub half_bogie_spacing_m: f64,
+    /// Car-body centre of gravity above rail top, m.
+    pub carbody_cg_height_m: f64,
+    /// Car-body length over the ends, m.
+    pub carbody_length_m: f64,
+    /// Car-body width, m (for drawing).
+    pub carbody_width_m: f64,
+    /// Car-body height, m (for drawing).
+    pub carbody_height_m: f64,
+}
+
+/// A bogie's dimensions.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BogieGeometry {
+    /// Half the bogie wheelbase, m.
+    pub half_wheelbase_m: f64,
+    /// Nominal wheel rolling radius, m.
+    pub wheel_radius_m: f64,
+    /// Lateral half distance between the nominal wheel–rail contact points, m.
+    pub contact_half_spacing_m: f64,
+    /// Bogie-frame centre of gravity above rail top, m.
+    pub bogie_cg_height_m: f64,
 }
 
 fn default_width() -> f64 {
@@ -257,4 +401,167 @@ pub struct CarSpec {
     pub name: String,
     /// Vehicle file, relative to the consist file.
     pub vehicle: String,
+}
+
+/// Read a vehicle file and the bogie templates it names (paths relative to
+/// it) into a [`VehicleSpec`]. Errors name the file, the key and the reason.
+pub fn load_vehicle(path: &Path) -> Result<VehicleSpec> {
+    let file: VehicleFile = load_toml(path)?;
+    resolve_vehicle(file, path)
+}
+
+/// Resolve a parsed vehicle file (read from `path`) into a [`VehicleSpec`]:
+/// the inline running gear serves both bogies; `[running_gear]` reads the
+/// template(s) instead. Giving both, or neither, is an error.
+pub fn resolve_vehicle(f: VehicleFile, path: &Path) -> Result<VehicleSpec> {
+    let name = path.display().to_string();
+    let ctx = Ctx::new(&name);
+    let g = &f.geometry;
+    let geometry = CarGeometry {
+        half_bogie_spacing_m: g.half_bogie_spacing_m,
+        carbody_cg_height_m: g.carbody_cg_height_m,
+        carbody_length_m: g.carbody_length_m,
+        carbody_width_m: g.carbody_width_m,
+        carbody_height_m: g.carbody_height_m,
+    };
+    // The inline running-gear keys present, by the name a user wrote.
+    let inline: Vec<&str> = [
+        ("geometry.half_wheelbase_m", g.half_wheelbase_m.is_some()),
+        ("geometry.wheel_radius_m", g.wheel_radius_m.is_some()),
+        (
+            "geometry.contact_half_spacing_m",
+            g.contact_half_spacing_m.is_some(),
+        ),
+        ("geometry.bogie_cg_height_m", g.bogie_cg_height_m.is_some()),
+        ("bogie", f.bogie.is_some()),
+        ("wheelset", f.wheelset.is_some()),
+        ("primary", f.primary.is_some()),
+        ("primary_positioning", f.primary_positioning.is_some()),
+        ("secondary", f.secondary.is_some()),
+        ("anti_roll_bar", f.anti_roll_bar.is_some()),
+        ("bogie_yaw", f.bogie_yaw.is_some()),
+        ("secondary_links", f.secondary_links.is_some()),
+        ("primary_links", f.primary_links.is_some()),
+    ]
+    .into_iter()
+    .filter_map(|(k, given)| given.then_some(k))
+    .collect();
+    let bogies = match &f.running_gear {
+        Some(r) => {
+            if let Some(k) = inline.first() {
+                return Err(ctx.err(
+                    k,
+                    "the running gear comes from `[running_gear]` templates, so the vehicle file must not give it too (move it into the template, or drop `[running_gear]`)",
+                ));
+            }
+            let dir = path.parent().unwrap_or(Path::new("."));
+            let front = load_template(&ctx, "running_gear.bogie", &dir.join(&r.bogie))?;
+            let rear = match &r.rear_bogie {
+                Some(p) => load_template(&ctx, "running_gear.rear_bogie", &dir.join(p))?,
+                None => front.clone(),
+            };
+            same_wheels(&front, &rear)?;
+            [front, rear]
+        }
+        None => {
+            let gear = inline_gear(&ctx, &f)?;
+            [gear.clone(), gear]
+        }
+    };
+    Ok(VehicleSpec {
+        vehicle: f.vehicle,
+        geometry,
+        carbody: f.carbody,
+        bogies,
+    })
+}
+
+/// Read one bogie template named by `key` of the vehicle file.
+fn load_template(ctx: &Ctx, key: &str, path: &Path) -> Result<RunningGear> {
+    if !path.is_file() {
+        return Err(ctx.err(
+            key,
+            format!(
+                "bogie template {} not found (a file is needed)",
+                path.display()
+            ),
+        ));
+    }
+    let t: BogieTemplateFile = load_toml(path)?;
+    Ok(RunningGear {
+        file: path.display().to_string(),
+        geometry: t.geometry,
+        bogie: t.bogie,
+        wheelset: t.wheelset,
+        primary: t.primary,
+        primary_positioning: t.primary_positioning,
+        secondary: t.secondary,
+        anti_roll_bar: t.anti_roll_bar,
+        bogie_yaw: t.bogie_yaw,
+        secondary_links: t.secondary_links,
+        primary_links: t.primary_links,
+    })
+}
+
+/// The inline running gear of a vehicle file; a missing section or key is an
+/// error naming it.
+fn inline_gear(ctx: &Ctx, f: &VehicleFile) -> Result<RunningGear> {
+    fn need<T: Clone>(ctx: &Ctx, key: &str, v: &Option<T>) -> Result<T> {
+        v.clone().ok_or_else(|| {
+            ctx.err(
+                key,
+                "missing (give the running gear inline, or name a bogie template: `[running_gear] bogie = \"FILE\"`)",
+            )
+        })
+    }
+    let g = &f.geometry;
+    Ok(RunningGear {
+        file: ctx.file.clone(),
+        geometry: BogieGeometry {
+            half_wheelbase_m: need(ctx, "geometry.half_wheelbase_m", &g.half_wheelbase_m)?,
+            wheel_radius_m: need(ctx, "geometry.wheel_radius_m", &g.wheel_radius_m)?,
+            contact_half_spacing_m: need(
+                ctx,
+                "geometry.contact_half_spacing_m",
+                &g.contact_half_spacing_m,
+            )?,
+            bogie_cg_height_m: need(ctx, "geometry.bogie_cg_height_m", &g.bogie_cg_height_m)?,
+        },
+        bogie: need(ctx, "bogie", &f.bogie)?,
+        wheelset: need(ctx, "wheelset", &f.wheelset)?,
+        primary: need(ctx, "primary", &f.primary)?,
+        primary_positioning: f.primary_positioning.clone(),
+        secondary: need(ctx, "secondary", &f.secondary)?,
+        anti_roll_bar: f.anti_roll_bar.clone(),
+        bogie_yaw: f.bogie_yaw.clone(),
+        secondary_links: f.secondary_links.clone().unwrap_or_default(),
+        primary_links: f.primary_links.clone().unwrap_or_default(),
+    })
+}
+
+/// A vehicle keeps one nominal wheel radius and contact spacing (the wheel–rail
+/// set-up and the initial spin use them), so a different rear bogie must agree
+/// in both.
+fn same_wheels(front: &RunningGear, rear: &RunningGear) -> Result<()> {
+    let ctx = Ctx::new(&rear.file);
+    for (key, a, b) in [
+        (
+            "geometry.wheel_radius_m",
+            front.geometry.wheel_radius_m,
+            rear.geometry.wheel_radius_m,
+        ),
+        (
+            "geometry.contact_half_spacing_m",
+            front.geometry.contact_half_spacing_m,
+            rear.geometry.contact_half_spacing_m,
+        ),
+    ] {
+        if a != b {
+            return Err(ctx.err(
+                key,
+                format!("the rear bogie's {b} m differs from the front bogie's {a} m ({}); one vehicle has one nominal value", front.file),
+            ));
+        }
+    }
+    Ok(())
 }

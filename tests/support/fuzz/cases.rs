@@ -179,6 +179,18 @@ pub(crate) fn all_cases(root: &Path, base: &Path) -> Vec<Case> {
         ];
         cases.extend(file_cases("vehicle", &rel, muts, &cmds, TIMEOUT));
     }
+    // The bogie template, through a car that names it.
+    {
+        let rel = "vehicles/running-gear/hst-bogie.toml";
+        let car = "vehicles/hst-head.toml";
+        let mut rng = Rng::for_target(rel);
+        let muts = toml_mutations(&read(root, rel), 60, &mut rng);
+        let cmds = [
+            args(&["equilibrium", "--vehicle", car]),
+            args(&["modes", "--vehicle", car, "--json"]),
+        ];
+        cases.extend(file_cases("vehicle", rel, muts, &cmds, TIMEOUT));
+    }
     {
         let rel = "vehicles/hst-3car.toml";
         let mut rng = Rng::for_target(rel);

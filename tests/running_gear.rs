@@ -1,0 +1,296 @@
+//! Running gear from bogie templates: a vehicle file names its bogie template(s)
+//! in `[running_gear]` instead of giving the bogie frame, wheelsets and stages
+//! inline. Expected results come from the inline form (which the rest of the
+//! suite verifies against theory) and from statics (m·g), never from the
+//! template code itself.
+
+use derail::body::{BodyKin, ElementReport, Loads};
+use derail::dynamics::kinematics;
+use derail::model::compile::load_model;
+use derail::model::Model;
+use derail::state::State;
+use std::path::{Path, PathBuf};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn read(rel: &str) -> String {
+    std::fs::read_to_string(root().join(rel)).unwrap()
+}
+
+/// A fresh directory for one test's files.
+fn tmp_dir(test: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("derail-gear-{}-{test}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(d.join("running-gear")).unwrap();
+    d
+}
+
+/// The four bogie keys of `[geometry]`.
+const BOGIE_KEYS: [&str; 4] = [
+    "half_wheelbase_m",
+    "wheel_radius_m",
+    "contact_half_spacing_m",
+    "bogie_cg_height_m",
+];
+
+fn key_of(line: &str) -> &str {
+    line.split('=').next().unwrap().trim()
+}
+
+/// Split an inline vehicle file into a vehicle file naming `template` and the
+/// template's text (its `[geometry]` bogie keys and every section from
+/// `[bogie]` on).
+fn split_inline(text: &str, template: &str) -> (String, String) {
+    let at = text.find("\n[bogie]").expect("inline file with [bogie]");
+    let (car, gear) = text.split_at(at + 1);
+    let mut vehicle = String::new();
+    let mut keys = String::new();
+    for line in car.lines() {
+        if BOGIE_KEYS.contains(&key_of(line)) {
+            keys.push_str(line);
+            keys.push('\n');
+        } else {
+            vehicle.push_str(line);
+            vehicle.push('\n');
+        }
+    }
+    vehicle.push_str(&format!("[running_gear]\nbogie = \"{template}\"\n"));
+    let tmpl = format!("[template]\nname = \"split\"\n\n[geometry]\n{keys}\n{gear}");
+    (vehicle, tmpl)
+}
+
+/// Join a vehicle file that names a template and the template's text into one
+/// inline vehicle file.
+fn join_inline(vehicle: &str, template: &str) -> String {
+    let mut keys = String::new();
+    let mut in_geometry = false;
+    let mut gear = String::new();
+    let mut past_header = false;
+    for line in template.lines() {
+        if line.starts_with('[') {
+            in_geometry = line.starts_with("[geometry]");
+            past_header |= !in_geometry && !line.starts_with("[template]");
+        }
+        if in_geometry && BOGIE_KEYS.contains(&key_of(line)) {
+            keys.push_str(line);
+            keys.push('\n');
+        } else if past_header {
+            gear.push_str(line);
+            gear.push('\n');
+        }
+    }
+    let mut out = String::new();
+    for line in vehicle.lines() {
+        if line.starts_with("[running_gear]") || line.starts_with("bogie = ") {
+            continue;
+        }
+        out.push_str(line);
+        out.push('\n');
+        if line.starts_with("[geometry]") {
+            out.push_str(&keys);
+        }
+    }
+    out.push_str(&gear);
+    out
+}
+
+fn model_text(m: &Model) -> String {
+    // Debug prints every f64 in its shortest round-trip form, so equal text
+    // means bit-equal values.
+    format!("{m:?}")
+}
+
+/// Contract: a vehicle whose running gear comes from a template compiles to the
+/// same model, bit for bit (every body, element, attachment, preload and name),
+/// as the same data given inline; checked on the Manchester vehicle split into
+/// vehicle + template.
+#[test]
+fn a_template_compiles_like_the_same_data_inline() {
+    let d = tmp_dir("split");
+    let inline = read("vehicles/manchester-1.toml");
+    let (vehicle, tmpl) = split_inline(&inline, "running-gear/m1-bogie.toml");
+    std::fs::write(d.join("running-gear/m1-bogie.toml"), &tmpl).unwrap();
+    std::fs::write(d.join("m1-split.toml"), &vehicle).unwrap();
+    let a = load_model(&root().join("vehicles/manchester-1.toml")).unwrap();
+    let b = load_model(&d.join("m1-split.toml")).unwrap();
+    assert_eq!(model_text(&a), model_text(&b));
+    // Naming the same template as the rear bogie changes nothing either.
+    std::fs::write(
+        d.join("m1-both.toml"),
+        vehicle.replace(
+            "bogie = \"running-gear/m1-bogie.toml\"",
+            "bogie = \"running-gear/m1-bogie.toml\"\nrear_bogie = \"running-gear/m1-bogie.toml\"",
+        ),
+    )
+    .unwrap();
+    let c = load_model(&d.join("m1-both.toml")).unwrap();
+    assert_eq!(model_text(&a), model_text(&c));
+}
+
+/// Contract: each shipped HST car (which names `running-gear/hst-bogie.toml`)
+/// compiles bit for bit like its file with the template's data pasted inline.
+#[test]
+fn shipped_hst_cars_equal_their_inline_form() {
+    let d = tmp_dir("hst");
+    let tmpl = read("vehicles/running-gear/hst-bogie.toml");
+    for car in ["hst-head", "hst-middle", "hst-tail"] {
+        let vehicle = read(&format!("vehicles/{car}.toml"));
+        assert!(vehicle.contains("[running_gear]"), "{car} names a template");
+        let inline = join_inline(&vehicle, &tmpl);
+        let p = d.join(format!("{car}-inline.toml"));
+        std::fs::write(&p, inline).unwrap();
+        let shipped = load_model(&root().join(format!("vehicles/{car}.toml"))).unwrap();
+        let pasted = load_model(&p).unwrap();
+        assert_eq!(model_text(&shipped), model_text(&pasted), "{car}");
+    }
+}
+
+/// Vertical element force on each body at the nominal pose, N.
+fn element_fz(m: &Model) -> Vec<f64> {
+    let state = State::nominal(m);
+    let mut kin = vec![BodyKin::default(); m.bodies.len()];
+    kinematics::update(m, &state, &mut kin);
+    let mut loads = Loads::new(m.bodies.len());
+    let mut reports = vec![ElementReport::default(); m.elements.len()];
+    let mut dz = vec![0.0; m.n_internal];
+    m.elements
+        .evaluate(&kin, &state.z, &mut loads, &mut reports, &mut dz);
+    loads.force.iter().map(|f| f.z).collect()
+}
+
+/// Contract: a car with a different rear bogie (a heavier frame, 4 000 kg
+/// against 2 615 kg, and a stiffer secondary) keeps the front bogie's bodies and
+/// elements and gives the rear its own; with levelled stages the nominal pose
+/// is a static equilibrium of every sprung body: the suspension carries the car
+/// body's weight m·g and each bogie frame's own m·g (statics, not the code's
+/// preload formula); the rear wheelsets carry the heavier frame, each wheelset
+/// pair half the car body plus its frame.
+#[test]
+fn a_different_rear_bogie_gets_its_own_mass_stiffness_and_load() {
+    let d = tmp_dir("rear");
+    let inline = read("vehicles/manchester-1.toml");
+    let (vehicle, tmpl) = split_inline(&inline, "running-gear/front.toml");
+    let heavy = tmpl
+        .replace("mass_kg = 2615.0", "mass_kg = 4000.0")
+        .replace("kz_n_per_m = 430e3", "kz_n_per_m = 860e3");
+    assert_ne!(heavy, tmpl);
+    std::fs::write(d.join("running-gear/front.toml"), &tmpl).unwrap();
+    std::fs::write(d.join("running-gear/rear.toml"), &heavy).unwrap();
+    let two = vehicle.replace(
+        "bogie = \"running-gear/front.toml\"",
+        "bogie = \"running-gear/front.toml\"\nrear_bogie = \"running-gear/rear.toml\"",
+    );
+    std::fs::write(d.join("two.toml"), two).unwrap();
+    let m = load_model(&d.join("two.toml")).unwrap();
+    let base = load_model(&root().join("vehicles/manchester-1.toml")).unwrap();
+    let v = &m.vehicles[0];
+    assert_eq!(m.bodies[v.bogies[0]].mass, 2615.0);
+    assert_eq!(m.bodies[v.bogies[1]].mass, 4000.0);
+    for i in 0..m.bodies.len() {
+        if i != v.bogies[1] {
+            assert_eq!(
+                format!("{:?}", m.bodies[i]),
+                format!("{:?}", base.bodies[i])
+            );
+        }
+    }
+    // Secondary vertical stiffness: front as the base, rear doubled.
+    for (n, e) in m.elements.spring_dampers.iter().enumerate() {
+        let name = &m.elements.names[n];
+        let kz = base.elements.spring_dampers[n].k.z;
+        let want = if name.contains(".secondary.bogie2.") {
+            2.0 * kz
+        } else {
+            kz
+        };
+        assert_eq!(e.k.z, want, "{name}");
+    }
+    let g = -m.gravity.z;
+    let fz = element_fz(&m);
+    let mass = |i: usize| m.bodies[i].mass;
+    let tol = 1e-9 * mass(v.carbody) * g;
+    assert!(
+        (fz[v.carbody] - mass(v.carbody) * g).abs() < tol,
+        "car body"
+    );
+    for &b in &v.bogies {
+        assert!((fz[b] - mass(b) * g).abs() < tol, "bogie {b}: {}", fz[b]);
+    }
+    // Each wheelset pair is pushed down by half the car body plus its frame.
+    for (j, pair) in v.wheelsets.chunks(2).enumerate() {
+        let down: f64 = pair.iter().map(|&w| -fz[w]).sum();
+        let want = (0.5 * mass(v.carbody) + mass(v.bogies[j])) * g;
+        assert!((down - want).abs() < tol, "pair {j}: {down} vs {want}");
+    }
+}
+
+/// Contract: bad running-gear input is an input error (exit code 2) naming the
+/// file, the key and the reason: the template's own file for a bad value or
+/// unknown key inside it, the vehicle file for a missing template, for running
+/// gear given twice and for running gear given not at all.
+#[test]
+fn bad_running_gear_names_file_key_and_reason() {
+    let d = tmp_dir("bad");
+    let inline = read("vehicles/manchester-1.toml");
+    let (vehicle, tmpl) = split_inline(&inline, "running-gear/t.toml");
+    std::fs::write(d.join("running-gear/t.toml"), &tmpl).unwrap();
+    let write = |name: &str, text: &str| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let nan = write(
+        "running-gear/nan.toml",
+        &tmpl.replace("kz_n_per_m = 430e3", "kz_n_per_m = nan"),
+    );
+    let unknown = write(
+        "running-gear/unknown.toml",
+        &tmpl.replace("[bogie_yaw]", "[bogie_yaw]\nspeed_of_light = 1.0"),
+    );
+    let radius = write(
+        "running-gear/radius.toml",
+        &tmpl.replace("wheel_radius_m = 0.46", "wheel_radius_m = 0.45"),
+    );
+    let to = |t: &str| vehicle.replace("running-gear/t.toml", t);
+    let cases: Vec<(String, &str, &str)> = vec![
+        (
+            to("running-gear/nan.toml"),
+            "nan.toml",
+            "secondary.kz_n_per_m",
+        ),
+        (to("running-gear/unknown.toml"), "unknown.toml", "bogie_yaw"),
+        (to("running-gear/none.toml"), "", "running_gear.bogie"),
+        (
+            vehicle.replace(
+                "bogie = \"running-gear/t.toml\"",
+                "bogie = \"running-gear/t.toml\"\nrear_bogie = \"running-gear/radius.toml\"",
+            ),
+            "radius.toml",
+            "geometry.wheel_radius_m",
+        ),
+        (
+            format!("{vehicle}\n[bogie_yaw]\nk_n_m_per_rad = 1.0\n"),
+            "",
+            "bogie_yaw",
+        ),
+        (
+            vehicle.replace("[running_gear]\nbogie = \"running-gear/t.toml\"\n", ""),
+            "",
+            "geometry.half_wheelbase_m",
+        ),
+    ];
+    let _ = (nan, unknown, radius);
+    // An empty file name in a case means the vehicle file itself.
+    for (n, (text, file, key)) in cases.into_iter().enumerate() {
+        let vehicle_file = format!("vehicle{n}.toml");
+        let file = if file.is_empty() { &vehicle_file } else { file };
+        let p = write(&vehicle_file, &text);
+        let e = load_model(&p).expect_err(file);
+        let msg = e.to_string();
+        assert_eq!(e.exit_code(), 2, "{msg}");
+        assert!(msg.contains(file), "{file}: expected the file in: {msg}");
+        assert!(msg.contains(key), "{file}: expected key {key} in: {msg}");
+    }
+}
