@@ -4,7 +4,9 @@
 //! every run (and every thread of a sweep). Per-run data lives in `State` and
 //! `Workspace` (`crate::state`).
 
+mod builder;
 pub mod compile;
+mod stage;
 
 use crate::elements::Elements;
 use nalgebra::{Matrix3, Vector3};
