@@ -92,3 +92,26 @@ mod tests {
         assert_eq!(e.to_string(), "f.toml: a.b: must be positive, got -1e-300");
     }
 }
+
+/// What a quantity must be, checked on the value as the user wrote it (in
+/// the unit variant they chose), so errors quote their key and number.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Bound {
+    /// Any finite value.
+    Any,
+    /// Positive.
+    Positive,
+    /// Zero or positive.
+    NonNegative,
+}
+
+impl Bound {
+    /// Check `v` under `key`.
+    pub fn check(self, ctx: &Ctx, key: &str, v: f64) -> Result<f64> {
+        match self {
+            Bound::Any => ctx.finite(key, v),
+            Bound::Positive => ctx.positive(key, v),
+            Bound::NonNegative => ctx.non_negative(key, v),
+        }
+    }
+}

@@ -300,3 +300,31 @@ pub fn solve_rolling(
     let w = decreasing_root(residual, w0, 1e-5 * w0, 1e-11 * w0, "spin")?;
     solve(model, &QuasiStaticInput { spin: w, ..*inp })
 }
+
+/// Set-up estimates that run a quasi-static solution (here, not in
+/// `wheelset`, so the kernel does not depend on the solver).
+impl WheelRailModel {
+    /// Hertz normal stiffness dN/dδ (N/m) of the main patch of a centred wheelset
+    /// whose wheels each carry `load_n` (N) — for step-size and coupling estimates
+    /// made once at set-up (it runs a quasi-static solution). Falls back to a
+    /// sphere of radius r0 on a plane if the solution fails.
+    pub fn hertz_stiffness_estimate(&self, load_n: f64) -> f64 {
+        let inp = QuasiStaticInput {
+            lateral: 0.0,
+            yaw: 0.0,
+            load: load_n,
+            speed: 0.0,
+            spin: 0.0,
+        };
+        if let Ok(e) = solve(self, &inp) {
+            if let Some(p) = main_patch(e.contact.wheels[0].patches()) {
+                return self
+                    .hertz
+                    .from_force(p.geom.curv_a, p.geom.curv_b, load_n)
+                    .stiffness;
+            }
+        }
+        let c = 0.5 / self.geometry.r0;
+        self.hertz.from_force(c, c, load_n).stiffness
+    }
+}

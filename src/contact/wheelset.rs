@@ -255,30 +255,6 @@ impl WheelRailModel {
             .expect("built-in profiles compile")
     }
 
-    /// Hertz normal stiffness dN/dδ (N/m) of the main patch of a centred wheelset
-    /// whose wheels each carry `load_n` (N) — for step-size and coupling estimates
-    /// made once at set-up (it runs a quasi-static solution). Falls back to a
-    /// sphere of radius r0 on a plane if the solution fails.
-    pub fn hertz_stiffness_estimate(&self, load_n: f64) -> f64 {
-        let inp = super::quasistatic::QuasiStaticInput {
-            lateral: 0.0,
-            yaw: 0.0,
-            load: load_n,
-            speed: 0.0,
-            spin: 0.0,
-        };
-        if let Ok(e) = super::quasistatic::solve(self, &inp) {
-            if let Some(p) = super::quasistatic::main_patch(e.contact.wheels[0].patches()) {
-                return self
-                    .hertz
-                    .from_force(p.geom.curv_a, p.geom.curv_b, load_n)
-                    .stiffness;
-            }
-        }
-        let c = 0.5 / self.geometry.r0;
-        self.hertz.from_force(c, c, load_n).stiffness
-    }
-
     /// Evaluate both wheels of a wheelset. Allocation-free.
     pub fn evaluate(&self, k: &WheelsetKinematics, out: &mut WheelsetContact) {
         let rot = k.orientation.to_rotation_matrix().into_inner();

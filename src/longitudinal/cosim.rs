@@ -16,7 +16,7 @@
 //! and for the traction car throughout (released, braking on its own,
 //! advanced in 1-D alongside), the 1-D model runs.
 
-use super::crash_test::Layout;
+use super::layout::Layout;
 use super::model::Link;
 use super::sim::{Sim1d, State1d};
 use crate::body::Attachment;

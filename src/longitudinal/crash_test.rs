@@ -22,6 +22,7 @@
 //! braking car's brake is commanded; 5 when every vehicle is at rest.
 
 use super::crash_test_report::{CrashTestResult, LinkReport, PhaseReport};
+pub use super::layout::Layout;
 use super::model::{Link, Train1d};
 use super::scenario::CrashTest;
 use super::sim::{Sim1d, State1d};
@@ -50,52 +51,6 @@ pub const PHASES: [&str; 5] = [
     "coupling to the braking car",
     "braking",
 ];
-
-/// The vehicles of a crash test by index in the 1-D train.
-#[derive(Debug, Clone, Copy)]
-pub struct Layout {
-    /// Cars per train.
-    pub n: usize,
-}
-
-impl Layout {
-    /// The braking car.
-    pub fn braking_car(&self) -> usize {
-        0
-    }
-    /// Standing train's car k (1 = its head car).
-    pub fn standing(&self, k: usize) -> usize {
-        self.n + 1 - k
-    }
-    /// Moving train's car k (1 = its head car).
-    pub fn moving(&self, k: usize) -> usize {
-        self.n + k
-    }
-    /// The traction car.
-    pub fn traction_car(&self) -> usize {
-        2 * self.n + 1
-    }
-    /// The link between the braking car and the standing train.
-    pub fn braking_link(&self) -> usize {
-        0
-    }
-    /// The train-to-train interface.
-    pub fn interface(&self) -> usize {
-        self.n
-    }
-    /// The traction car's coupler.
-    pub fn traction_link(&self) -> usize {
-        2 * self.n
-    }
-    /// Vehicle count.
-    pub fn len(&self) -> usize {
-        2 * self.n + 2
-    }
-    /// Never empty.
-    pub fn is_empty(&self) -> bool {
-        false
-    }
-}
 
 /// The recorded time series (every `output_interval`), flat per sample.
 #[derive(Debug, Clone, Default)]

@@ -17,6 +17,7 @@ pub mod cosim;
 pub mod crash_test;
 pub mod crash_test_report;
 pub mod front_end;
+pub mod layout;
 pub mod mcap;
 pub mod model;
 pub mod scenario;

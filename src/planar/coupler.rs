@@ -9,9 +9,9 @@
 //! angle *beyond* the swing limit: with slope 1.3·10⁵ lbf·ft/°⁸ the full angle
 //! (17.5°⁸ ≈ 9·10⁹) would give an absurd 10¹⁵ lbf·ft at the limit itself.
 
-use super::model::Bound;
 use crate::error::Result;
 use crate::spec::planar::CouplerSpec;
+use crate::validate::Bound;
 use crate::validate::Ctx;
 use nalgebra::Vector2;
 

@@ -12,6 +12,7 @@
 //! Frame: track frame, x along the track in the direction of travel, y left,
 //! yaw about z up. Car 1 leads; couplers are numbered from the front.
 
+mod compile;
 pub mod contact;
 pub mod coupler;
 pub mod friction;

@@ -8,10 +8,13 @@
 //! - [`accuracy`](mod@accuracy): R², RMSE and relative-error range on the fitting data and on a
 //!   deterministic held-out set.
 //! - [`csv`]: the numeric CSV reader the fit reads its data with.
+//! - `least_squares`: the QR least-squares solve with its rank test, shared by
+//!   the fit and the stepwise selection.
 
 pub mod accuracy;
 pub mod csv;
 pub mod design;
+mod least_squares;
 pub mod rsm;
 pub mod stats;
 pub mod stepwise;

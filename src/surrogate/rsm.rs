@@ -10,10 +10,9 @@
 //! [`Surface::predict`] takes raw inputs. Without stepwise selection every term is
 //! fitted; with it, [`super::stepwise`] chooses them.
 
+use super::least_squares::least_squares;
 use super::stepwise::{self, StepwiseReport};
 use crate::error::{Error, Result};
-use faer::linalg::solvers::SolveLstsq;
-use faer::Mat;
 
 /// Largest polynomial order accepted.
 pub const MAX_ORDER: u32 = 6;
@@ -157,49 +156,6 @@ impl Surface {
             .collect();
         self.predict_scaled(&s)
     }
-}
-
-/// A least-squares solution: coefficients and residual sum of squares.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct LsFit {
-    pub coefficients: Vec<f64>,
-    pub rss: f64,
-}
-
-/// Relative size of an R diagonal entry below which a column counts as
-/// linearly dependent on the others.
-const RANK_TOL: f64 = 1e-10;
-
-/// Least squares y ≈ Σ_j c_j·cols[j] by column-pivoted QR. `Err` lists the
-/// columns (indices into `cols`) found dependent: rank deficient, or fewer rows
-/// than columns.
-pub(crate) fn least_squares(cols: &[&[f64]], y: &[f64]) -> std::result::Result<LsFit, Vec<usize>> {
-    let (k, m) = (y.len(), cols.len());
-    if k < m {
-        return Err((k..m).collect());
-    }
-    let a = Mat::from_fn(k, m, |i, j| cols[j][i]);
-    let qr = a.col_piv_qr();
-    let r = qr.R();
-    let perm = qr.P().arrays().0;
-    let r00 = if m > 0 { r[(0, 0)].abs() } else { 0.0 };
-    let dependent: Vec<usize> = (0..m)
-        .filter(|&j| r[(j, j)].abs() <= RANK_TOL * r00 || r[(j, j)].is_nan())
-        .map(|j| perm[j])
-        .collect();
-    if !dependent.is_empty() {
-        return Err(dependent);
-    }
-    let b = Mat::from_fn(k, 1, |i, _| y[i]);
-    let c = qr.solve_lstsq(&b);
-    let coefficients: Vec<f64> = (0..m).map(|j| c[(j, 0)]).collect();
-    let rss = (0..k)
-        .map(|i| {
-            let f: f64 = (0..m).map(|j| coefficients[j] * cols[j][i]).sum();
-            (y[i] - f).powi(2)
-        })
-        .sum();
-    Ok(LsFit { coefficients, rss })
 }
 
 /// Validate the order and the stepwise level; errors name `--order` and
@@ -346,16 +302,5 @@ mod tests {
         assert!(monomials(3, 3)
             .iter()
             .any(|p| term_name(p, &inputs) == "n^2*v"));
-    }
-
-    /// Contract: duplicated columns are reported as dependent, not solved.
-    #[test]
-    fn rank_deficiency_detected() {
-        let a = [1.0, 2.0, 3.0, 4.0];
-        let b = [2.0, 4.0, 6.0, 8.0];
-        let y = [1.0, 1.0, 2.0, 3.0];
-        assert!(least_squares(&[&a, &b], &y).is_err());
-        assert!(least_squares(&[&a, &b, &a, &b, &a], &y).is_err());
-        assert!(least_squares(&[&a], &y).is_ok());
     }
 }

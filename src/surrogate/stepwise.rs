@@ -21,7 +21,7 @@
 //! removal leaves the model exact counts as p-value 1 in the backward step. Cycling guard: the search stops
 //! if a model recurs or after 4·(candidates) + 20 passes (flagged in the report).
 
-use super::rsm::least_squares;
+use super::least_squares::least_squares;
 use super::stats::f_upper_tail;
 use std::collections::HashSet;
 
