@@ -6,25 +6,7 @@
 //! δ_brake = δ_block = a0 + a1·v_D + a2·w_car + a3·w_res (v_D mph, w_car and
 //! w_res kip), BF = b0 + b1·w_car (kip).
 
-use serde::{Deserialize, Serialize};
-
-/// Parameters of the delay and blockage laws (source units, as published).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Laws {
-    /// a0, s.
-    pub a0_s: f64,
-    /// a1, s/mph.
-    pub a1_s_per_mph: f64,
-    /// a2, s/kip (car weight).
-    pub a2_s_per_kip: f64,
-    /// a3, s/kip (residual-train weight).
-    pub a3_s_per_kip: f64,
-    /// b0, kip.
-    pub b0_kip: f64,
-    /// b1, kip/kip (dimensionless).
-    pub b1: f64,
-}
+pub use crate::spec::severity::Laws;
 
 /// Names of the six parameters, in `to_array` order.
 pub const NAMES: [&str; 6] = [

@@ -11,6 +11,7 @@ pub mod nose;
 pub mod overrides;
 pub mod planar;
 pub mod scenario;
+pub mod severity;
 pub mod vehicle;
 pub mod wheel_rail;
 
