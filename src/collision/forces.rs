@@ -360,6 +360,13 @@ impl ExternalForces for CollisionForces {
         });
         c
     }
+
+    /// The obstacle's crush field is committed, and the interface's candidate
+    /// samples rebuilt for the next step, once per completed step.
+    fn end_step(&mut self, model: &Model, state: &State, dt: f64) {
+        self.commit(model, state);
+        self.refresh_candidates(model, state, dt);
+    }
 }
 
 /// Kinematics of the head car and obstacle from a state (for tests and tools

@@ -499,7 +499,7 @@ pub fn run_with(
         // Sub-stepped where a wheel's contact is stiffer or faster than the step
         // resolves (impacts after derailment); the step's own evaluation is the
         // next step's first stage either way. The obstacle's crush field is
-        // committed once per step.
+        // committed once per step, by the integrator (`CollisionForces::end_step`).
         integ.advance_resolving_to(
             sc.run
                 .impact_omega_h_or(crate::dynamics::integrator::IMPACT_OMEGA_H),
@@ -508,8 +508,6 @@ pub fn run_with(
             &mut state,
             &mut ws,
         )?;
-        forces.commit(&sc.model, &state);
-        forces.refresh_candidates(&sc.model, &state, dt);
         steps = k;
         // Criteria on the state after the step; the same evaluation is the next
         // step's first stage (`Integrator::advance`).

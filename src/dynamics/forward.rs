@@ -51,6 +51,13 @@ pub trait ExternalForces {
     fn couplings(&self, _model: &Model) -> Vec<Coupling> {
         Vec::new()
     }
+
+    /// After a completed step (`state` is the state after it, `dt` the step):
+    /// commit the history the stages read but must not change (the obstacle's
+    /// crush field) and prepare the next step (candidate lists). The integrator
+    /// calls it once per step, after the last sub-step, never at a stage
+    /// (see [`crate::dynamics::integrator`]). Default: nothing to commit.
+    fn end_step(&mut self, _model: &Model, _state: &State, _dt: f64) {}
 }
 
 /// No external forces.

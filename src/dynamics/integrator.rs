@@ -1,5 +1,13 @@
 //! Hand-written fixed-step explicit integrators: semi-implicit (symplectic) Euler
 //! and classical RK4. Quaternions are renormalised after every update.
+//!
+//! The step order, in one place: a step evaluates its stages
+//! ([`derivative`]: kinematics → force elements → external forces →
+//! Newton–Euler), combines them into the state after the step (divided into
+//! sub-steps by [`Integrator::advance_resolving`] where contacts ask for it),
+//! checks it is finite, and only then lets the external forces commit their
+//! history ([`ExternalForces::end_step`]). Stages and rejected sub-steps never
+//! change that history.
 
 use crate::dynamics::forward::{derivative, ExternalForces};
 use crate::error::{Error, Result};
@@ -89,6 +97,20 @@ impl Integrator {
         state: &mut State,
         ws: &mut Workspace,
     ) -> Result<()> {
+        self.advance_stages(model, ext, state, ws)?;
+        ext.end_step(model, state, self.dt);
+        Ok(())
+    }
+
+    /// The stages of one (sub-)step and their combination, without the
+    /// external forces' commit.
+    fn advance_stages<E: ExternalForces + ?Sized>(
+        &self,
+        model: &Model,
+        ext: &mut E,
+        state: &mut State,
+        ws: &mut Workspace,
+    ) -> Result<()> {
         let dt = self.dt;
         match self.method {
             Method::SymplecticEuler => {
@@ -161,7 +183,9 @@ impl Integrator {
     /// when its start allows. The shortest sub-step is dt/[`MAX_SUBSTEPS`]; a
     /// sub-step that goes non-finite is redone finer the same way before the
     /// error is returned. Deterministic (a function of the state and the previous
-    /// step's division) and allocation-free. Returns the sub-steps used.
+    /// step's division) and allocation-free. The external forces commit their
+    /// history once, after the last sub-step ([`ExternalForces::end_step`]).
+    /// Returns the sub-steps used.
     pub fn advance_resolving<E: ExternalForces + ?Sized>(
         &self,
         model: &Model,
@@ -209,7 +233,7 @@ impl Integrator {
                 method: self.method,
                 dt: h_use,
             };
-            let res = sub.advance(model, ext, state, ws);
+            let res = sub.advance_stages(model, ext, state, ws);
             let m = match res {
                 Ok(()) => needed(merge(rate_start, ws.step_rates), h_use),
                 Err(_) => 2.0,
@@ -227,6 +251,7 @@ impl Integrator {
             if parts <= 1.0 {
                 state.t = t_end;
                 ws.last_substeps = count;
+                ext.end_step(model, state, self.dt);
                 return Ok(count);
             }
             derivative(model, ext, state, &mut ws.eval, &mut ws.k[0]);
