@@ -68,11 +68,15 @@ pub fn apply(
         out.normal += fn_;
         out.energy += 0.5 * law.k * pen * pen;
         out.friction += law.mu * fn_ * speed * speed / reg;
-        // Damping power: the damper part of the normal force against the corner's
-        // vertical speed (zero when the clamp is active).
-        if law.k * pen - law.c * v.z > 0.0 {
-            out.damping += law.c * v.z * v.z;
-        }
+        // Dissipated power (N − k·δ)·dδ/dt with dδ/dt = −v_z: the damper's
+        // c·v_z² while pressing; while the clamp holds N at 0 (the corner lifts
+        // off faster than the spring relaxes) the spring's released k·δ·v_z,
+        // which no force returns to the body.
+        out.damping += if law.k * pen - law.c * v.z > 0.0 {
+            law.c * v.z * v.z
+        } else {
+            law.k * pen * v.z
+        };
     }
     out
 }
@@ -132,5 +136,48 @@ mod tests {
         );
         assert!((p.friction - 0.5 * 4e5 * 2.0).abs() < 1.0);
         assert!(loads.torque[0].z.abs() < 1e-6);
+    }
+
+    /// Contract (energy balance of the clamped penalty): for a corner δ deep
+    /// moving at v_z, the ground takes d(KE)/dt = N·v_z from the body and its
+    /// spring changes by dE/dt = −k·δ·v_z, so the dissipation it reports is
+    /// (N − k·δ)·(−v_z) = −(d(KE)/dt + dE/dt) (energy is conserved): c·v_z²
+    /// while pressing, and k·δ·v_z once the corner lifts off faster than
+    /// k·δ/c, where the clamp holds N at 0 and the spring's energy leaves
+    /// the ledger as dissipation.
+    #[test]
+    fn dissipation_closes_the_energy_balance_with_and_without_the_clamp() {
+        let law = GroundLaw {
+            level: 0.0,
+            k: 1e8,
+            c: 1e5,
+            mu: 0.0,
+            v_reg: 1e-3,
+        };
+        let part = BoxPart {
+            centre: Vector3::zeros(),
+            half: Vector3::new(4.0, 1.25, 1.75),
+        };
+        let delta = 1e-3;
+        // k·δ/c = 1 m/s: 0.4 m/s is pressing (N > 0), 3 m/s is clamped (N = 0).
+        for (vz, clamped) in [(-0.4, false), (0.4, false), (3.0, true)] {
+            let kin = vec![BodyKin {
+                r: Vector3::new(0.0, 0.0, 1.75 - delta),
+                v: Vector3::new(0.0, 0.0, vz),
+                ..BodyKin::default()
+            }];
+            let mut loads = Loads::new(1);
+            let p = apply(&law, &part, 0, &kin, &mut loads);
+            assert_eq!(p.normal == 0.0, clamped, "v_z {vz}");
+            let body_power = loads.force[0].z * vz;
+            let spring_power = -4.0 * law.k * delta * vz;
+            let balance = p.damping + body_power + spring_power;
+            assert!(
+                balance.abs() < 1e-9 * (law.k * delta * 3.0),
+                "v_z {vz}: dissipation {} + body {body_power} + spring {spring_power}",
+                p.damping
+            );
+            assert!(p.damping >= 0.0);
+        }
     }
 }
