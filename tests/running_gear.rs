@@ -241,15 +241,15 @@ fn bad_running_gear_names_file_key_and_reason() {
         std::fs::write(&p, text).unwrap();
         p
     };
-    let nan = write(
+    write(
         "running-gear/nan.toml",
         &tmpl.replace("kz_n_per_m = 430e3", "kz_n_per_m = nan"),
     );
-    let unknown = write(
+    write(
         "running-gear/unknown.toml",
         &tmpl.replace("[bogie_yaw]", "[bogie_yaw]\nspeed_of_light = 1.0"),
     );
-    let radius = write(
+    write(
         "running-gear/radius.toml",
         &tmpl.replace("wheel_radius_m = 0.46", "wheel_radius_m = 0.45"),
     );
@@ -281,7 +281,6 @@ fn bad_running_gear_names_file_key_and_reason() {
             "geometry.half_wheelbase_m",
         ),
     ];
-    let _ = (nan, unknown, radius);
     // An empty file name in a case means the vehicle file itself.
     for (n, (text, file, key)) in cases.into_iter().enumerate() {
         let vehicle_file = format!("vehicle{n}.toml");

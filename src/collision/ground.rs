@@ -58,7 +58,8 @@ pub fn apply(
             continue;
         }
         let v = k.v + k.w.cross(&rho);
-        let fn_ = (law.k * pen - law.c * v.z).max(0.0);
+        let fn_pressing = law.k * pen - law.c * v.z;
+        let fn_ = fn_pressing.max(0.0);
         let vt = Vector3::new(v.x, v.y, 0.0);
         let speed = vt.norm();
         let reg = (speed * speed + law.v_reg * law.v_reg).sqrt();
@@ -72,7 +73,7 @@ pub fn apply(
         // c·v_z² while pressing; while the clamp holds N at 0 (the corner lifts
         // off faster than the spring relaxes) the spring's released k·δ·v_z,
         // which no force returns to the body.
-        out.damping += if law.k * pen - law.c * v.z > 0.0 {
+        out.damping += if fn_pressing > 0.0 {
             law.c * v.z * v.z
         } else {
             law.k * pen * v.z

@@ -116,6 +116,7 @@ struct GearParts<'a> {
     ctx: Ctx,
     half_wb: f64,
     r0: f64,
+    e0: f64,
     h_b: f64,
     i_b: (Matrix3<f64>, Matrix3<f64>),
     i_w: (Matrix3<f64>, Matrix3<f64>),
@@ -152,7 +153,7 @@ fn gear_parts<'a>(
     let g = &gear.geometry;
     let half_wb = ctx.positive("geometry.half_wheelbase_m", g.half_wheelbase_m)?;
     let r0 = ctx.positive("geometry.wheel_radius_m", g.wheel_radius_m)?;
-    ctx.positive("geometry.contact_half_spacing_m", g.contact_half_spacing_m)?;
+    let e0 = ctx.positive("geometry.contact_half_spacing_m", g.contact_half_spacing_m)?;
     let h_b = ctx.positive("geometry.bogie_cg_height_m", g.bogie_cg_height_m)?;
     // A check between the car and its running gear: inline, the key it always
     // had; from a template, the vehicle file's key with the template's key and
@@ -218,6 +219,7 @@ fn gear_parts<'a>(
         ctx,
         half_wb,
         r0,
+        e0,
         h_b,
         i_b,
         i_w,
@@ -249,7 +251,7 @@ pub fn add_vehicle(
     // One nominal wheel radius and contact spacing per vehicle (resolved specs
     // give both bogies the same).
     let r0 = gears[0].r0;
-    let e0 = spec.bogies[0].geometry.contact_half_spacing_m;
+    let e0 = gears[0].e0;
 
     let cb = b.add_body(Body {
         name: format!("{car}.carbody"),

@@ -424,8 +424,8 @@ pub fn resolve_vehicle(f: VehicleFile, path: &Path) -> Result<VehicleSpec> {
         carbody_width_m: g.carbody_width_m,
         carbody_height_m: g.carbody_height_m,
     };
-    // The inline running-gear keys present, by the name a user wrote.
-    let inline: Vec<&str> = [
+    // The first inline running-gear key present, by the name a user wrote.
+    let inline = [
         ("geometry.half_wheelbase_m", g.half_wheelbase_m.is_some()),
         ("geometry.wheel_radius_m", g.wheel_radius_m.is_some()),
         (
@@ -444,11 +444,10 @@ pub fn resolve_vehicle(f: VehicleFile, path: &Path) -> Result<VehicleSpec> {
         ("primary_links", f.primary_links.is_some()),
     ]
     .into_iter()
-    .filter_map(|(k, given)| given.then_some(k))
-    .collect();
+    .find_map(|(k, given)| given.then_some(k));
     let bogies = match &f.running_gear {
         Some(r) => {
-            if let Some(k) = inline.first() {
+            if let Some(k) = inline {
                 return Err(ctx.err(
                     k,
                     "the running gear comes from `[running_gear]` templates, so the vehicle file must not give it too (move it into the template, or drop `[running_gear]`)",
