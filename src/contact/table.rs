@@ -354,8 +354,8 @@ impl GeometryTable {
             if !(gap < 0.0) || -gap > max_pen {
                 continue;
             }
-            // No rim minima in a usable cell: the patch never takes the wall branch.
-            out[count] = patch_of_minimum(g, sigma, &min, -gap, f64::NAN, f64::NAN);
+            // Made as in the search, wall bound included (on the rail it never binds).
+            out[count] = patch_of_minimum(g, sigma, &min, -gap);
             count += 1;
         }
         Some(count)
@@ -448,7 +448,7 @@ impl GeometryTable {
         let mut count = 0;
         for i in 0..kept {
             if used[i] {
-                out[count] = patch_of_minimum(g, sigma, &mins[i], depth[i], f64::NAN, f64::NAN);
+                out[count] = patch_of_minimum(g, sigma, &mins[i], depth[i]);
                 count += 1;
             }
         }
@@ -546,8 +546,9 @@ fn node_minima(g: &TrackGeometry, yv: f64, tv: f64, xv: f64) -> Node {
     node.decline = n >= MAX_PATCHES;
     for (k, p) in out.iter().take(n).enumerate() {
         node.s[k] = p.s_wheel;
-        // Exact gap at the minimum (the patch stores the faded depth along the normal).
-        let gap = p.wheel_point.z - p.rail_point.z;
+        // Exact gap at the minimum (the patch stores the faded depth along the
+        // normal, and on its wall branch a rail point on the wall).
+        let gap = gap_at(g, &f, sigma, p.s_wheel).0;
         node.h[k] = gap - zw;
         let rim = (p.s_wheel - s_first).abs() < 1e-8 || (p.s_wheel - s_last).abs() < 1e-6;
         node.decline |= rim;

@@ -275,15 +275,13 @@ fn newton_extremum(
 }
 
 /// The patch of a penetrating minimum `m` whose faded-in depth is `depth` (m, > 0):
-/// contact point, normal, angle, curvatures. A minimum at a profile end
-/// (`s_first`/`s_last`, the rims) takes the wall branch (see below).
+/// contact point, normal, angle, curvatures. Its depth is bounded by the wheel
+/// point's distance to the nearer wall under the head's sides (see below).
 pub(crate) fn patch_of_minimum(
     g: &TrackGeometry,
     sigma: f64,
     m: &Candidate,
     depth: f64,
-    s_first: f64,
-    s_last: f64,
 ) -> GeomPatch {
     let Candidate {
         gap,
@@ -314,25 +312,50 @@ pub(crate) fn patch_of_minimum(
         curv_a: ca,
         curv_b: cb,
     };
-    if s == s_first || s == s_last {
-        // A rim's edge: its depth below the head top, but no more than its
-        // distance to the nearer wall under the head's sides (the rail as the
-        // rail-side contact sees it, `contact::side`; like the tangent the
-        // vertical gap's δ = −g·cos γ measures to, a supporting line of the
-        // convex rail), where the vertical gap says nothing: a rim beside the rail
-        // is far below the head's flank. Continuous in the pose; on the wall
-        // branch the normal is the wall's. (Interior minima keep their own
-        // depth: near the gauge face a deep flange contact would switch normals.)
-        let l = sigma * p.y;
-        let (dg, df) = (l - g.rail.u0, g.rail.u1() - l);
-        let wall = dg.min(df) * patch.weight;
-        if wall < patch.penetration {
-            let out_l = if dg <= df { -1.0 } else { 1.0 };
-            patch.penetration = wall.max(0.0);
-            patch.normal = Vector3::new(0.0, sigma * out_l, 0.0);
-            patch.contact_angle = -out_l * std::f64::consts::FRAC_PI_2;
-            let l_wall = if dg <= df { g.rail.u0 } else { g.rail.u1() };
-            patch.rail_point = Vector3::new(p.x, sigma * l_wall, p.z);
+    // The normal approach is at most the wheel point's distance to the nearer of
+    // the walls under the head's sides: the segments {ℓ = u0 or u1, z ≤ z_corner}
+    // below the ends of the head table, the rail as the rail-side contact sees it
+    // (`contact::side`). Each wall is part of the rail's boundary and the tangent
+    // plane that δ = −g·cos γ measures to is a supporting plane of the convex rail,
+    // so both distances bound the point's true depth, and the smaller is the better
+    // bound. On the head the tangent is the nearer by far (a flange point 70° on the
+    // gauge face lies 25 mm above the gauge corner). The wall is the nearer where
+    // the vertical gap says nothing: for a rim, or a profile point, beside the rail
+    // below the head's corner, the tangent would carry the flank's steep plane down
+    // there (a minimum entering the rail's range through its end 50 mm below the
+    // head got δ = 5 mm at once). Continuous in the pose: the bound is zero on the
+    // walls. On the wall branch the normal points from the wall's nearest point to
+    // the wheel point.
+    let l = sigma * p.y;
+    let (dg, df) = (l - g.rail.u0, g.rail.u1() - l);
+    // The lateral distance: a lower bound of the wall distance (a cheap test).
+    if dg.min(df) * patch.weight < patch.penetration {
+        let corner_z = |k: usize| g.rail.nodes[k][0];
+        let wall = |dl: f64, zc: f64| {
+            let dz = (p.z - zc).max(0.0);
+            ((dl * dl + dz * dz).sqrt(), dz)
+        };
+        let (gauge, field) = (
+            wall(dg, corner_z(0)),
+            wall(df, corner_z(g.rail.nodes.len() - 1)),
+        );
+        let (on_gauge, (d, dz)) = if gauge.0 <= field.0 {
+            (true, gauge)
+        } else {
+            (false, field)
+        };
+        if d * patch.weight < patch.penetration {
+            // The direction out of the rail, side-local (ℓ outward, z up).
+            let (nl, nz) = if d > 0.0 {
+                (if on_gauge { -dg / d } else { df / d }, -dz / d)
+            } else {
+                (if on_gauge { -1.0 } else { 1.0 }, 0.0)
+            };
+            let l_wall = if on_gauge { g.rail.u0 } else { g.rail.u1() };
+            patch.penetration = d * patch.weight;
+            patch.normal = Vector3::new(0.0, sigma * nl, nz);
+            patch.contact_angle = (-nl).atan2(nz);
+            patch.rail_point = Vector3::new(p.x, sigma * l_wall, p.z - dz);
             // A flat wall: no rail curvature across.
             patch.curv_b = (0.5 * kw_y).max(1e-3 * ca);
         }

@@ -103,15 +103,7 @@ pub(crate) fn search_on_grid<const N: usize>(
         &mut depth[..nc],
     );
     // Emit.
-    emit(
-        g,
-        sigma,
-        &cand[..nc],
-        &depth[..nc],
-        keep_faded_out,
-        &rims,
-        out,
-    )
+    emit(g, sigma, &cand[..nc], &depth[..nc], keep_faded_out, out)
 }
 
 /// The scan nodes to search: the grid restricted to the range of s whose locus
@@ -471,7 +463,6 @@ fn emit(
     cand: &[Candidate],
     depth: &[f64],
     keep_faded_out: bool,
-    rims: &Rims,
     out: &mut [GeomPatch; MAX_PATCHES],
 ) -> usize {
     let nc = cand.len();
@@ -486,7 +477,7 @@ fn emit(
         if !used[i] {
             continue;
         }
-        out[m] = patch_of_minimum(g, sigma, &cand[i], depth[i], rims.s_first, rims.s_last);
+        out[m] = patch_of_minimum(g, sigma, &cand[i], depth[i]);
         m += 1;
     }
     count
