@@ -4,9 +4,11 @@
 //! poses slerped between the two samples: the production search against the
 //! brute-force reference, deepest patch per pose (penetration mm, fade-in
 //! weight, contact angle °, s on the wheel mm). Both find no patch until the
-//! last step of the interval, then one 5.2 mm deep at −86°, at s = −66.7 mm on
-//! the flange's back (the S1002 table ends at −70 mm): the rail-top potential
-//! is discontinuous there.
+//! last step of the interval, then one at s = −66.7 mm on the flange's back,
+//! 50 mm below the head's field-side corner. Before every minimum's depth was
+//! bounded by the wall under the head, it was 5.2 mm deep at −86° (the flank's
+//! tangent plane carried down): the discontinuity behind the full sweep's worst
+//! energy imbalance. Now it is 0.018 mm against the wall (−90°).
 //!
 //! `cargo run --release --example deep_patch_probe`
 use derail::collision::Scenario;

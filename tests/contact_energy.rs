@@ -538,3 +538,100 @@ fn rims_are_clear_in_service() {
     }
     assert!(patches > 400, "{patches} patches");
 }
+
+/// Contract: a derailed wheel beside its rail below the head meets the rail's
+/// wall, not the head's flank extended down. The pose is the one logged when the
+/// full sweep's worst energy imbalance arose (right wheel of car2.ws2 at
+/// 35°/200 km/h, 2.696 s: the wheelset rolled about 25°, the wheel's flange back
+/// 50–70 mm below the head's field-side corner). Moved sideways at that attitude
+/// from 2 mm clear until its flange back is 1.2 mm inside the wall's line
+/// (friction and damping off), the wheel's stored energy changes only by the work
+/// of its contact force: no step of 0.2 µm mismatches by more than 1 J + 1 % of
+/// the stored energy, the whole path balances within 2 %, and the contact appears
+/// with almost no depth, at most 20 µm more than the distance moved since (it
+/// appears once a minimum of the gap lies inside the rail's range, ~10 µm in).
+/// Before, the minimum entering the rail's range took the flank's tangent plane
+/// 50 mm down and appeared 5.2 mm deep at once (1.3 MJ in one step), and the
+/// search lost it where a Newton step crossed the rail's end. (Beyond ~1.5 mm
+/// into the wall, the width of the head's flat flank, the gap's minimum stops
+/// moving with the wheel and the path drifts: see docs/validation.md.)
+#[test]
+fn a_wheel_below_the_head_meets_the_wall_not_the_flank() {
+    // The default scenario's wheels: S1002 at 430 mm on 60E1.
+    let mut spec = WheelRailSpec::default();
+    spec.wheel.nominal_radius_mm = 430.0;
+    spec.contact.friction = 0.0;
+    spec.track.ground_friction = 0.0;
+    spec.track.ground_damping_n_s_per_m = 0.0;
+    spec.track.rail_side_damping_n_s_per_m2 = 0.0;
+    let wr = WheelRailModel::from_spec(&spec, std::path::Path::new("."), "test").unwrap();
+    let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+        -0.7235326743264954,
+        -0.23708757006946538,
+        0.6436694184498103,
+        0.0773280870899383,
+    ));
+    let centre = Vector3::new(0.0, -0.4099570682352857, 0.5682090601507732);
+    let a = centre - Vector3::new(0.0, 2e-3, 0.0);
+    let b = centre + Vector3::new(0.0, 1.2e-3, 0.0);
+    let steps = 16_000;
+    let dx = (b - a) / steps as f64;
+    let right = Side::Right as usize;
+    let eval = |p: Vector3<f64>| {
+        let mut out = WheelsetContact::default();
+        wr.evaluate(
+            &WheelsetKinematics {
+                position: p,
+                orientation: q,
+                velocity: Vector3::zeros(),
+                angular_velocity: Vector3::zeros(),
+                track_x: 0.0,
+            },
+            &mut out,
+        );
+        out
+    };
+    let first = eval(a);
+    assert!(
+        first.wheels[right].patches().is_empty(),
+        "the path must start clear of the rail"
+    );
+    let (mut f0, mut u0) = (
+        first.force,
+        first.wheels.iter().map(|w| w.energy).sum::<f64>(),
+    );
+    let (mut total, mut u_max, mut deepest) = (0.0f64, 0.0f64, 0.0f64);
+    let mut entered = None;
+    for k in 1..=steps {
+        let c = eval(a + dx * k as f64);
+        let (f1, u1) = (c.force, c.wheels.iter().map(|w| w.energy).sum::<f64>());
+        let mismatch = (u1 - u0) + 0.5 * (f0 + f1).dot(&dx);
+        assert!(
+            mismatch.abs() < 1.0 + 0.01 * u1.max(u0),
+            "step {k}: {u0} J -> {u1} J, mismatch {mismatch} J"
+        );
+        if let Some(p) = c.wheels[right]
+            .patches()
+            .iter()
+            .map(|p| p.geom.penetration)
+            .reduce(f64::max)
+        {
+            let k0 = *entered.get_or_insert(k);
+            let moved = (k - k0 + 1) as f64 * dx.norm();
+            assert!(p <= moved + 20e-6, "step {k}: depth {p} m after {moved} m");
+            deepest = deepest.max(p);
+        }
+        total += mismatch;
+        u_max = u_max.max(u1);
+        (f0, u0) = (f1, u1);
+    }
+    eprintln!("below the head: contact from step {entered:?}, deepest {deepest:.3e} m, stored energy up to {u_max:.0} J, path {total:.3e} J");
+    assert!(
+        entered.is_some() && deepest > 0.5e-3,
+        "the path must reach into the wall"
+    );
+    assert!(
+        total.abs() < 0.02 * u_max.max(1.0),
+        "path mismatch {total} J"
+    );
+}

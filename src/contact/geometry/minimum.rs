@@ -237,10 +237,24 @@ fn newton_extremum(
     let (mut lo, mut hi) = (lo, hi);
     let (mut lo_ok, mut hi_ok) = (ends_checked, ends_checked);
     let mut s = start.clamp(lo, hi);
+    // The last iterate on wheel and rail: a step that leaves them (a Newton step
+    // inside a bracket end not yet checked, across the rail's end) is halved back
+    // toward it, and the bracket shrinks to exclude where it landed.
+    let mut valid: Option<f64> = None;
     for _ in 0..NEWTON_ITERATIONS {
         let Some((g1, g2)) = gap_d(g, f, sigma, s) else {
-            return Refined::Failed(s);
+            let Some(v) = valid else {
+                return Refined::Failed(s);
+            };
+            if s > v {
+                (hi, hi_ok) = (s, false);
+            } else {
+                (lo, lo_ok) = (s, false);
+            }
+            s = 0.5 * (s + v);
+            continue;
         };
+        valid = Some(s);
         let (h1, h2) = (side * g1, side * g2);
         if h1 < 0.0 {
             (lo, lo_ok) = (s, true);
