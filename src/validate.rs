@@ -75,24 +75,6 @@ pub fn quoted(v: f64) -> String {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Contract: numbers in messages stay short: e-notation below 1e-4 and
-    /// from 1e9, plain text otherwise (0, 14, -0.5 as written).
-    #[test]
-    fn quoted_numbers_stay_short() {
-        assert_eq!(quoted(-1e-300), "-1e-300");
-        assert_eq!(quoted(1e308), "1e308");
-        assert_eq!(quoted(0.0), "0");
-        assert_eq!(quoted(14.0), "14");
-        assert_eq!(quoted(-0.5), "-0.5");
-        let e = Ctx::new("f.toml").positive("a.b", -1e-300).unwrap_err();
-        assert_eq!(e.to_string(), "f.toml: a.b: must be positive, got -1e-300");
-    }
-}
-
 /// What a quantity must be, checked on the value as the user wrote it (in
 /// the unit variant they chose), so errors quote their key and number.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -113,5 +95,23 @@ impl Bound {
             Bound::Positive => ctx.positive(key, v),
             Bound::NonNegative => ctx.non_negative(key, v),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Contract: numbers in messages stay short: e-notation below 1e-4 and
+    /// from 1e9, plain text otherwise (0, 14, -0.5 as written).
+    #[test]
+    fn quoted_numbers_stay_short() {
+        assert_eq!(quoted(-1e-300), "-1e-300");
+        assert_eq!(quoted(1e308), "1e308");
+        assert_eq!(quoted(0.0), "0");
+        assert_eq!(quoted(14.0), "14");
+        assert_eq!(quoted(-0.5), "-0.5");
+        let e = Ctx::new("f.toml").positive("a.b", -1e-300).unwrap_err();
+        assert_eq!(e.to_string(), "f.toml: a.b: must be positive, got -1e-300");
     }
 }

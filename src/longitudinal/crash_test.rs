@@ -22,7 +22,7 @@
 //! braking car's brake is commanded; 5 when every vehicle is at rest.
 
 use super::crash_test_report::{CrashTestResult, LinkReport, PhaseReport};
-pub use super::layout::Layout;
+use super::layout::Layout;
 use super::model::{Link, Train1d};
 use super::scenario::CrashTest;
 use super::sim::{Sim1d, State1d};
