@@ -355,6 +355,12 @@ fn force_and_energy(
     pos: Vector3<f64>,
     q: UnitQuaternion<f64>,
 ) -> (Vector3<f64>, f64) {
+    let out = contact_at(wr, pos, q);
+    (out.force, out.wheels.iter().map(|w| w.energy).sum())
+}
+
+/// The contact of a wheelset at rest at `pos` with orientation `q`.
+fn contact_at(wr: &WheelRailModel, pos: Vector3<f64>, q: UnitQuaternion<f64>) -> WheelsetContact {
     let mut out = WheelsetContact::default();
     wr.evaluate(
         &WheelsetKinematics {
@@ -366,14 +372,18 @@ fn force_and_energy(
         },
         &mut out,
     );
-    (out.force, out.wheels.iter().map(|w| w.energy).sum())
+    out
 }
 
 /// A contact model with every dissipative part off (no friction, no damping), so
 /// the contact forces are conservative and must be the gradient of the stored
 /// energy.
 fn conservative_model() -> WheelRailModel {
-    let mut spec = WheelRailSpec::default();
+    conservative_model_of(WheelRailSpec::default())
+}
+
+/// [`conservative_model`] of the wheel and rail of `spec`.
+fn conservative_model_of(mut spec: WheelRailSpec) -> WheelRailModel {
     spec.contact.friction = 0.0;
     spec.track.ground_friction = 0.0;
     spec.track.ground_damping_n_s_per_m = 0.0;
@@ -560,11 +570,7 @@ fn a_wheel_below_the_head_meets_the_wall_not_the_flank() {
     // The default scenario's wheels: S1002 at 430 mm on 60E1.
     let mut spec = WheelRailSpec::default();
     spec.wheel.nominal_radius_mm = 430.0;
-    spec.contact.friction = 0.0;
-    spec.track.ground_friction = 0.0;
-    spec.track.ground_damping_n_s_per_m = 0.0;
-    spec.track.rail_side_damping_n_s_per_m2 = 0.0;
-    let wr = WheelRailModel::from_spec(&spec, std::path::Path::new("."), "test").unwrap();
+    let wr = conservative_model_of(spec);
     let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
         -0.7235326743264954,
         -0.23708757006946538,
@@ -577,20 +583,7 @@ fn a_wheel_below_the_head_meets_the_wall_not_the_flank() {
     let steps = 16_000;
     let dx = (b - a) / steps as f64;
     let right = Side::Right as usize;
-    let eval = |p: Vector3<f64>| {
-        let mut out = WheelsetContact::default();
-        wr.evaluate(
-            &WheelsetKinematics {
-                position: p,
-                orientation: q,
-                velocity: Vector3::zeros(),
-                angular_velocity: Vector3::zeros(),
-                track_x: 0.0,
-            },
-            &mut out,
-        );
-        out
-    };
+    let eval = |p: Vector3<f64>| contact_at(&wr, p, q);
     let first = eval(a);
     assert!(
         first.wheels[right].patches().is_empty(),

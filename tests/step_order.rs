@@ -7,22 +7,16 @@ use derail::body::{BodyKin, Loads};
 use derail::dynamics::forward::derivative;
 use derail::dynamics::{ExternalForces, ExternalPower, Integrator, Method};
 use derail::model::compile::ModelBuilder;
-use derail::model::{Body, BodyKind, Model};
+use derail::model::Model;
 use derail::state::{State, Workspace};
-use nalgebra::{Matrix3, Vector3};
+
+#[path = "support/bodies.rs"]
+mod bodies;
 
 /// A free 1000 kg body.
 fn free_body() -> Model {
     let mut b = ModelBuilder::new();
-    b.add_body(Body {
-        name: "mass".into(),
-        kind: BodyKind::Other,
-        mass: 1000.0,
-        inertia: Matrix3::identity() * 10.0,
-        inertia_inv: Matrix3::identity() * 0.1,
-        spins: false,
-        nominal_position: Vector3::new(0.0, 0.0, 1.0),
-    });
+    b.add_body(bodies::mass_1000_kg());
     b.build()
 }
 

@@ -15,6 +15,9 @@ use derail::support::TestSupport;
 use nalgebra::{Matrix3, Vector3};
 use std::path::Path;
 
+#[path = "support/bodies.rs"]
+mod bodies;
+
 fn vehicle(name: &str) -> Model {
     load_model(
         &Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -83,15 +86,7 @@ fn wheel_loads_sum_to_weight_and_are_symmetric() {
 /// A 1000 kg point-like body on a vertical ground spring k = 1 MN/m, damper c.
 fn spring_mass(c: f64) -> Model {
     let mut b = ModelBuilder::new();
-    let i = b.add_body(Body {
-        name: "mass".into(),
-        kind: BodyKind::Other,
-        mass: 1000.0,
-        inertia: Matrix3::identity() * 10.0,
-        inertia_inv: Matrix3::identity() * 0.1,
-        spins: false,
-        nominal_position: Vector3::new(0.0, 0.0, 1.0),
-    });
+    let i = b.add_body(bodies::mass_1000_kg());
     b.elements.spring_dampers.push(SpringDamper {
         a: Attachment {
             body: None,
