@@ -8,13 +8,12 @@
 //! `apply` only reads it, [`CollisionForces::commit`] updates it after each
 //! completed step.
 
+use super::broad_phase::Candidates;
 use super::crush_field::CrushField;
-use super::ground;
-use super::interface::{
-    self, Candidates, ContactPoint, FrontCrush, InterfaceOutput, InterfaceParams,
-};
+use super::ground::{self, BoxPart};
+use super::interface::{self, ContactPoint, FrontCrush, InterfaceOutput, InterfaceParams};
 use super::nose::Nose;
-use super::scenario::{BoxPart, Scenario};
+use super::scenario::Scenario;
 use crate::body::Attachment;
 use crate::body::{BodyKin, Loads};
 use crate::dynamics::kinematics;
@@ -284,7 +283,7 @@ impl ExternalForces for CollisionForces {
             &kin[self.obstacle],
             &self.cg_in_face,
             &crush,
-            Some(&self.candidates),
+            self.candidates.kept(),
             &mut self.scratch,
             &mut self.interface,
         );

@@ -2,9 +2,17 @@
 //! a penalty normal force with damping at every corner below the ground plane,
 //! and regularised Coulomb friction against the corner's sliding velocity.
 
-use super::scenario::BoxPart;
 use crate::body::{BodyKin, Loads};
 use nalgebra::Vector3;
+
+/// A box fixed in a body: centre and half extents in the body frame, m.
+#[derive(Debug, Clone, Copy)]
+pub struct BoxPart {
+    /// Centre relative to the body CG, body frame, m.
+    pub centre: Vector3<f64>,
+    /// Half extents along the body axes, m.
+    pub half: Vector3<f64>,
+}
 
 /// Ground-contact parameters.
 #[derive(Debug, Clone, Copy)]

@@ -37,7 +37,6 @@
 //! and the committed crush field; [`commit`] updates the field after a completed
 //! step.
 
-pub use super::broad_phase::Candidates;
 use super::crush_field::CrushField;
 use super::nose::{Nose, NoseSample, MAX_REGIONS};
 use crate::body::BodyKin;
@@ -243,10 +242,12 @@ pub fn evaluate(
     );
 }
 
-/// [`evaluate`] over the samples of `candidates` only (every sample if `None`
-/// or not yet refreshed). A candidate list that holds every sample able to
-/// touch the obstacle gives the same result to the bit: the samples it leaves
-/// out would add no contact point, and the ones it keeps come in the same order.
+/// [`evaluate`] over the kept samples only: `kept` holds the indices of the
+/// front and car-body samples to evaluate, ascending (the broad phase's
+/// `Candidates::kept`), every sample if `None`. A list that holds every sample
+/// able to touch the obstacle gives the same result to the bit: the samples it
+/// leaves out would add no contact point, and the ones it keeps come in the
+/// same order.
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate_among(
     nose: &Nose,
@@ -256,7 +257,7 @@ pub fn evaluate_among(
     obstacle: &BodyKin,
     cg_in_face: &Vector3<f64>,
     crush: &FrontCrush,
-    candidates: Option<&Candidates>,
+    kept: Option<(&[u32], &[u32])>,
     scratch: &mut Vec<ContactPoint>,
     out: &mut InterfaceOutput,
 ) {
@@ -264,7 +265,6 @@ pub fn evaluate_among(
     scratch.clear();
     let k = PairKinematics::new(car, obstacle, cg_in_face);
     let nr = nose.regions.len();
-    let kept = candidates.and_then(|c| c.kept());
     match kept {
         Some((front, _)) => {
             for &i in front {

@@ -4,7 +4,7 @@
 //! compiled scenario serves a whole sweep.
 
 use super::crush_field::CrushField;
-use super::ground::GroundLaw;
+use super::ground::{BoxPart, GroundLaw};
 use super::interface::InterfaceParams;
 use super::nose::{Mount, Nose};
 use crate::analysis::equilibrium;
@@ -29,15 +29,6 @@ use crate::wheel_rail_forces::WheelRailForces;
 use nalgebra::{Matrix3, Vector3};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-
-/// A box fixed in a body: centre and half extents in the body frame, m.
-#[derive(Debug, Clone, Copy)]
-pub struct BoxPart {
-    /// Centre relative to the body CG, body frame, m.
-    pub centre: Vector3<f64>,
-    /// Half extents along the body axes, m.
-    pub half: Vector3<f64>,
-}
 
 /// The longest step the interface regularisation is sized for, s (the step
 /// rule's cap): each regularised force's slope c satisfies c·dt/m ≤ 1 at this

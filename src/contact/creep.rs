@@ -15,6 +15,7 @@
 //! pure-spin moment −G c⁴ C33 φ is omitted (C33 is not among the coefficients
 //! taken from \[Kalker1990\]); including it could only add dissipation.
 
+pub use super::creep_forces::CreepForces;
 use super::kalker;
 use crate::spec::wheel_rail::CreepLawKind;
 use std::f64::consts::PI;
@@ -28,17 +29,6 @@ pub struct CreepParams {
     pub shear_modulus: f64,
     /// Regularisation creepage of the Coulomb law (dimensionless).
     pub coulomb_reg: f64,
-}
-
-/// Creep forces on the wheel in the patch frame.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct CreepForces {
-    /// Force along t1, N.
-    pub fx: f64,
-    /// Force along t2, N.
-    pub fy: f64,
-    /// Moment about n, N·m.
-    pub mz: f64,
 }
 
 /// Creep forces for a patch with normal force `n` (N), semi-axes `a` (rolling

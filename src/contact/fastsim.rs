@@ -16,7 +16,7 @@
 //! and its moment about n. The spin moment is FASTSIM's own (the traction's
 //! moment), not the linear theory's antisymmetric term.
 
-use super::creep::CreepForces;
+use super::creep_forces::CreepForces;
 use super::kalker;
 use std::f64::consts::PI;
 

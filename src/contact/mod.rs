@@ -40,6 +40,7 @@
 
 pub mod bench;
 pub mod creep;
+pub mod creep_forces;
 pub mod fastsim;
 pub mod geometry;
 pub mod ground;
