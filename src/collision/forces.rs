@@ -352,8 +352,8 @@ impl ExternalForces for CollisionForces {
         c.push(Coupling {
             a: at(None),
             b: at(Some(self.obstacle)),
-            k: 4.0 * self.ground.k,
-            c: 4.0 * self.ground.c,
+            k: 4.0 * self.ground.corner.stiffness,
+            c: 4.0 * self.ground.corner.damping,
             k_rot: 0.0,
             c_rot: 0.0,
         });

@@ -1,8 +1,10 @@
 //! Ground contact of a box-shaped body part (the obstacle standing on the road):
-//! a penalty normal force with damping at every corner below the ground plane,
+//! the shared point-contact penalty law ([`crate::contact::penalty`]) at every
+//! corner below the ground plane: a normal force with damping that never pulls,
 //! and regularised Coulomb friction against the corner's sliding velocity.
 
 use crate::body::{BodyKin, Loads};
+use crate::contact::penalty::PenaltyLaw;
 use nalgebra::Vector3;
 
 /// A box fixed in a body: centre and half extents in the body frame, m.
@@ -19,14 +21,9 @@ pub struct BoxPart {
 pub struct GroundLaw {
     /// Ground plane height in the track frame, m.
     pub level: f64,
-    /// Penalty stiffness per corner, N/m.
-    pub k: f64,
-    /// Damping per corner, N·s/m (acts only while pressing, never pulls).
-    pub c: f64,
-    /// Friction coefficient.
-    pub mu: f64,
-    /// Sliding speed below which friction is regularised, m/s.
-    pub v_reg: f64,
+    /// The point-contact law at each corner (stiffness and damping per corner;
+    /// the damping acts only while pressing, never pulls).
+    pub corner: PenaltyLaw,
 }
 
 /// Power and energy of one evaluation.
@@ -66,26 +63,18 @@ pub fn apply(
             continue;
         }
         let v = k.v + k.w.cross(&rho);
-        let fn_pressing = law.k * pen - law.c * v.z;
-        let fn_ = fn_pressing.max(0.0);
         let vt = Vector3::new(v.x, v.y, 0.0);
-        let speed = vt.norm();
-        let reg = (speed * speed + law.v_reg * law.v_reg).sqrt();
-        let ft = -vt * (law.mu * fn_ / reg);
-        let f = Vector3::new(ft.x, ft.y, fn_);
-        loads.add_contact_force(kin, body, p, f);
-        out.normal += fn_;
-        out.energy += 0.5 * law.k * pen * pen;
-        out.friction += law.mu * fn_ * speed * speed / reg;
-        // Dissipated power (N − k·δ)·dδ/dt with dδ/dt = −v_z: the damper's
-        // c·v_z² while pressing; while the clamp holds N at 0 (the corner lifts
-        // off faster than the spring relaxes) the spring's released k·δ·v_z,
-        // which no force returns to the body.
-        out.damping += if fn_pressing > 0.0 {
-            law.c * v.z * v.z
-        } else {
-            law.k * pen * v.z
-        };
+        let c = law.corner.force(pen, -v.z, &vt);
+        loads.add_contact_force(
+            kin,
+            body,
+            p,
+            Vector3::new(c.friction.x, c.friction.y, c.normal),
+        );
+        out.normal += c.normal;
+        out.energy += c.energy;
+        out.friction += c.friction_power;
+        out.damping += c.damping_power;
     }
     out
 }
@@ -120,10 +109,12 @@ mod tests {
     fn resting_and_sliding_box() {
         let law = GroundLaw {
             level: 0.0,
-            k: 1e8,
-            c: 0.0,
-            mu: 0.5,
-            v_reg: 1e-3,
+            corner: PenaltyLaw {
+                stiffness: 1e8,
+                damping: 0.0,
+                friction: 0.5,
+                reg_speed: 1e-3,
+            },
         };
         let part = BoxPart {
             centre: Vector3::zeros(),
@@ -158,10 +149,12 @@ mod tests {
     fn dissipation_closes_the_energy_balance_with_and_without_the_clamp() {
         let law = GroundLaw {
             level: 0.0,
-            k: 1e8,
-            c: 1e5,
-            mu: 0.0,
-            v_reg: 1e-3,
+            corner: PenaltyLaw {
+                stiffness: 1e8,
+                damping: 1e5,
+                friction: 0.0,
+                reg_speed: 1e-3,
+            },
         };
         let part = BoxPart {
             centre: Vector3::zeros(),
@@ -179,10 +172,10 @@ mod tests {
             let p = apply(&law, &part, 0, &kin, &mut loads);
             assert_eq!(p.normal == 0.0, clamped, "v_z {vz}");
             let body_power = loads.force[0].z * vz;
-            let spring_power = -4.0 * law.k * delta * vz;
+            let spring_power = -4.0 * law.corner.stiffness * delta * vz;
             let balance = p.damping + body_power + spring_power;
             assert!(
-                balance.abs() < 1e-9 * (law.k * delta * 3.0),
+                balance.abs() < 1e-9 * (law.corner.stiffness * delta * 3.0),
                 "v_z {vz}: dissipation {} + body {body_power} + spring {spring_power}",
                 p.damping
             );

@@ -367,7 +367,7 @@ pub fn initial_state(
     s.bodies[o].q = q;
     // Resting on the ground: sag under its weight on four corners.
     let g = sc.model.gravity.norm();
-    let sag = sc.model.bodies[o].mass * g / (4.0 * sc.ground.k);
+    let sag = sc.model.bodies[o].mass * g / (4.0 * sc.ground.corner.stiffness);
     let cg = q * sc.obstacle_cg_in_face;
     let head = &s.bodies[sc.head];
     let mut r = Vector3::new(0.0, sc.lateral_offset, sc.ground.level - sag) + cg;

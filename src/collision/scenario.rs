@@ -9,6 +9,7 @@ use super::interface::InterfaceParams;
 use super::nose::{Mount, Nose};
 use crate::analysis::equilibrium;
 use crate::body::Attachment;
+use crate::contact::penalty::PenaltyLaw;
 use crate::contact::WheelRailModel;
 use crate::criteria::CriteriaSpec;
 use crate::dynamics::Method;
@@ -282,16 +283,18 @@ impl Scenario {
         )?;
         let ground = GroundLaw {
             level: ctx.finite("obstacle.ground.level_m", o.ground.level_m)?,
-            k: ctx.positive(
-                "obstacle.ground.stiffness_n_per_m",
-                o.ground.stiffness_n_per_m,
-            )?,
-            c: ctx.non_negative(
-                "obstacle.ground.damping_n_s_per_m",
-                o.ground.damping_n_s_per_m,
-            )?,
-            mu: ctx.non_negative("obstacle.ground.friction", o.ground.friction)?,
-            v_reg: 0.01,
+            corner: PenaltyLaw {
+                stiffness: ctx.positive(
+                    "obstacle.ground.stiffness_n_per_m",
+                    o.ground.stiffness_n_per_m,
+                )?,
+                damping: ctx.non_negative(
+                    "obstacle.ground.damping_n_s_per_m",
+                    o.ground.damping_n_s_per_m,
+                )?,
+                friction: ctx.non_negative("obstacle.ground.friction", o.ground.friction)?,
+                reg_speed: 0.01,
+            },
         };
 
         // The head car's front end.

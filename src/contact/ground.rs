@@ -5,27 +5,18 @@
 //!
 //! The lowest point of rolling circle s is c(s) + r(s)·u_low with
 //! u_low = unit(−z + a_z·a), at height c_z(s) − r(s)·√(1 − a_z²); the deepest of these
-//! over the profile is the ground contact point. N = k·δ + c·dδ/dt (≥ 0), stored
-//! energy ½·k·δ² (in the energy ledger);
-//! friction F = −μN·v_t/√(|v_t|² + v_reg²) opposes the contact-point sliding
-//! velocity, so it only dissipates.
+//! over the profile is the ground contact point. Its force is the shared
+//! point-contact penalty law ([`super::penalty`]): N = k·δ + c·dδ/dt (≥ 0), stored
+//! energy ½·k·δ² (in the energy ledger), friction F = −μN·v_t/√(|v_t|² + v_reg²)
+//! against the contact point's sliding velocity.
 
 use super::geometry::PoseFrame;
+use super::penalty::PenaltyLaw;
 use super::track::{Side, TrackGeometry};
 use nalgebra::Vector3;
 
-/// Ground contact parameters (SI).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GroundParams {
-    /// Penalty stiffness, N/m.
-    pub stiffness: f64,
-    /// Penalty damping, N·s/m.
-    pub damping: f64,
-    /// Coulomb friction coefficient.
-    pub friction: f64,
-    /// Regularisation speed, m/s.
-    pub reg_speed: f64,
-}
+/// Ground contact parameters (SI): the shared point-contact penalty law.
+pub type GroundParams = PenaltyLaw;
 
 /// Result of the ground contact of one wheel.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -130,19 +121,16 @@ pub fn ground_contact(
     }
     let vp = v + w.cross(&(p - f.c));
     let pen_rate = -vp.z;
-    let n_el = prm.stiffness * pen;
-    let n = (n_el + prm.damping * pen_rate).max(0.0);
-    let n_damp = n - n_el;
     let vt = Vector3::new(vp.x, vp.y, 0.0);
-    let fr = -vt * (prm.friction * n / (vt.norm_squared() + prm.reg_speed * prm.reg_speed).sqrt());
+    let law = prm.force(pen, pen_rate, &vt);
     GroundContact {
         active: true,
         point: p,
         penetration: pen,
-        normal_force: n,
-        friction: fr,
-        dissipation: n_damp * pen_rate - fr.dot(&vt),
-        energy: 0.5 * n_el * pen,
+        normal_force: law.normal,
+        friction: law.friction,
+        dissipation: law.damping_power + law.friction_power,
+        energy: law.energy,
         approach_rate: pen_rate,
     }
 }

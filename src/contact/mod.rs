@@ -47,6 +47,7 @@ pub mod ground;
 pub mod hertz;
 pub mod kalker;
 pub mod loader;
+pub mod penalty;
 pub mod profile;
 pub mod quasistatic;
 pub mod sampled;
