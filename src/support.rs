@@ -32,9 +32,12 @@ pub struct SupportPoint {
 /// Linear test support under every wheel of a model.
 #[derive(Debug, Clone)]
 pub struct TestSupport {
-    /// Support points: for vehicle v, wheelset i, wheel side s (0 left, 1 right):
-    /// index (v·4 + i)·2 + s.
+    /// Support points: for wheelset i of vehicle v, wheel side s (0 left,
+    /// 1 right): index (first_wheelset[v] + i)·2 + s.
     pub points: Vec<SupportPoint>,
+    /// Each vehicle's first wheelset in the train's wheelset order (the
+    /// vehicles' wheelsets in turn, front first).
+    pub first_wheelset: Vec<usize>,
     /// Vertical stiffness, N/m.
     pub kz: f64,
     /// Lateral stiffness, N/m.
@@ -51,7 +54,9 @@ impl TestSupport {
     /// Support under every wheel of `model` with the given stiffness and damping.
     pub fn new(model: &Model, kz: f64, ky: f64, cz: f64, cy: f64) -> Self {
         let mut points = Vec::new();
+        let mut first_wheelset = Vec::with_capacity(model.vehicles.len());
         for v in &model.vehicles {
+            first_wheelset.push(points.len() / 2);
             for &w in &v.wheelsets {
                 let c = model.bodies[w].nominal_position;
                 for sign in [1.0, -1.0] {
@@ -70,6 +75,7 @@ impl TestSupport {
         let n = points.len();
         TestSupport {
             points,
+            first_wheelset,
             kz,
             ky,
             cz,
@@ -84,14 +90,16 @@ impl TestSupport {
     }
 
     /// Vertical wheel loads [left, right] per wheelset of vehicle `v`, N.
-    pub fn wheel_loads(&self, v: usize) -> [[f64; 2]; 4] {
-        let mut out = [[0.0; 2]; 4];
-        for (i, o) in out.iter_mut().enumerate() {
-            for (s, x) in o.iter_mut().enumerate() {
-                *x = self.forces[(v * 4 + i) * 2 + s].z;
-            }
-        }
-        out
+    pub fn wheel_loads(&self, v: usize) -> Vec<[f64; 2]> {
+        let first = self.first_wheelset[v];
+        let end = self
+            .first_wheelset
+            .get(v + 1)
+            .copied()
+            .unwrap_or(self.points.len() / 2);
+        (first..end)
+            .map(|i| [self.forces[2 * i].z, self.forces[2 * i + 1].z])
+            .collect()
     }
 }
 

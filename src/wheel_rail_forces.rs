@@ -32,12 +32,17 @@ pub struct WheelRailForces {
 impl WheelRailForces {
     /// Contact for every wheelset of `model`.
     pub fn new(model: &Model, contact: WheelRailModel) -> Self {
-        let wheelsets: Vec<usize> = model.vehicles.iter().flat_map(|v| v.wheelsets).collect();
+        let wheelsets: Vec<usize> = model
+            .vehicles
+            .iter()
+            .flat_map(|v| v.wheelsets.iter().copied())
+            .collect();
         let wheel_geometry = model
             .vehicles
             .iter()
             .flat_map(|v| {
                 v.wheelsets
+                    .iter()
                     .map(|_| (v.contact_half_spacing, v.wheel_radius))
             })
             .collect();

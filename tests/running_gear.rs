@@ -226,9 +226,103 @@ fn a_different_rear_bogie_gets_its_own_mass_stiffness_and_load() {
     }
 }
 
+/// Contract: a bogie template with `axles = 3` gives each bogie three
+/// wheelsets, numbered front to rear over the car (`ws1`–`ws6`), at +a, 0 and −a
+/// from the bogie centre (a = `half_wheelbase_m`), each with its own primary
+/// stage. Statics, not the code's preload formula: with levelled stages the
+/// nominal pose is a static equilibrium of car body and both frames (m·g), and
+/// since the frame is symmetric about its centre on equal springs, each of a
+/// bogie's three wheelsets is pushed down by a third of half the car body plus
+/// the frame. Settled on the test support (`derail equilibrium`), the wheel
+/// loads add up to the whole vehicle's weight, equal across each bogie.
+#[test]
+fn three_axle_bogies_carry_the_car_on_six_wheelsets() {
+    let d = tmp_dir("three");
+    let inline = read("vehicles/manchester-1.toml");
+    let (vehicle, tmpl) = split_inline(&inline, "running-gear/three.toml");
+    let three = tmpl.replacen("[geometry]\n", "[geometry]\naxles = 3\n", 1);
+    assert_ne!(three, tmpl);
+    std::fs::write(d.join("running-gear/three.toml"), &three).unwrap();
+    std::fs::write(d.join("car.toml"), &vehicle).unwrap();
+    let m = load_model(&d.join("car.toml")).unwrap();
+    let v = &m.vehicles[0];
+    assert_eq!(v.wheelsets.len(), 6);
+    assert_eq!(v.axles, [3, 3]);
+    let a = 1.28;
+    for (k, &w) in v.wheelsets.iter().enumerate() {
+        assert_eq!(m.bodies[w].name, format!("car1.ws{}", k + 1));
+        let bogie = m.bodies[v.bogies[k / 3]].nominal_position.x;
+        let want = bogie + a * [1.0, 0.0, -1.0][k % 3];
+        let x = m.bodies[w].nominal_position.x;
+        assert!((x - want).abs() < 1e-12, "ws{}: x {x} vs {want}", k + 1);
+        let primaries = m
+            .elements
+            .names
+            .iter()
+            .filter(|n| {
+                ["left", "right"]
+                    .iter()
+                    .any(|side| **n == format!("car1.primary.ws{}.{side}", k + 1))
+            })
+            .count();
+        assert_eq!(primaries, 2, "ws{}: one primary spring per axle box", k + 1);
+    }
+    let g = -m.gravity.z;
+    let fz = element_fz(&m);
+    let mass = |i: usize| m.bodies[i].mass;
+    let tol = 1e-9 * mass(v.carbody) * g;
+    assert!((fz[v.carbody] - mass(v.carbody) * g).abs() < tol);
+    for &b in &v.bogies {
+        assert!((fz[b] - mass(b) * g).abs() < tol, "bogie {b}: {}", fz[b]);
+    }
+    for (j, bogie) in v.wheelsets.chunks(3).enumerate() {
+        let want = (0.5 * mass(v.carbody) + mass(v.bogies[j])) * g / 3.0;
+        for &w in bogie {
+            assert!(
+                (-fz[w] - want).abs() < tol,
+                "{}: {}",
+                m.bodies[w].name,
+                -fz[w]
+            );
+        }
+    }
+
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_derail"))
+        .args(["equilibrium", "--json", "--vehicle"])
+        .arg(d.join("car.toml"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let loads = j["cars"][0]["wheel_loads_n"].as_array().unwrap();
+    assert_eq!(loads.len(), 6);
+    let wheel = |k: usize, side: usize| loads[k][side].as_f64().unwrap();
+    let total: f64 = (0..6).map(|k| wheel(k, 0) + wheel(k, 1)).sum();
+    let weight: f64 = m.bodies.iter().map(|b| b.mass).sum::<f64>() * g;
+    assert!(
+        (total - weight).abs() < 1e-6 * weight,
+        "{total} vs {weight}"
+    );
+    for k in 0..6 {
+        for side in 0..2 {
+            let first = wheel(3 * (k / 3), 0);
+            assert!(
+                (wheel(k, side) - first).abs() < 1e-6 * first,
+                "ws{} side {side}: {} vs {first}",
+                k + 1,
+                wheel(k, side)
+            );
+        }
+    }
+}
+
 /// Contract: bad running-gear input is an input error (exit code 2) naming the
 /// file, the key and the reason: the template's own file for a bad value or
-/// unknown key inside it, the vehicle file for a missing template, for running
+/// unknown key inside it (a one-axle bogie among them), the vehicle file for a missing template, for running
 /// gear given twice and for running gear given not at all.
 #[test]
 fn bad_running_gear_names_file_key_and_reason() {
@@ -253,8 +347,17 @@ fn bad_running_gear_names_file_key_and_reason() {
         "running-gear/radius.toml",
         &tmpl.replace("wheel_radius_m = 0.46", "wheel_radius_m = 0.45"),
     );
+    write(
+        "running-gear/one-axle.toml",
+        &tmpl.replacen("[geometry]\n", "[geometry]\naxles = 1\n", 1),
+    );
     let to = |t: &str| vehicle.replace("running-gear/t.toml", t);
     let cases: Vec<(String, &str, &str)> = vec![
+        (
+            to("running-gear/one-axle.toml"),
+            "one-axle.toml",
+            "geometry.axles",
+        ),
         (
             to("running-gear/nan.toml"),
             "nan.toml",

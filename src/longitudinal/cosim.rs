@@ -275,7 +275,7 @@ fn vehicle_com(model: &Model, state: &State) -> Vec<(f64, f64)> {
         .map(|v| {
             let ids = [v.carbody, v.bogies[0], v.bogies[1]]
                 .into_iter()
-                .chain(v.wheelsets);
+                .chain(v.wheelsets.iter().copied());
             let (mut m, mut x, mut u) = (0.0, 0.0, 0.0);
             for i in ids {
                 let mi = model.bodies[i].mass;
@@ -359,7 +359,7 @@ pub fn impact(
         let speed = s.v[first + k];
         for i in [v.carbody, v.bogies[0], v.bogies[1]]
             .into_iter()
-            .chain(v.wheelsets)
+            .chain(v.wheelsets.iter().copied())
         {
             let bs = &mut state.bodies[i];
             bs.r.x += dx;
@@ -569,7 +569,12 @@ fn settle(setup: &CosimSetup, model: &Model, specs: &[VehicleSpec]) -> Result<St
             (ov.bogies[1], v.bogies[1]),
         ]
         .into_iter()
-        .chain(ov.wheelsets.iter().copied().zip(v.wheelsets));
+        .chain(
+            ov.wheelsets
+                .iter()
+                .copied()
+                .zip(v.wheelsets.iter().copied()),
+        );
         for (from, to) in pairs {
             let mut b = st.bodies[from];
             b.r.x += x_centre - one.bodies[ov.carbody].nominal_position.x;
@@ -584,7 +589,7 @@ fn spin_energy(model: &Model, state: &State) -> f64 {
     model
         .vehicles
         .iter()
-        .flat_map(|v| v.wheelsets)
+        .flat_map(|v| v.wheelsets.iter().copied())
         .map(|w| {
             let s = &state.bodies[w];
             0.5 * s.w.dot(&(model.bodies[w].inertia * s.w))

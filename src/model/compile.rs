@@ -109,12 +109,16 @@ pub fn add_train(builder: &mut ModelBuilder, path: &Path) -> Result<Vec<CarEnds>
     Ok(ends)
 }
 
+/// Most wheelsets one bogie may carry.
+pub const MAX_AXLES: usize = 4;
+
 /// One bogie's running gear, checked and converted: what `add_vehicle` needs
 /// of each end of the car.
 struct GearParts<'a> {
     spec: &'a RunningGear,
     ctx: Ctx,
     half_wb: f64,
+    axles: usize,
     r0: f64,
     e0: f64,
     h_b: f64,
@@ -152,6 +156,13 @@ fn gear_parts<'a>(
     }
     let g = &gear.geometry;
     let half_wb = ctx.positive("geometry.half_wheelbase_m", g.half_wheelbase_m)?;
+    let axles = g.axles;
+    if !(2..=MAX_AXLES).contains(&axles) {
+        return Err(ctx.err(
+            "geometry.axles",
+            format!("{axles} wheelsets per bogie: give 2 to {MAX_AXLES} (a bogie's wheelsets are spread evenly over its wheelbase)"),
+        ));
+    }
     let r0 = ctx.positive("geometry.wheel_radius_m", g.wheel_radius_m)?;
     let e0 = ctx.positive("geometry.contact_half_spacing_m", g.contact_half_spacing_m)?;
     let h_b = ctx.positive("geometry.bogie_cg_height_m", g.bogie_cg_height_m)?;
@@ -218,6 +229,7 @@ fn gear_parts<'a>(
         spec: gear,
         ctx,
         half_wb,
+        axles,
         r0,
         e0,
         h_b,
@@ -263,7 +275,9 @@ pub fn add_vehicle(
         nominal_position: Vector3::new(x_centre, 0.0, h_cb),
     });
     let mut bogies = [0; 2];
-    let mut wheelsets = [0; 4];
+    // Wheelset k (0-based, front first) of bogie j is ws{first[j] + i + 1}.
+    let first = [0, gears[0].axles];
+    let mut wheelsets = Vec::with_capacity(gears[0].axles + gears[1].axles);
     for (j, (s, gp)) in [1.0, -1.0].iter().zip(&gears).enumerate() {
         let xb = x_centre + s * half_spacing;
         bogies[j] = b.add_body(Body {
@@ -275,16 +289,18 @@ pub fn add_vehicle(
             spins: false,
             nominal_position: Vector3::new(xb, 0.0, gp.h_b),
         });
-        for (i, t) in [1.0, -1.0].iter().enumerate() {
-            wheelsets[2 * j + i] = b.add_body(Body {
-                name: format!("{car}.ws{}", 2 * j + i + 1),
+        for i in 0..gp.axles {
+            // From +half wheelbase (front) to −half wheelbase, evenly.
+            let t = 1.0 - 2.0 * i as f64 / (gp.axles - 1) as f64;
+            wheelsets.push(b.add_body(Body {
+                name: format!("{car}.ws{}", first[j] + i + 1),
                 kind: BodyKind::Wheelset,
                 mass: gp.spec.wheelset.mass_kg,
                 inertia: gp.i_w.0,
                 inertia_inv: gp.i_w.1,
                 spins: true,
                 nominal_position: Vector3::new(xb + t * gp.half_wb, 0.0, gp.r0),
-            });
+            }));
         }
     }
 
@@ -297,7 +313,8 @@ pub fn add_vehicle(
         let gear = gp.spec;
         let ctx = &gp.ctx;
         let w_b = gear.bogie.mass_kg * G;
-        let primary_load = (w_cb / 2.0 + w_b) / 4.0;
+        // Half the car body and the frame, over two axle boxes per wheelset.
+        let primary_load = (w_cb / 2.0 + w_b) / (2 * gp.axles) as f64;
         let bogie = bogies[j];
         let cbody = b.bodies[bogie].nominal_position;
         add_stage(
@@ -310,8 +327,9 @@ pub fn add_vehicle(
             secondary_load,
             &format!("{car}.secondary.bogie{}", j + 1),
         );
-        for i in 0..2 {
-            let ws = wheelsets[2 * j + i];
+        for i in 0..gp.axles {
+            let n_ws = first[j] + i + 1;
+            let ws = wheelsets[n_ws - 1];
             let c = b.bodies[ws].nominal_position;
             // The wheelset is the upper body of nothing: the primary spring pushes it down.
             add_stage_primary(
@@ -322,7 +340,7 @@ pub fn add_vehicle(
                 ws,
                 c,
                 primary_load,
-                &format!("{car}.primary.ws{}", 2 * j + i + 1),
+                &format!("{car}.primary.ws{n_ws}"),
             );
             if let Some(node) = &gp.positioning {
                 add_stage(
@@ -333,7 +351,7 @@ pub fn add_vehicle(
                     ws,
                     c,
                     0.0,
-                    &format!("{car}.primary_positioning.ws{}", 2 * j + i + 1),
+                    &format!("{car}.primary_positioning.ws{n_ws}"),
                 );
             }
             for (n, l) in gear.primary_links.iter().enumerate() {
@@ -345,7 +363,7 @@ pub fn add_vehicle(
                     ws,
                     bogie,
                     Vector3::new(c.x, 0.0, 0.0),
-                    &format!("{car}.ws{}", 2 * j + i + 1),
+                    &format!("{car}.ws{n_ws}"),
                 )?;
             }
         }
@@ -394,6 +412,7 @@ pub fn add_vehicle(
         carbody: cb,
         bogies,
         wheelsets,
+        axles: [gears[0].axles, gears[1].axles],
         wheel_radius: r0,
         contact_half_spacing: e0,
         carbody_size: Vector3::new(len, g.carbody_width_m, g.carbody_height_m),

@@ -54,8 +54,12 @@ pub struct VehicleIndex {
     pub carbody: usize,
     /// Front and rear bogie frames.
     pub bogies: [usize; 2],
-    /// Wheelsets, front first (ws1, ws2 in bogie 1; ws3, ws4 in bogie 2).
-    pub wheelsets: [usize; 4],
+    /// Wheelsets, front first (ws1, ws2 in bogie 1; ws3, ws4 in bogie 2 for
+    /// two-axle bogies; numbered on through the rear bogie for more axles).
+    pub wheelsets: Vec<usize>,
+    /// Wheelsets per bogie, front and rear (`wheelsets` holds the front bogie's
+    /// first).
+    pub axles: [usize; 2],
     /// Nominal wheel rolling radius, m.
     pub wheel_radius: f64,
     /// Lateral half distance between the nominal wheel–rail contact points, m.

@@ -73,7 +73,7 @@ pub struct RunningGearRef {
 }
 
 /// A bogie template file (`vehicles/running-gear/*.toml`): one bogie frame, its
-/// two wheelsets, the primary stage per axle box and the secondary stage to the
+/// wheelsets (two unless `[geometry] axles` says otherwise), the primary stage per axle box and the secondary stage to the
 /// car body, in the same sections and keys as the inline running gear of a
 /// vehicle file.
 #[derive(Debug, Clone, Deserialize)]
@@ -85,7 +85,7 @@ pub struct BogieTemplateFile {
     pub geometry: BogieGeometry,
     /// The bogie frame.
     pub bogie: BodySpec,
-    /// Each of its two wheelsets.
+    /// Each of its wheelsets.
     pub wheelset: BodySpec,
     /// Primary suspension, per axle box.
     pub primary: StageSpec,
@@ -109,7 +109,7 @@ pub struct BogieTemplateFile {
 }
 
 /// A vehicle resolved from its file and templates: one car body on two bogies,
-/// each with two wheelsets (front bogie first).
+/// each with its wheelsets (front bogie first).
 #[derive(Debug, Clone)]
 pub struct VehicleSpec {
     /// Name and description.
@@ -174,6 +174,9 @@ pub struct GeometryFile {
     /// Half the bogie wheelbase, m (inline running gear).
     #[serde(default)]
     pub half_wheelbase_m: Option<f64>,
+    /// Wheelsets per bogie (inline running gear; default 2).
+    #[serde(default)]
+    pub axles: Option<usize>,
     /// Nominal wheel rolling radius, m (inline running gear).
     #[serde(default)]
     pub wheel_radius_m: Option<f64>,
@@ -215,8 +218,12 @@ pub struct CarGeometry {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BogieGeometry {
-    /// Half the bogie wheelbase, m.
+    /// Half the bogie wheelbase (between its outer wheelsets), m.
     pub half_wheelbase_m: f64,
+    /// Wheelsets of the bogie, evenly spaced over the wheelbase (default 2; 3
+    /// for a three-axle bogie such as a Co-Co locomotive's).
+    #[serde(default = "default_axles")]
+    pub axles: usize,
     /// Nominal wheel rolling radius, m.
     pub wheel_radius_m: f64,
     /// Lateral half distance between the nominal wheel–rail contact points, m.
@@ -225,6 +232,9 @@ pub struct BogieGeometry {
     pub bogie_cg_height_m: f64,
 }
 
+fn default_axles() -> usize {
+    2
+}
 fn default_width() -> f64 {
     3.0
 }
@@ -427,6 +437,7 @@ pub fn resolve_vehicle(f: VehicleFile, path: &Path) -> Result<VehicleSpec> {
     // The first inline running-gear key present, by the name a user wrote.
     let inline = [
         ("geometry.half_wheelbase_m", g.half_wheelbase_m.is_some()),
+        ("geometry.axles", g.axles.is_some()),
         ("geometry.wheel_radius_m", g.wheel_radius_m.is_some()),
         (
             "geometry.contact_half_spacing_m",
@@ -518,6 +529,7 @@ fn inline_gear(ctx: &Ctx, f: &VehicleFile) -> Result<RunningGear> {
         file: ctx.file.clone(),
         geometry: BogieGeometry {
             half_wheelbase_m: need(ctx, "geometry.half_wheelbase_m", &g.half_wheelbase_m)?,
+            axles: g.axles.unwrap_or_else(default_axles),
             wheel_radius_m: need(ctx, "geometry.wheel_radius_m", &g.wheel_radius_m)?,
             contact_half_spacing_m: need(
                 ctx,
