@@ -628,3 +628,116 @@ fn a_wheel_below_the_head_meets_the_wall_not_the_flank() {
         "path mismatch {total} J"
     );
 }
+
+/// Contract: a minimum of the gap between a scan node over the rail and the end
+/// of the rail's range is found by the production search, as by the brute-force
+/// reference (every 0.1 mm wheel node a scan node), and the contact it makes
+/// grows from nothing. The pose is the one logged where the full 3 s sweep's
+/// worst energy imbalance arose (right wheel of car1.ws4 at 35°/210 km/h,
+/// 1.956 s: the wheelset yawed 17° and rolled 5° after derailing, its right
+/// wheel beside the rail's field side). Moved sideways toward the rail at that
+/// attitude, from 8 mm clear until its flange back is 1 mm deep in the head's
+/// field flank (friction and damping off): at every 100th pose the production search's
+/// deepest patch is the reference's (same place within 1 µm, same depth within
+/// 0.1 % + 1 µm), the contact appears less than 50 µm deep, no step of 0.5 µm
+/// mismatches its stored energy against the work of its force by more than
+/// 1 J + 1 %, and the path balances within 2 %. Before, the scan saw nothing of
+/// this minimum (its node before the rail's end lay 10 mm clear, its next node
+/// beyond the end), until a node fell into it 6 mm deep: 33 MN at once. (Deeper
+/// the path drifts: 3 % at 2 mm, 8 % at 5 mm. The depth is measured to the
+/// tangent at the point of the head above the wheel point, on the head's curved
+/// field corner, not along the flank it pushes through: see docs/validation.md.)
+#[test]
+fn a_minimum_at_the_end_of_the_rail_is_found_and_grows_from_nothing() {
+    use derail::contact::geometry::{
+        reference_search, search_wheel, GeomPatch, PoseFrame, MAX_PATCHES,
+    };
+    let mut spec = WheelRailSpec::default();
+    spec.wheel.nominal_radius_mm = 430.0;
+    let wr = conservative_model_of(spec);
+    let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+        -0.6462291292085421,
+        0.08713798114725442,
+        -0.7468355170321409,
+        -0.13050515431692641,
+    ));
+    let centre = Vector3::new(0.0, -0.2423132351097023, 0.40836188895926406);
+    let a = centre - Vector3::new(0.0, 8e-3, 0.0);
+    let b = centre - Vector3::new(0.0, 4.1e-3, 0.0);
+    let steps = 7_800;
+    let dx = (b - a) / steps as f64;
+    let right = Side::Right as usize;
+    let rot = q.to_rotation_matrix().into_inner();
+    let deepest_of = |g: &[GeomPatch]| {
+        g.iter()
+            .copied()
+            .max_by(|x, y| x.penetration.total_cmp(&y.penetration))
+    };
+    let first = contact_at(&wr, a, q);
+    assert!(
+        first.wheels[right].patches().is_empty(),
+        "the path must start clear of the rail"
+    );
+    let (mut f0, mut u0) = (
+        first.force,
+        first.wheels.iter().map(|w| w.energy).sum::<f64>(),
+    );
+    let (mut total, mut u_max, mut deepest) = (0.0f64, 0.0f64, 0.0f64);
+    let mut entered = None;
+    for k in 1..=steps {
+        let p = a + dx * k as f64;
+        if k % 100 == 0 {
+            let fr = PoseFrame::new(p, &rot);
+            let mut ga = [GeomPatch::default(); MAX_PATCHES];
+            let mut gb = [GeomPatch::default(); MAX_PATCHES];
+            let na = search_wheel(&wr.geometry, Side::Right, &fr, f64::INFINITY, &mut ga);
+            let nb = reference_search(&wr.geometry, Side::Right, &fr, f64::INFINITY, &mut gb);
+            match (deepest_of(&ga[..na]), deepest_of(&gb[..nb])) {
+                (Some(x), Some(y)) => {
+                    assert!(
+                        (x.s_wheel - y.s_wheel).abs() < 1e-6
+                            && (x.penetration - y.penetration).abs() < 1e-3 * y.penetration + 1e-6,
+                        "step {k}: search s {} m depth {} m, reference s {} m depth {} m",
+                        x.s_wheel,
+                        x.penetration,
+                        y.s_wheel,
+                        y.penetration
+                    );
+                }
+                (None, None) => {}
+                (x, y) => panic!("step {k}: search {x:?}, reference {y:?}"),
+            }
+        }
+        let c = contact_at(&wr, p, q);
+        let (f1, u1) = (c.force, c.wheels.iter().map(|w| w.energy).sum::<f64>());
+        let mismatch = (u1 - u0) + 0.5 * (f0 + f1).dot(&dx);
+        assert!(
+            mismatch.abs() < 1.0 + 0.01 * u1.max(u0),
+            "step {k}: {u0} J -> {u1} J, mismatch {mismatch} J"
+        );
+        if let Some(d) = c.wheels[right]
+            .patches()
+            .iter()
+            .map(|p| p.geom.penetration)
+            .reduce(f64::max)
+        {
+            if entered.is_none() {
+                entered = Some(k);
+                assert!(d < 50e-6, "step {k}: the contact appears {d} m deep");
+            }
+            deepest = deepest.max(d);
+        }
+        total += mismatch;
+        u_max = u_max.max(u1);
+        (f0, u0) = (f1, u1);
+    }
+    eprintln!("rail end: contact from step {entered:?}, deepest {deepest:.3e} m, stored energy up to {u_max:.0} J, path {total:.3e} J");
+    assert!(
+        entered.is_some() && deepest > 0.9e-3,
+        "the path must reach 1 mm into the rail"
+    );
+    assert!(
+        total.abs() < 0.02 * u_max.max(1.0),
+        "path mismatch {total} J"
+    );
+}

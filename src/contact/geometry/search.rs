@@ -32,6 +32,9 @@ const TANGENT_NEAR: f64 = 1e-4;
 /// contact, m (robust where a minimum and a maximum share a cell). Also the
 /// cheap pre-test of every cell, which both detections imply.
 const NODE_NEAR: f64 = 5e-4;
+/// Bisections that locate where the contact locus crosses an end of the rail
+/// table inside a scan cell (to 2⁻¹² of the cell: 0.2 µm of a 1 mm cell).
+const RAIL_END_BISECTIONS: usize = 12;
 /// A detection that starts within this share of a cell of the last refined
 /// minimum is not refined again: the two detections usually flag the same
 /// minimum, and a distinct one that close to its neighbour has zero weight anyway
@@ -272,6 +275,69 @@ fn detect_in_cell(ss: &[f64], gaps: &[f64], slopes: &[f64], k: usize) -> [Option
     found
 }
 
+/// Detection (c), at an end of the rail: in cell k, one node's locus point lies
+/// over the rail and the other's beyond an end of the rail table (gap +∞), so
+/// detections (a) and (b), which need both nodes on the rail, cannot see a
+/// minimum between the node and the end. There can be one: the gap may fall from
+/// the node toward the end and rise again before it (on the steep back of a
+/// flange beside the rail's field side, one 1 mm cell holds 20 mm of gap, and a
+/// minimum 13 mm deep was missed until a node happened to fall into it, then
+/// appeared at once with 33 MN). When the node's slope descends toward the end
+/// and its tangent line comes within [`TANGENT_NEAR`] of contact across the cell
+/// (the lower bound of a convex gap, as in detection (a)), the crossing is
+/// located by bisection and the exact slope just inside it
+/// decides: rising there, the minimum lies between the node and the crossing and
+/// is refined in that bracket; still falling, the gap is lowest at the end itself,
+/// where a penetrating point is on the wall below the head's corner and its depth
+/// bound is zero (`minimum::patch_of_minimum`), so nothing is lost by skipping it.
+/// Called for the cells where the nodes over the rail begin and end.
+#[inline(always)]
+fn detect_at_rail_end(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    ss: &[f64],
+    gaps: &[f64],
+    slopes: &[f64],
+    k: usize,
+) -> Option<Start> {
+    let (ga, gb) = (gaps[k], gaps[k + 1]);
+    // The node on the rail, the one beyond it, and the direction from the first
+    // to the second (+1: the end lies to the right).
+    let (s_on, s_off, toward, g_on, d_on) = if ga.is_finite() && !gb.is_finite() && slopes[k] < 0.0
+    {
+        (ss[k], ss[k + 1], 1.0, ga, slopes[k])
+    } else if !ga.is_finite() && gb.is_finite() && slopes[k + 1] > 0.0 {
+        (ss[k + 1], ss[k], -1.0, gb, slopes[k + 1])
+    } else {
+        return None;
+    };
+    // As detection (a): the node's tangent line, a lower bound of a convex gap,
+    // must come within reach of contact across the cell.
+    if g_on + d_on * (s_off - s_on) > TANGENT_NEAR {
+        return None;
+    }
+    let (mut on, mut off) = (s_on, s_off);
+    for _ in 0..RAIL_END_BISECTIONS {
+        let m = 0.5 * (on + off);
+        if gap_d(g, f, sigma, m).is_some() {
+            on = m;
+        } else {
+            off = m;
+        }
+    }
+    let (slope, _) = gap_d(g, f, sigma, on)?;
+    if slope * toward <= 0.0 {
+        return None;
+    }
+    let (lo, hi) = if toward > 0.0 { (s_on, on) } else { (on, s_on) };
+    Some(Start {
+        s: 0.5 * (lo + hi),
+        lo,
+        hi,
+    })
+}
+
 /// The cheap pre-test of cell k, implied by both detections of [`detect_in_cell`]
 /// (most cells fail it): the slope turns from ≤ 0 to > 0, or node k+1 is within
 /// [`NODE_NEAR`] of contact.
@@ -355,6 +421,40 @@ fn detect_and_refine(
             }
             cand[nc] = c;
             nc += 1;
+        }
+    }
+    // Detection (c), in the two cells where the nodes over the rail begin and end
+    // (the scan range reaches one node beyond the rail on each side). A gap off
+    // the rail between nodes over it (a locus that leaves the rail and comes
+    // back, which only a steep flange under large yaw can do) is not looked into.
+    let first_on = gaps.iter().position(|g| g.is_finite());
+    let last_on = gaps.iter().rposition(|g| g.is_finite());
+    let end_cells = match (first_on, last_on) {
+        (Some(i0), Some(i1)) => [i0.checked_sub(1), (i1 + 1 < n).then_some(i1)],
+        _ => [None, None],
+    };
+    for k in end_cells.into_iter().flatten() {
+        if nc == MAX_CAND {
+            break;
+        }
+        let Some(st) = detect_at_rail_end(g, f, sigma, ss, gaps, slopes, k) else {
+            continue;
+        };
+        let c = refine(st);
+        if !c.gap.is_finite() {
+            continue;
+        }
+        // A minimum another detection found already: keep the deeper evaluation.
+        match cand[..nc]
+            .iter_mut()
+            .find(|m| (m.s - c.s).abs() < SAME_MINIMUM)
+        {
+            Some(m) if c.gap < m.gap => *m = c,
+            Some(_) => {}
+            None => {
+                cand[nc] = c;
+                nc += 1;
+            }
         }
     }
     if nc < MAX_CAND {
