@@ -272,6 +272,7 @@ impl WheelRailModel {
     }
 
     /// Evaluate one wheel (search + Hertz + creep + ground) for a prepared pose frame.
+    #[inline]
     pub fn evaluate_wheel(
         &self,
         side: Side,
