@@ -402,18 +402,37 @@ fn path_mismatch(
     q: UnitQuaternion<f64>,
     steps: usize,
 ) -> (f64, f64, f64) {
+    let (worst, total, u_max) = walk_path(wr, a, b, q, steps, |_, _, _, _, _| {});
+    (worst, total.abs(), u_max)
+}
+
+/// [`path_mismatch`] that also hands each step k (1..=steps) to `each`: the
+/// contact at its end, the step's mismatch and the stored energy before and after
+/// the step.
+/// Returns the largest |mismatch| of a step, the signed mismatch of the path and
+/// the largest stored energy met.
+fn walk_path(
+    wr: &WheelRailModel,
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    q: UnitQuaternion<f64>,
+    steps: usize,
+    mut each: impl FnMut(usize, &WheelsetContact, f64, f64, f64),
+) -> (f64, f64, f64) {
     let dx = (b - a) / steps as f64;
     let (mut f0, mut u0) = force_and_energy(wr, a, q);
     let (mut worst, mut total, mut u_max) = (0.0f64, 0.0, u0);
     for k in 1..=steps {
-        let (f1, u1) = force_and_energy(wr, a + dx * k as f64, q);
+        let c = contact_at(wr, a + dx * k as f64, q);
+        let (f1, u1) = (c.force, c.wheels.iter().map(|w| w.energy).sum::<f64>());
         let mismatch = (u1 - u0) + 0.5 * (f0 + f1).dot(&dx);
+        each(k, &c, mismatch, u0, u1);
         worst = worst.max(mismatch.abs());
         total += mismatch;
         u_max = u_max.max(u1);
         (f0, u0) = (f1, u1);
     }
-    (worst, total.abs(), u_max)
+    (worst, total, u_max)
 }
 
 /// Contract: a derailed wheel pushed back toward its rail from the field side —
@@ -583,22 +602,13 @@ fn a_wheel_below_the_head_meets_the_wall_not_the_flank() {
     let steps = 16_000;
     let dx = (b - a) / steps as f64;
     let right = Side::Right as usize;
-    let eval = |p: Vector3<f64>| contact_at(&wr, p, q);
-    let first = eval(a);
+    let first = contact_at(&wr, a, q);
     assert!(
         first.wheels[right].patches().is_empty(),
         "the path must start clear of the rail"
     );
-    let (mut f0, mut u0) = (
-        first.force,
-        first.wheels.iter().map(|w| w.energy).sum::<f64>(),
-    );
-    let (mut total, mut u_max, mut deepest) = (0.0f64, 0.0f64, 0.0f64);
-    let mut entered = None;
-    for k in 1..=steps {
-        let c = eval(a + dx * k as f64);
-        let (f1, u1) = (c.force, c.wheels.iter().map(|w| w.energy).sum::<f64>());
-        let mismatch = (u1 - u0) + 0.5 * (f0 + f1).dot(&dx);
+    let (mut deepest, mut entered) = (0.0f64, None);
+    let (_, total, u_max) = walk_path(&wr, a, b, q, steps, |k, c, mismatch, u0, u1| {
         assert!(
             mismatch.abs() < 1.0 + 0.01 * u1.max(u0),
             "step {k}: {u0} J -> {u1} J, mismatch {mismatch} J"
@@ -614,10 +624,7 @@ fn a_wheel_below_the_head_meets_the_wall_not_the_flank() {
             assert!(p <= moved + 20e-6, "step {k}: depth {p} m after {moved} m");
             deepest = deepest.max(p);
         }
-        total += mismatch;
-        u_max = u_max.max(u1);
-        (f0, u0) = (f1, u1);
-    }
+    });
     eprintln!("below the head: contact from step {entered:?}, deepest {deepest:.3e} m, stored energy up to {u_max:.0} J, path {total:.3e} J");
     assert!(
         entered.is_some() && deepest > 0.5e-3,
@@ -678,16 +685,10 @@ fn a_minimum_at_the_end_of_the_rail_is_found_and_grows_from_nothing() {
         first.wheels[right].patches().is_empty(),
         "the path must start clear of the rail"
     );
-    let (mut f0, mut u0) = (
-        first.force,
-        first.wheels.iter().map(|w| w.energy).sum::<f64>(),
-    );
-    let (mut total, mut u_max, mut deepest) = (0.0f64, 0.0f64, 0.0f64);
-    let mut entered = None;
-    for k in 1..=steps {
-        let p = a + dx * k as f64;
+    let (mut deepest, mut entered) = (0.0f64, None);
+    let (_, total, u_max) = walk_path(&wr, a, b, q, steps, |k, c, mismatch, u0, u1| {
         if k % 100 == 0 {
-            let fr = PoseFrame::new(p, &rot);
+            let fr = PoseFrame::new(a + dx * k as f64, &rot);
             let mut ga = [GeomPatch::default(); MAX_PATCHES];
             let mut gb = [GeomPatch::default(); MAX_PATCHES];
             let na = search_wheel(&wr.geometry, Side::Right, &fr, f64::INFINITY, &mut ga);
@@ -708,9 +709,6 @@ fn a_minimum_at_the_end_of_the_rail_is_found_and_grows_from_nothing() {
                 (x, y) => panic!("step {k}: search {x:?}, reference {y:?}"),
             }
         }
-        let c = contact_at(&wr, p, q);
-        let (f1, u1) = (c.force, c.wheels.iter().map(|w| w.energy).sum::<f64>());
-        let mismatch = (u1 - u0) + 0.5 * (f0 + f1).dot(&dx);
         assert!(
             mismatch.abs() < 1.0 + 0.01 * u1.max(u0),
             "step {k}: {u0} J -> {u1} J, mismatch {mismatch} J"
@@ -727,10 +725,7 @@ fn a_minimum_at_the_end_of_the_rail_is_found_and_grows_from_nothing() {
             }
             deepest = deepest.max(d);
         }
-        total += mismatch;
-        u_max = u_max.max(u1);
-        (f0, u0) = (f1, u1);
-    }
+    });
     eprintln!("rail end: contact from step {entered:?}, deepest {deepest:.3e} m, stored energy up to {u_max:.0} J, path {total:.3e} J");
     assert!(
         entered.is_some() && deepest > 0.9e-3,
