@@ -440,21 +440,11 @@ fn detect_and_refine(
         let Some(st) = detect_at_rail_end(g, f, sigma, ss, gaps, slopes, k) else {
             continue;
         };
+        // A minimum another detection found too is merged by `sort_and_merge`.
         let c = refine(st);
-        if !c.gap.is_finite() {
-            continue;
-        }
-        // A minimum another detection found already: keep the deeper evaluation.
-        match cand[..nc]
-            .iter_mut()
-            .find(|m| (m.s - c.s).abs() < SAME_MINIMUM)
-        {
-            Some(m) if c.gap < m.gap => *m = c,
-            Some(_) => {}
-            None => {
-                cand[nc] = c;
-                nc += 1;
-            }
+        if c.gap.is_finite() {
+            cand[nc] = c;
+            nc += 1;
         }
     }
     if nc < MAX_CAND {
