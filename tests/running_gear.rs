@@ -219,8 +219,8 @@ fn a_different_rear_bogie_gets_its_own_mass_stiffness_and_load() {
         assert!((fz[b] - mass(b) * g).abs() < tol, "bogie {b}: {}", fz[b]);
     }
     // Each wheelset pair is pushed down by half the car body plus its frame.
-    for (j, pair) in v.wheelsets.chunks(2).enumerate() {
-        let down: f64 = pair.iter().map(|&w| -fz[w]).sum();
+    for j in 0..2 {
+        let down: f64 = v.bogie_wheelsets(j).iter().map(|&w| -fz[w]).sum();
         let want = (0.5 * mass(v.carbody) + mass(v.bogies[j])) * g;
         assert!((down - want).abs() < tol, "pair {j}: {down} vs {want}");
     }
@@ -275,9 +275,9 @@ fn three_axle_bogies_carry_the_car_on_six_wheelsets() {
     for &b in &v.bogies {
         assert!((fz[b] - mass(b) * g).abs() < tol, "bogie {b}: {}", fz[b]);
     }
-    for (j, bogie) in v.wheelsets.chunks(3).enumerate() {
+    for j in 0..2 {
         let want = (0.5 * mass(v.carbody) + mass(v.bogies[j])) * g / 3.0;
-        for &w in bogie {
+        for &w in v.bogie_wheelsets(j) {
             assert!(
                 (-fz[w] - want).abs() < tol,
                 "{}: {}",

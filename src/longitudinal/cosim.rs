@@ -273,11 +273,8 @@ fn vehicle_com(model: &Model, state: &State) -> Vec<(f64, f64)> {
         .vehicles
         .iter()
         .map(|v| {
-            let ids = [v.carbody, v.bogies[0], v.bogies[1]]
-                .into_iter()
-                .chain(v.wheelsets.iter().copied());
             let (mut m, mut x, mut u) = (0.0, 0.0, 0.0);
-            for i in ids {
+            for i in v.bodies() {
                 let mi = model.bodies[i].mass;
                 m += mi;
                 x += mi * state.bodies[i].r.x;
@@ -357,10 +354,7 @@ pub fn impact(
     for (k, v) in model.vehicles.iter().enumerate() {
         let dx = s.x[first + k] + c - com0[k].0;
         let speed = s.v[first + k];
-        for i in [v.carbody, v.bogies[0], v.bogies[1]]
-            .into_iter()
-            .chain(v.wheelsets.iter().copied())
-        {
+        for i in v.bodies() {
             let bs = &mut state.bodies[i];
             bs.r.x += dx;
             bs.v = Vector3::new(speed, 0.0, 0.0);
@@ -563,19 +557,7 @@ fn settle(setup: &CosimSetup, model: &Model, specs: &[VehicleSpec]) -> Result<St
             .ok_or_else(|| Error::Run("settle".into()))?;
         let ov = &one.vehicles[0];
         let x_centre = model.bodies[v.carbody].nominal_position.x;
-        let pairs = [
-            (ov.carbody, v.carbody),
-            (ov.bogies[0], v.bogies[0]),
-            (ov.bogies[1], v.bogies[1]),
-        ]
-        .into_iter()
-        .chain(
-            ov.wheelsets
-                .iter()
-                .copied()
-                .zip(v.wheelsets.iter().copied()),
-        );
-        for (from, to) in pairs {
+        for (from, to) in ov.bodies().zip(v.bodies()) {
             let mut b = st.bodies[from];
             b.r.x += x_centre - one.bodies[ov.carbody].nominal_position.x;
             state.bodies[to] = b;

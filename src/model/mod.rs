@@ -68,6 +68,21 @@ pub struct VehicleIndex {
     pub carbody_size: Vector3<f64>,
 }
 
+impl VehicleIndex {
+    /// The wheelsets of bogie `j` (0 front, 1 rear), front first.
+    pub fn bogie_wheelsets(&self, j: usize) -> &[usize] {
+        let first = if j == 0 { 0 } else { self.axles[0] };
+        &self.wheelsets[first..first + self.axles[j]]
+    }
+
+    /// Every body of the vehicle: car body, bogie frames, wheelsets.
+    pub fn bodies(&self) -> impl Iterator<Item = usize> + '_ {
+        [self.carbody, self.bogies[0], self.bogies[1]]
+            .into_iter()
+            .chain(self.wheelsets.iter().copied())
+    }
+}
+
 /// The compiled model.
 #[derive(Debug, Clone)]
 pub struct Model {
