@@ -435,6 +435,82 @@ fn walk_path(
     (worst, total, u_max)
 }
 
+/// What a walk of the right wheel into the rail saw ([`walk_into_rail`]).
+struct Entry {
+    /// First step with a rail patch on the right wheel.
+    entered: Option<usize>,
+    /// Deepest normal approach of its patches, m.
+    deepest: f64,
+    /// Signed energy mismatch of the whole path, J.
+    total: f64,
+    /// Largest stored energy met, J.
+    u_max: f64,
+}
+
+impl Entry {
+    /// The walk reached deeper than `min_depth` (m; `reach` says where, for the
+    /// message) and its whole path balances within `share` of the largest
+    /// stored energy.
+    fn check(&self, label: &str, min_depth: f64, reach: &str, share: f64) {
+        let Entry {
+            entered,
+            deepest,
+            total,
+            u_max,
+        } = self;
+        eprintln!("{label}: contact from step {entered:?}, deepest {deepest:.3e} m, stored energy up to {u_max:.0} J, path {total:.3e} J");
+        assert!(entered.is_some() && *deepest > min_depth, "{reach}");
+        assert!(
+            total.abs() < share * u_max.max(1.0),
+            "path mismatch {total} J"
+        );
+    }
+}
+
+/// The right wheel moved from `a`, where it has no rail patch (checked), to
+/// `b` at orientation `q` in `steps` steps ([`walk_path`]): every step balances
+/// the change of the stored energy against the work of the contact force within
+/// 1 J + 1 % of the stored energy, and `each(k, patch)` sees each step k with
+/// the deepest normal approach of the wheel's patches and the first step that
+/// had one, if any.
+fn walk_into_rail(
+    wr: &WheelRailModel,
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    q: UnitQuaternion<f64>,
+    steps: usize,
+    mut each: impl FnMut(usize, Option<(f64, usize)>),
+) -> Entry {
+    let right = Side::Right as usize;
+    assert!(
+        contact_at(wr, a, q).wheels[right].patches().is_empty(),
+        "the path must start clear of the rail"
+    );
+    let (mut deepest, mut entered) = (0.0f64, None);
+    let (_, total, u_max) = walk_path(wr, a, b, q, steps, |k, c, mismatch, u0, u1| {
+        assert!(
+            mismatch.abs() < 1.0 + 0.01 * u1.max(u0),
+            "step {k}: {u0} J -> {u1} J, mismatch {mismatch} J"
+        );
+        let depth = c.wheels[right]
+            .patches()
+            .iter()
+            .map(|p| p.geom.penetration)
+            .reduce(f64::max);
+        if let Some(d) = depth {
+            entered.get_or_insert(k);
+            deepest = deepest.max(d);
+        }
+        each(k, depth.zip(entered));
+    });
+    Entry {
+        entered,
+        deepest,
+        total,
+        u_max,
+    }
+}
+
 /// Contract: a derailed wheel pushed back toward its rail from the field side —
 /// the left wheel yawed 50 mrad, its flange-back rim clear of the rail — meets a
 /// contact whose stored energy changes only by the work of its force (friction and
@@ -601,38 +677,17 @@ fn a_wheel_below_the_head_meets_the_wall_not_the_flank() {
     let b = centre + Vector3::new(0.0, 1.2e-3, 0.0);
     let steps = 16_000;
     let dx = (b - a) / steps as f64;
-    let right = Side::Right as usize;
-    let first = contact_at(&wr, a, q);
-    assert!(
-        first.wheels[right].patches().is_empty(),
-        "the path must start clear of the rail"
-    );
-    let (mut deepest, mut entered) = (0.0f64, None);
-    let (_, total, u_max) = walk_path(&wr, a, b, q, steps, |k, c, mismatch, u0, u1| {
-        assert!(
-            mismatch.abs() < 1.0 + 0.01 * u1.max(u0),
-            "step {k}: {u0} J -> {u1} J, mismatch {mismatch} J"
-        );
-        if let Some(p) = c.wheels[right]
-            .patches()
-            .iter()
-            .map(|p| p.geom.penetration)
-            .reduce(f64::max)
-        {
-            let k0 = *entered.get_or_insert(k);
+    walk_into_rail(&wr, a, b, q, steps, |k, patch| {
+        if let Some((p, k0)) = patch {
             let moved = (k - k0 + 1) as f64 * dx.norm();
             assert!(p <= moved + 20e-6, "step {k}: depth {p} m after {moved} m");
-            deepest = deepest.max(p);
         }
-    });
-    eprintln!("below the head: contact from step {entered:?}, deepest {deepest:.3e} m, stored energy up to {u_max:.0} J, path {total:.3e} J");
-    assert!(
-        entered.is_some() && deepest > 0.5e-3,
-        "the path must reach into the wall"
-    );
-    assert!(
-        total.abs() < 0.02 * u_max.max(1.0),
-        "path mismatch {total} J"
+    })
+    .check(
+        "below the head",
+        0.5e-3,
+        "the path must reach into the wall",
+        0.02,
     );
 }
 
@@ -673,20 +728,13 @@ fn a_minimum_at_the_end_of_the_rail_is_found_and_grows_from_nothing() {
     let b = centre - Vector3::new(0.0, 4.1e-3, 0.0);
     let steps = 7_800;
     let dx = (b - a) / steps as f64;
-    let right = Side::Right as usize;
     let rot = q.to_rotation_matrix().into_inner();
     let deepest_of = |g: &[GeomPatch]| {
         g.iter()
             .copied()
             .max_by(|x, y| x.penetration.total_cmp(&y.penetration))
     };
-    let first = contact_at(&wr, a, q);
-    assert!(
-        first.wheels[right].patches().is_empty(),
-        "the path must start clear of the rail"
-    );
-    let (mut deepest, mut entered) = (0.0f64, None);
-    let (_, total, u_max) = walk_path(&wr, a, b, q, steps, |k, c, mismatch, u0, u1| {
+    walk_into_rail(&wr, a, b, q, steps, |k, patch| {
         if k % 100 == 0 {
             let fr = PoseFrame::new(a + dx * k as f64, &rot);
             let mut ga = [GeomPatch::default(); MAX_PATCHES];
@@ -709,30 +757,16 @@ fn a_minimum_at_the_end_of_the_rail_is_found_and_grows_from_nothing() {
                 (x, y) => panic!("step {k}: search {x:?}, reference {y:?}"),
             }
         }
-        assert!(
-            mismatch.abs() < 1.0 + 0.01 * u1.max(u0),
-            "step {k}: {u0} J -> {u1} J, mismatch {mismatch} J"
-        );
-        if let Some(d) = c.wheels[right]
-            .patches()
-            .iter()
-            .map(|p| p.geom.penetration)
-            .reduce(f64::max)
-        {
-            if entered.is_none() {
-                entered = Some(k);
+        if let Some((d, k0)) = patch {
+            if k0 == k {
                 assert!(d < 50e-6, "step {k}: the contact appears {d} m deep");
             }
-            deepest = deepest.max(d);
         }
-    });
-    eprintln!("rail end: contact from step {entered:?}, deepest {deepest:.3e} m, stored energy up to {u_max:.0} J, path {total:.3e} J");
-    assert!(
-        entered.is_some() && deepest > 0.9e-3,
-        "the path must reach 1 mm into the rail"
-    );
-    assert!(
-        total.abs() < 0.02 * u_max.max(1.0),
-        "path mismatch {total} J"
+    })
+    .check(
+        "rail end",
+        0.9e-3,
+        "the path must reach 1 mm into the rail",
+        0.02,
     );
 }
