@@ -73,9 +73,9 @@ pub struct RunningGearRef {
 }
 
 /// A bogie template file (`vehicles/running-gear/*.toml`): one bogie frame, its
-/// wheelsets (two unless `[geometry] axles` says otherwise), the primary stage per axle box and the secondary stage to the
-/// car body, in the same sections and keys as the inline running gear of a
-/// vehicle file.
+/// wheelsets (two unless `[geometry] axles` says otherwise), the primary stage
+/// per axle box and the secondary stage to the car body, in the same sections
+/// and keys as the inline running gear of a vehicle file.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BogieTemplateFile {
