@@ -54,6 +54,7 @@ use super::geometry::{
     FULL_WEIGHT_PROMINENCE, MAX_NODES, MAX_PATCHES,
 };
 use super::track::{Side, TrackGeometry};
+use arrayvec::ArrayVec;
 use nalgebra::{Matrix3, Vector3};
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
@@ -380,20 +381,19 @@ impl GeometryTable {
         out: &mut [GeomPatch; MAX_PATCHES],
     ) -> Option<usize> {
         const MAX_VALS: usize = 8 * MAX_PATCHES;
-        // (s, h, corner, corner weight), sorted by s.
-        let mut vals = [(0.0f64, 0.0f64, 0u8, 0.0f64); MAX_VALS];
-        let mut nv = 0;
+        // (s, h, corner, corner weight), sorted by s. Stack lists that are not
+        // filled first: a zeroed array of candidates (2.8 kB) cost as much as a
+        // Newton iteration on every mixed-cell query.
+        let mut vals = ArrayVec::<(f64, f64, u8, f64), MAX_VALS>::new();
         for (ci, &(i, w)) in corners.iter().enumerate() {
             let c = &self.nodes[i];
             for m in 0..c.n as usize {
-                vals[nv] = (c.s[m], c.h[m], ci as u8, w);
-                nv += 1;
+                vals.push((c.s[m], c.h[m], ci as u8, w));
             }
         }
-        let vals = &mut vals[..nv];
+        let nv = vals.len();
         vals.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-        let mut mins = [Candidate::ZERO; MAX_VALS];
-        let mut nm = 0;
+        let mut mins = ArrayVec::<Candidate, MAX_VALS>::new();
         let mut k = 0;
         while k < nv {
             // One run: [k, e).
@@ -426,13 +426,12 @@ impl GeometryTable {
             let min =
                 refine_minimum_converged(g, f, sigma, start, lo - MIXED_REACH, hi + MIXED_REACH)?;
             if min.gap.is_finite() {
-                mins[nm] = min;
-                nm += 1;
+                mins.push(min);
             }
         }
         // Profile order, coinciding minima merged (keeping the deeper evaluation),
         // as in the search.
-        let mins = &mut mins[..nm];
+        let mins = &mut mins[..];
         mins.sort_unstable_by(|a, b| a.s.total_cmp(&b.s));
         let kept = merge_coinciding(mins);
         let mins = &mins[..kept];
