@@ -60,15 +60,6 @@ pub(crate) struct Candidate {
 }
 
 impl Candidate {
-    /// All zero: a placeholder for a candidate array's unused slots.
-    pub(crate) const ZERO: Candidate = Candidate {
-        gap: 0.0,
-        s: 0.0,
-        point: Vector3::new(0.0, 0.0, 0.0),
-        wheel: [0.0; 3],
-        rail: [0.0; 3],
-    };
-
     /// A failed refine started at `s` (gap +∞; `c` stands in for the point).
     #[inline]
     pub(crate) fn none(s: f64, c: Vector3<f64>) -> Candidate {

@@ -9,6 +9,7 @@ use super::minimum::{
     fade_weight, gap_max_from_values, merge_coinciding, patch_of_minimum, refine_minimum,
     select_deepest, Candidate, FULL_WEIGHT_PROMINENCE, SAME_MINIMUM,
 };
+use arrayvec::ArrayVec;
 use super::scan::{on_rail_range, scan, SCAN_CHUNK};
 use super::{gap_at, gap_d, GeomPatch, PoseFrame, MAX_PATCHES};
 use crate::contact::scan_table::ScanTable;
@@ -90,9 +91,11 @@ pub(crate) fn search_on_grid<const N: usize>(
     scan_nodes(g, f, sigma, grid, &range, &mut gaps[..n], &mut slopes[..n]);
     let rims = rims(g, f, sigma, grid, &range, ss, &gaps[..n], &mut slopes[..n]);
     // Detect and refine.
-    let mut cand = [Candidate::ZERO; MAX_CAND];
-    let nc = detect_and_refine(g, f, sigma, ss, &gaps[..n], &slopes[..n], &rims, &mut cand);
-    let nc = sort_and_merge(&mut cand[..nc]);
+    // A stack list filled as minima are found (a zeroed array of 16 candidates
+    // would cost a fill of 1.4 kB on every search).
+    let mut cand = ArrayVec::<Candidate, MAX_CAND>::new();
+    detect_and_refine(g, f, sigma, ss, &gaps[..n], &slopes[..n], &rims, &mut cand);
+    let nc = sort_and_merge(&mut cand);
     // Weigh.
     let mut depth = [0.0f64; MAX_CAND];
     weigh::<N>(
@@ -361,10 +364,9 @@ fn detect_and_refine(
     gaps: &[f64],
     slopes: &[f64],
     rims: &Rims,
-    cand: &mut [Candidate; MAX_CAND],
-) -> usize {
+    cand: &mut ArrayVec<Candidate, MAX_CAND>,
+) {
     let n = ss.len();
-    let mut nc = 0;
     let refine = |st: Start| refine_minimum(g, f, sigma, st.s, st.lo, st.hi);
     // A candidate at a fixed abscissa (a profile end: no refine).
     let refine_at = |s: f64| {
@@ -391,11 +393,10 @@ fn detect_and_refine(
         None => None,
     };
     if let Some(c) = first.filter(|c| c.gap.is_finite()) {
-        cand[nc] = c;
-        nc += 1;
+        cand.push(c);
     }
     for k in 0..n.saturating_sub(1) {
-        if nc == MAX_CAND {
+        if cand.is_full() {
             break;
         }
         if !may_hold_minimum(gaps, slopes, k) {
@@ -403,24 +404,26 @@ fn detect_and_refine(
         }
         let h = ss[k + 1] - ss[k];
         for st in detect_in_cell(ss, gaps, slopes, k).into_iter().flatten() {
-            if nc > 0 && (cand[nc - 1].s - st.s).abs() < REPEAT_SKIP_CELLS * h {
+            if cand
+                .last()
+                .is_some_and(|p| (p.s - st.s).abs() < REPEAT_SKIP_CELLS * h)
+            {
                 continue;
             }
             let c = refine(st);
-            if !c.gap.is_finite() || nc == MAX_CAND {
+            if !c.gap.is_finite() || cand.is_full() {
                 continue;
             }
-            if nc > 0 && (c.s - cand[nc - 1].s).abs() < SAME_MINIMUM {
+            if let Some(p) = cand.last_mut().filter(|p| (c.s - p.s).abs() < SAME_MINIMUM) {
                 // Same minimum found again: keep the deeper evaluation (the skip test
                 // above then compares with it; out-of-order repeats are merged by
                 // `sort_and_merge`).
-                if c.gap < cand[nc - 1].gap {
-                    cand[nc - 1] = c;
+                if c.gap < p.gap {
+                    *p = c;
                 }
                 continue;
             }
-            cand[nc] = c;
-            nc += 1;
+            cand.push(c);
         }
     }
     // Detection (c), in the two cells where the nodes over the rail begin and end
@@ -434,7 +437,7 @@ fn detect_and_refine(
         _ => [None, None],
     };
     for k in end_cells.into_iter().flatten() {
-        if nc == MAX_CAND {
+        if cand.is_full() {
             break;
         }
         let Some(st) = detect_at_rail_end(g, f, sigma, ss, gaps, slopes, k) else {
@@ -443,11 +446,10 @@ fn detect_and_refine(
         // A minimum another detection found too is merged by `sort_and_merge`.
         let c = refine(st);
         if c.gap.is_finite() {
-            cand[nc] = c;
-            nc += 1;
+            cand.push(c);
         }
     }
-    if nc < MAX_CAND {
+    if !cand.is_full() {
         let last = match rims.last_slope {
             Some(d) if d < 0.0 => Some(refine_at(s_last)),
             Some(_) => Some(refine(Start {
@@ -458,11 +460,9 @@ fn detect_and_refine(
             None => None,
         };
         if let Some(c) = last.filter(|c| c.gap.is_finite()) {
-            cand[nc] = c;
-            nc += 1;
+            cand.push(c);
         }
     }
-    nc
 }
 
 /// Profile order, coinciding minima merged: a refine may leave its cell by half a
