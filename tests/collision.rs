@@ -12,7 +12,11 @@ use derail::collision::{run, Scenario};
 use derail::criteria::{Monitor, WheelSample};
 use derail::output::reader::McapFile;
 use derail::state::{State, Workspace};
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+#[path = "support/scratch.rs"]
+mod scratch;
+use scratch::Scratch;
 use std::sync::OnceLock;
 
 fn scenario() -> &'static Scenario {
@@ -389,12 +393,6 @@ fn runs_are_bit_identical() {
     assert_eq!(strip(&a), strip(&b));
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("derail-collision-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
-}
-
 /// Contract: an MCAP written by a run reads back through the validating reader:
 /// Foxglove topics, per-wheel topics and the interface topics (per nose region
 /// and total, with force vector, centroid and area) present, one wheel message
@@ -404,12 +402,13 @@ fn tmp(name: &str) -> PathBuf {
 #[test]
 fn mcap_round_trip() {
     let sc = scenario();
-    let path = tmp("run.mcap");
+    let dir = Scratch::new("collision-mcap");
+    let path = dir.join("run.mcap");
     let forces = CollisionForces::new(sc);
     let mut obs = McapObserver::create(&path, sc, &forces).unwrap();
     let s = run(sc, &opts(10.0, 120.0, 0.1), &mut obs).unwrap();
     obs.finish(&s).unwrap();
-    assert!(!tmp("run.mcap.partial").exists());
+    assert!(!dir.join("run.mcap.partial").exists());
     let f = McapFile::open(&path).unwrap();
     for t in [
         "/tf",

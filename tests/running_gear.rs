@@ -9,7 +9,11 @@ use derail::dynamics::kinematics;
 use derail::model::compile::load_model;
 use derail::model::Model;
 use derail::state::State;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+#[path = "support/scratch.rs"]
+mod scratch;
+use scratch::Scratch;
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -19,10 +23,10 @@ fn read(rel: &str) -> String {
     std::fs::read_to_string(root().join(rel)).unwrap()
 }
 
-/// A fresh directory for one test's files.
-fn tmp_dir(test: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("derail-gear-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
+/// A fresh directory for one test's files (with its `running-gear/`), removed
+/// when the test ends.
+fn tmp_dir(test: &str) -> Scratch {
+    let d = Scratch::new(&format!("gear-{test}"));
     std::fs::create_dir_all(d.join("running-gear")).unwrap();
     d
 }

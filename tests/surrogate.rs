@@ -12,6 +12,8 @@ use derail::util::Rng;
 
 #[path = "support/surrogate_cli.rs"]
 mod cli;
+#[path = "support/scratch.rs"]
+mod scratch;
 
 fn names(v: &[&str]) -> Vec<String> {
     v.iter().map(|s| s.to_string()).collect()

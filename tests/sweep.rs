@@ -3,6 +3,9 @@
 //! unsharded result, resume after a kill, replay of valid, tampered, truncated
 //! and corrupted MCAP logs.
 
+#[path = "support/scratch.rs"]
+mod scratch;
+use scratch::Scratch;
 #[path = "support/shipped.rs"]
 mod shipped;
 use derail::criteria::Mode;
@@ -14,32 +17,14 @@ use derail::sweep::synthetic::{
 use derail::sweep::{execute, Context, Plan};
 use indicatif::ProgressBar;
 use serde_json::json;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 const EXE: &str = env!("CARGO_BIN_EXE_derail");
 
-/// A scratch directory, removed when dropped.
-struct Tmp(PathBuf);
-
-impl std::ops::Deref for Tmp {
-    type Target = Path;
-    fn deref(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for Tmp {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn tmp(name: &str) -> Tmp {
-    let d = std::env::temp_dir().join(format!("derail-sweep-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    Tmp(d)
+/// A fresh scratch directory for test `name`, removed when dropped.
+fn tmp(name: &str) -> Scratch {
+    Scratch::new(&format!("sweep-{name}"))
 }
 
 fn manifest(kind: SyntheticKind) -> Manifest {

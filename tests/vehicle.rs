@@ -17,6 +17,9 @@ use std::path::Path;
 
 #[path = "support/bodies.rs"]
 mod bodies;
+#[path = "support/scratch.rs"]
+mod scratch;
+use scratch::Scratch;
 
 fn vehicle(name: &str) -> Model {
     load_model(
@@ -372,19 +375,10 @@ fn non_finite_state_is_reported() {
     assert!(msg.contains("body `mass`") && msg.contains("t = "), "{msg}");
 }
 
-fn write_tmp(name: &str, text: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("derail-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
-    std::fs::create_dir_all(p.parent().unwrap()).unwrap();
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
 /// The shipped HST head car on the bogie template `bogie` (its text), written
 /// as `running-gear/{file}` beside a copy of the car that names it; returns the
 /// car's path.
-fn hst_head_with_bogie(file: &str, bogie: &str) -> std::path::PathBuf {
+fn hst_head_with_bogie(dir: &Scratch, file: &str, bogie: &str) -> std::path::PathBuf {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let car = std::fs::read_to_string(root.join("vehicles/hst-head.toml"))
         .unwrap()
@@ -393,8 +387,8 @@ fn hst_head_with_bogie(file: &str, bogie: &str) -> std::path::PathBuf {
             &format!("running-gear/{file}"),
         );
     assert!(car.contains(file), "hst-head.toml names its bogie template");
-    write_tmp(&format!("running-gear/{file}"), bogie);
-    write_tmp(&format!("hst-head-on-{file}"), &car)
+    dir.write(&format!("running-gear/{file}"), bogie);
+    dir.write(&format!("hst-head-on-{file}"), &car)
 }
 
 fn hst_bogie_text() -> String {
@@ -415,6 +409,7 @@ fn manchester_text() -> String {
 /// whose message names the file, the key path and the reason; none panics.
 #[test]
 fn bad_vehicle_input_names_file_key_and_reason() {
+    let dir = Scratch::new("vehicle-bad-vehicle-input-names-");
     let base = manchester_text();
     let cases: Vec<(&str, String, &str)> = vec![
         (
@@ -464,7 +459,7 @@ fn bad_vehicle_input_names_file_key_and_reason() {
         ),
     ];
     for (file, text, key) in cases {
-        let p = write_tmp(file, &text);
+        let p = dir.write(file, &text);
         let e = load_model(&p).expect_err(file);
         let msg = e.to_string();
         assert_eq!(e.exit_code(), 2, "{msg}");
@@ -477,7 +472,8 @@ fn bad_vehicle_input_names_file_key_and_reason() {
 /// stderr and prints nothing on stdout.
 #[test]
 fn cli_exit_code_for_bad_input() {
-    let p = write_tmp(
+    let dir = Scratch::new("vehicle-cli-exit-code-for-bad-in");
+    let p = dir.write(
         "cli-bad.toml",
         &manchester_text().replace("mass_kg = 1813.0", "mass_kg = 0.0"),
     );
@@ -538,13 +534,14 @@ fn modes_json_has_the_named_modes() {
 /// A negative node stiffness is an input error naming the key.
 #[test]
 fn positioning_node_adds_its_stiffness_in_parallel() {
+    let dir = Scratch::new("vehicle-positioning-node-adds-it");
     use derail::analysis::linearise::stiffness_damping;
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles/hst-head.toml");
     let text = hst_bogie_text();
     let start = text.find("[primary_positioning]").unwrap();
     let end = start + text[start..].find("\n\n").unwrap();
     let without = format!("{}{}", &text[..start], &text[end..]);
-    let p = hst_head_with_bogie("no-node.toml", &without);
+    let p = hst_head_with_bogie(&dir, "no-node.toml", &without);
     let with_node = load_model(&path).unwrap();
     let no_node = load_model(&p).unwrap();
     let k = |m: &Model| stiffness_damping(m, &mut NoExternal, &State::nominal(m)).0;
@@ -568,6 +565,7 @@ fn positioning_node_adds_its_stiffness_in_parallel() {
         d(2)
     );
     let bad = hst_head_with_bogie(
+        &dir,
         "bad-node.toml",
         &text.replace("kx_n_per_m = 84.31e6", "kx_n_per_m = -84.31e6"),
     );
@@ -609,12 +607,13 @@ fn modes_are_exact_across_widely_separated_stiffnesses() {
 /// or a height with no stop axis, is an input error naming the file and key.
 #[test]
 fn bump_stop_height_moves_only_the_stops() {
+    let dir = Scratch::new("vehicle-bump-stop-height-moves-o");
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let base = std::fs::read_to_string(root.join("vehicles/running-gear/hst-bogie.toml")).unwrap();
     let marker = "[secondary.bump_stops.x]";
     assert!(base.contains(marker));
-    let at = |text: &str, file: &str| load_model(&hst_head_with_bogie(file, text));
-    let at_inline = |text: &str, file: &str| load_model(&write_tmp(file, text));
+    let at = |text: &str, file: &str| load_model(&hst_head_with_bogie(&dir, file, text));
+    let at_inline = |text: &str, file: &str| load_model(&dir.write(file, text));
     let world_z = |m: &Model, prefix: &str, stops: bool| -> Vec<f64> {
         let e = &m.elements;
         let names = &e.names;

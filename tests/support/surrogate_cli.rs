@@ -3,26 +3,15 @@
 //! Part of the `surrogate` test target.
 
 use super::design;
-use std::path::{Path, PathBuf};
+use super::scratch::Scratch;
+use std::path::Path;
 use std::process::{Command, Output};
 
 const EXE: &str = env!("CARGO_BIN_EXE_derail");
 
-/// A scratch directory, removed when dropped.
-struct Tmp(PathBuf);
-
-impl Drop for Tmp {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-/// A fresh scratch directory for test `name`.
-fn tmp(name: &str) -> Tmp {
-    let d = std::env::temp_dir().join(format!("derail-surrogate-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    Tmp(d)
+/// A fresh scratch directory for test `name`, removed when dropped.
+fn tmp(name: &str) -> Scratch {
+    Scratch::new(&format!("surrogate-{name}"))
 }
 
 /// Run the binary with `args`.
@@ -52,7 +41,7 @@ fn read_csv(path: &Path) -> (String, Vec<Vec<f64>>) {
 #[test]
 fn cli_doe_writes_design() {
     let d = tmp("doe");
-    let out = d.0.join("design.csv");
+    let out = d.join("design.csv");
     let args = [
         "doe",
         "--vars",
@@ -85,7 +74,7 @@ fn cli_doe_writes_design() {
         col.dedup();
         assert_eq!(col.len(), 50);
     }
-    assert!(!d.0.join("design.csv.partial").exists());
+    assert!(!d.join("design.csv.partial").exists());
     let o = derail(&args);
     assert!(o.status.success());
     assert_eq!(
@@ -101,7 +90,7 @@ fn cli_doe_writes_design() {
 #[test]
 fn cli_rsm_fits_exact_polynomial() {
     let d = tmp("rsm");
-    let data = d.0.join("data.csv");
+    let data = d.join("data.csv");
     let x = design("n=1:8,m=30:60,v=5:55", 50);
     let mut text = String::from("# generated\nn,m,v,label,x3\n");
     for r in &x {
@@ -150,7 +139,7 @@ fn cli_rsm_fits_exact_polynomial() {
 #[test]
 fn cli_rsm_reads_sweep_grid() {
     let d = tmp("grid");
-    let sweep = d.0.join("sweep");
+    let sweep = d.join("sweep");
     let o = Command::new(EXE)
         .args([
             "sweep",
@@ -203,12 +192,12 @@ fn cli_rsm_reads_sweep_grid() {
 #[test]
 fn cli_bad_input_exits_2() {
     let d = tmp("bad");
-    let data = d.0.join("bad.csv");
+    let data = d.join("bad.csv");
     std::fs::write(&data, "a,b,y\n1,2,3\n2,3,4\n3,x,5\n").unwrap();
-    let good = d.0.join("good.csv");
+    let good = d.join("good.csv");
     std::fs::write(&good, "a,y\n1,2\n2,3\n3,5\n").unwrap();
     let (bad, ok) = (data.to_str().unwrap(), good.to_str().unwrap());
-    let out = d.0.join("never.csv");
+    let out = d.join("never.csv");
     let o_str = out.to_str().unwrap();
     let cases: Vec<(Vec<&str>, String)> = vec![
         (
@@ -308,5 +297,5 @@ fn cli_bad_input_exits_2() {
         assert!(stderr(&o).contains(&want), "{args:?}: {}", stderr(&o));
     }
     assert!(!out.exists());
-    assert!(!d.0.join("never.csv.partial").exists());
+    assert!(!d.join("never.csv.partial").exists());
 }
