@@ -9,11 +9,11 @@ use super::minimum::{
     fade_weight, gap_max_from_values, merge_coinciding, patch_of_minimum, refine_minimum,
     select_deepest, Candidate, FULL_WEIGHT_PROMINENCE, SAME_MINIMUM,
 };
-use arrayvec::ArrayVec;
 use super::scan::{on_rail_range, scan, SCAN_CHUNK};
 use super::{gap_at, gap_d, GeomPatch, PoseFrame, MAX_PATCHES};
 use crate::contact::scan_table::ScanTable;
 use crate::contact::track::{Side, TrackGeometry};
+use arrayvec::ArrayVec;
 
 /// Most candidates one search refines (distinct minima along one profile are far
 /// fewer: two or three on a worn flange).
