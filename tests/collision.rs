@@ -360,6 +360,64 @@ fn symmetric_impact_has_no_lateral_force_or_yaw_moment() {
     );
 }
 
+/// Contract (mirror symmetry): the obstacle 5 mm to the left and 5 mm to the
+/// right of the centre line at 0° (240 km/h, where the front bogie is lifted
+/// ~100 mm and the offset decides where it lands) give mirror-image runs. Over
+/// the first 0.15 s (the impact, before anything lifts off) the energies
+/// absorbed by train and obstacle agree within 1e-12 relative: only the order
+/// of the arithmetic differs. Over 0.3 s (a wheel lifted above 50 mm), where the
+/// impact's contact switches have amplified that rounding to about 1e-6, each
+/// wheel's largest lift and lateral displacement equal those of its mirror wheel
+/// (left ↔ right) within 1e-3 relative + 1 µm. Any handedness of the model
+/// (contact per side, crush field, nose samples, suspension) would show as
+/// differences of order one.
+#[test]
+fn offsets_to_either_side_give_mirror_image_runs() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/en15227-obstacle.toml");
+    let side = |offset: &str| {
+        Scenario::load_with_sets(&path, &[format!("obstacle.lateral_offset_m={offset}")]).unwrap()
+    };
+    let (sc_left, sc_right) = (side("0.005"), side("-0.005"));
+    let pair = |duration: f64| {
+        (
+            run(&sc_left, &opts(0.0, 240.0, duration), &mut NoObserver).unwrap(),
+            run(&sc_right, &opts(0.0, 240.0, duration), &mut NoObserver).unwrap(),
+        )
+    };
+    let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(b.abs());
+    let (left, right) = pair(0.15);
+    let (a, b) = (&left.energy, &right.energy);
+    assert!(a.absorbed_train_j > 1e6, "{}", a.absorbed_train_j);
+    assert!(rel(a.absorbed_train_j, b.absorbed_train_j) < 1e-12);
+    assert!(rel(a.absorbed_obstacle_j, b.absorbed_obstacle_j) < 1e-12);
+    let (left, right) = pair(0.3);
+    let mirror = |id: &str| {
+        if let Some(p) = id.strip_suffix(".left") {
+            format!("{p}.right")
+        } else {
+            format!("{}.left", id.strip_suffix(".right").unwrap())
+        }
+    };
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-3 * a.abs().max(b.abs()) + 1e-3;
+    let mut lifted = 0.0f64;
+    for w in &left.wheels {
+        let m = right.wheels.iter().find(|r| r.id == mirror(&w.id)).unwrap();
+        assert!(
+            close(w.max_lift_mm, m.max_lift_mm) && close(w.max_lateral_mm, m.max_lateral_mm),
+            "{} lift {} lateral {} against {} lift {} lateral {}",
+            w.id,
+            w.max_lift_mm,
+            w.max_lateral_mm,
+            m.id,
+            m.max_lift_mm,
+            m.max_lateral_mm
+        );
+        lifted = lifted.max(w.max_lift_mm);
+    }
+    // The case is the one it is meant to be: a wheel well above flange height.
+    assert!(lifted > 50.0, "largest lift {lifted} mm");
+}
+
 /// Contract (no pass-through): at 0°, 15°, 30° and 45°, at 110 and 250 km/h,
 /// no point of the nose ever gets beyond the obstacle's back face inside its
 /// footprint: the obstacle is pushed ahead, carried, or deflected clear of the
