@@ -2,9 +2,9 @@
 //! docs/references.md) as a creep law. The elliptic patch (semi-axes a along
 //! the rolling direction, b across) is cut into strips parallel to the rolling
 //! direction; along each strip, from the leading edge, the tangential traction
-//! grows with the rigid slip over the flexibility (two-point Gauss per
-//! element, each point against the bound where it is),
-//! `dp = (ξ/L1 − φ·y/L3, η/L2 + φ·x/L3)·dx`, and wherever it exceeds the
+//! grows with the rigid slip over the flexibility (in closed form while it
+//! adheres, then two-point Gauss per element, each point against the bound
+//! where it is), `dp = (ξ/L1 − φ·y/L3, η/L2 + φ·x/L3)·dx`, and wherever it exceeds the
 //! traction bound μ·p_z (FASTSIM's parabolic pressure
 //! p_z = 2N/(πab)·(1 − x²/a² − y²/b²)) it slides at the bound, along its own
 //! direction. The flexibilities come from Kalker's linear coefficients so the
@@ -31,6 +31,15 @@ const GAUSS: [f64; 2] = [0.211_324_865_405_187_1, 0.788_675_134_594_812_9];
 /// FASTSIM creep forces on the wheel (patch frame) for normal force `n` (N),
 /// semi-axes `a` (rolling direction), `b` (m), shear modulus `g` (Pa),
 /// friction `mu`, creepages `xi`, `eta` and spin `phi` (1/m). Allocation-free.
+///
+/// Each strip adheres from its leading edge until the traction first meets the
+/// bound; that stretch is integrated in closed form ([`adhesion_length`]: in
+/// adhesion the traction is a quadratic in the distance from the leading edge,
+/// which is also all that two-point Gauss elements would integrate, exactly).
+/// From there on the strip is marched in elements of at most 2·a_y/[`ELEMENTS`]
+/// ([`march`]), which follows the sliding traction's turning under spin and any
+/// return to adhesion. At the small creepages of running on the tread most of
+/// each strip adheres, so most of the marching is skipped.
 /// Never inlined: it keeps the small laws' dispatch in `creep_forces` small.
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
@@ -44,6 +53,24 @@ pub fn fastsim(
     eta: f64,
     phi: f64,
 ) -> CreepForces {
+    strips(g, mu, n, a, b, xi, eta, phi, None)
+}
+
+/// The strip loop of [`fastsim`]; with `marched = Some(m)` every strip is
+/// marched from its leading edge in `m` elements instead (no closed-form
+/// adhesion: the plain simplified-theory algorithm, the reference of the tests).
+#[allow(clippy::too_many_arguments)]
+fn strips(
+    g: f64,
+    mu: f64,
+    n: f64,
+    a: f64,
+    b: f64,
+    xi: f64,
+    eta: f64,
+    phi: f64,
+    marched: Option<usize>,
+) -> CreepForces {
     if !(n > 0.0 && mu > 0.0 && a > 0.0 && b > 0.0) {
         return CreepForces::default();
     }
@@ -52,44 +79,149 @@ pub fn fastsim(
     let l2 = 8.0 * a / (3.0 * c22 * g);
     let l3 = PI * a * (a / b).sqrt() / (4.0 * c23 * g);
     let p0 = 2.0 * n / (PI * a * b);
+    // The traction bound is k·(a_y² − x²) on a strip of half-length a_y.
+    let k = mu * p0 / (a * a);
     let dy = 2.0 * b / STRIPS as f64;
     let (mut fx, mut fy, mut mz) = (0.0, 0.0, 0.0);
     for i in 0..STRIPS {
         let y = -b + (i as f64 + 0.5) * dy;
         let ay = a * (1.0 - (y / b).powi(2)).max(0.0).sqrt();
-        let dx = 2.0 * ay / ELEMENTS as f64;
-        // Traction (along the creepage; the wheel gets the opposite) at the
-        // strip's points, from the leading edge x = a_y, where it is zero.
-        let (mut px, mut py) = (0.0, 0.0);
-        let mut x = ay;
-        let bound_at = |x: f64| mu * p0 * (1.0 - (x / a).powi(2) - (y / b).powi(2)).max(0.0);
-        // Rigid slip over the flexibility, integrated from x back to x − s
-        // (exact: linear in x): p(s) = p + s·w(x − s/2).
-        let w = |x: f64| (xi / l1 - phi * y / l3, eta / l2 + phi * x / l3);
-        for _ in 0..ELEMENTS {
-            // Two-point Gauss over the element, each point clipped to the bound
-            // where it is (the adhesion–slip kink falls inside an element);
-            // the traction carried on is clipped at the element's end.
-            let (mut tx, mut ty) = (0.0, 0.0);
-            for g in GAUSS {
-                let s = g * dx;
-                let (wx, wy) = w(x - 0.5 * s);
-                let (gx, gy) = clip(px + s * wx, py + s * wy, bound_at(x - s));
-                tx += 0.5 * gx;
-                ty += 0.5 * gy;
-                mz -= 0.5 * ((x - s) * gy - y * gx) * dx * dy;
-            }
-            let (wx, wy) = w(x - 0.5 * dx);
-            let (qx, qy) = clip(px + dx * wx, py + dx * wy, bound_at(x - dx));
-            let da = dx * dy;
-            fx -= tx * da;
-            fy -= ty * da;
-            px = qx;
-            py = qy;
-            x -= dx;
-        }
+        // Rigid slip over the flexibility: (wx, wy0 + wy1·x).
+        let strip = Strip {
+            y,
+            ay,
+            k,
+            wx: xi / l1 - phi * y / l3,
+            wy0: eta / l2,
+            wy1: phi / l3,
+        };
+        let (ix, iy, im) = match marched {
+            Some(m) => march(&strip, ay, 2.0 * ay / m as f64, m, (0.0, 0.0)),
+            None => strip.solve(),
+        };
+        // Traction is along the creepage; the wheel gets the opposite.
+        fx -= ix * dy;
+        fy -= iy * dy;
+        mz -= im * dy;
     }
     CreepForces { fx, fy, mz }
+}
+
+/// One strip at lateral position `y`, from x = a_y (leading edge) to −a_y.
+struct Strip {
+    y: f64,
+    ay: f64,
+    /// Bound k·(a_y² − x²).
+    k: f64,
+    /// Rigid slip over flexibility, x part (constant along the strip).
+    wx: f64,
+    /// Its y part wy0 + wy1·x.
+    wy0: f64,
+    wy1: f64,
+}
+
+impl Strip {
+    /// ∫ traction dx (x and y) and ∫ (x·p_y − y·p_x) dx over the strip: closed
+    /// form over the adhering front, marched behind it.
+    fn solve(&self) -> (f64, f64, f64) {
+        let ay = self.ay;
+        // With u = a_y − x, the adhering traction is u·(wx, c − d·u).
+        let c = self.wy0 + self.wy1 * ay;
+        let d = 0.5 * self.wy1;
+        let us = adhesion_length(self.k, ay, self.wx, c, d);
+        let (u2, u3) = (us * us, us * us * us);
+        let ipx = 0.5 * self.wx * u2;
+        let ipy = 0.5 * c * u2 - d * u3 / 3.0;
+        let iupy = c * u3 / 3.0 - 0.25 * d * u2 * u2;
+        let (mut ix, mut iy, mut im) = (ipx, ipy, ay * ipy - iupy - self.y * ipx);
+        let xs = ay - us;
+        let rest = xs + ay;
+        if rest > 0.0 {
+            let n = ((rest * ELEMENTS as f64 / (2.0 * ay)).ceil() as usize).max(1);
+            let p = (self.wx * us, us * (c - d * us));
+            let (jx, jy, jm) = march(self, xs, rest / n as f64, n, p);
+            ix += jx;
+            iy += jy;
+            im += jm;
+        }
+        (ix, iy, im)
+    }
+
+    #[inline]
+    fn bound_at(&self, x: f64) -> f64 {
+        self.k * (self.ay * self.ay - x * x).max(0.0)
+    }
+
+    #[inline]
+    fn w(&self, x: f64) -> (f64, f64) {
+        (self.wx, self.wy0 + self.wy1 * x)
+    }
+}
+
+/// How far from the leading edge a strip adheres: the first u in [0, 2·a_y]
+/// where |(wx, c − d·u)| reaches k·(2·a_y − u), i.e. where the adhering
+/// traction u·(wx, c − d·u) meets the bound k·u·(2·a_y − u). The difference of
+/// their squares is a quadratic in u, positive at u = 0 unless the strip slides
+/// from its leading edge (then 0) and not positive at 2·a_y, so it has exactly
+/// one root there. Never beyond the true onset: a root lost to rounding gives
+/// 0, and the marching then covers the whole strip.
+fn adhesion_length(k: f64, ay: f64, wx: f64, c: f64, d: f64) -> f64 {
+    let cq = 4.0 * k * k * ay * ay - wx * wx - c * c;
+    if !(cq > 0.0) {
+        return 0.0;
+    }
+    let aq = k * k - d * d;
+    let bq = -4.0 * k * k * ay + 2.0 * c * d;
+    let f = |u: f64| (aq * u + bq) * u + cq;
+    let roots = if aq == 0.0 {
+        [-cq / bq, f64::NAN]
+    } else {
+        let disc = (bq * bq - 4.0 * aq * cq).max(0.0);
+        let q = -0.5 * (bq + bq.signum() * disc.sqrt());
+        [q / aq, if q != 0.0 { cq / q } else { f64::NAN }]
+    };
+    let end = 2.0 * ay;
+    let u = roots
+        .into_iter()
+        .filter(|r| *r >= 0.0 && *r <= end * (1.0 + 1e-12))
+        .fold(f64::INFINITY, f64::min);
+    // The root must separate adhesion (f ≥ 0 before it) from slip.
+    if u.is_finite() && f(0.5 * u) >= 0.0 {
+        u.min(end)
+    } else {
+        0.0
+    }
+}
+
+/// March a strip from `x` (traction `p` there) toward the trailing edge in `n`
+/// elements of length `dx`: two-point Gauss over each element, each point
+/// clipped to the bound where it is (the adhesion–slip kink can fall inside an
+/// element); the traction carried on is clipped at the element's end. Returns
+/// the same three integrals as [`Strip::solve`] over the marched part.
+fn march(s: &Strip, mut x: f64, dx: f64, n: usize, p: (f64, f64)) -> (f64, f64, f64) {
+    let (mut px, mut py) = p;
+    let (mut ix, mut iy, mut im) = (0.0, 0.0, 0.0);
+    for _ in 0..n {
+        // Rigid slip over the flexibility, integrated from x back to x − h
+        // (exact: linear in x): p(h) = p + h·w(x − h/2).
+        let (mut tx, mut ty) = (0.0, 0.0);
+        for g in GAUSS {
+            let h = g * dx;
+            let (wx, wy) = s.w(x - 0.5 * h);
+            let (gx, gy) = clip(px + h * wx, py + h * wy, s.bound_at(x - h));
+            tx += 0.5 * gx;
+            ty += 0.5 * gy;
+            im += 0.5 * ((x - h) * gy - s.y * gx) * dx;
+        }
+        let (wx, wy) = s.w(x - 0.5 * dx);
+        let (qx, qy) = clip(px + dx * wx, py + dx * wy, s.bound_at(x - dx));
+        ix += tx * dx;
+        iy += ty * dx;
+        px = qx;
+        py = qy;
+        x -= dx;
+    }
+    (ix, iy, im)
 }
 
 /// (qx, qy) limited to magnitude `bound`, direction kept (sliding).
@@ -130,6 +262,68 @@ mod tests {
             let f = fastsim(G, mu, n, a, b, 0.0, 0.0, e);
             let lin = -G * ab * ab.sqrt() * c23 * e;
             assert!((f.fy / lin - 1.0).abs() < 0.01, "spin: {} vs {lin}", f.fy);
+        }
+    }
+
+    /// Contract: the closed-form adhering front only removes discretisation
+    /// error. Against the plain algorithm marched from the leading edge in 1600
+    /// elements per strip (the converged simplified theory, to about 1e-7 of
+    /// μN), over seeded patches and creepages from adhesion to full sliding:
+    /// without spin (the traction's direction is fixed, so adhesion is the only
+    /// place elements err) within 1e-5 of μN, where the plain 20-element
+    /// algorithm errs by up to a few 1e-4; with spin (±1 1/m) never more than
+    /// 2e-4 of μN worse than the plain 20-element algorithm, whose sliding
+    /// elements it keeps (their boundaries move with the onset of slip). Both
+    /// stay within 5 % of μN: where the traction slides under spin, its turning
+    /// is followed to first order per element, up to about 3 % of μN at ±1 1/m
+    /// with 20 elements (a known limit, docs/physics.md).
+    #[test]
+    fn closed_form_adhesion_matches_the_marched_strips() {
+        let mut rng = crate::util::rng::Rng::new(11);
+        let (mu, n) = (0.3, 60e3);
+        let (mut spin_free, mut plain_spin_free, mut spinning) = (0.0f64, 0.0f64, 0.0f64);
+        for k in 0..600 {
+            let a = 2e-3 + 8e-3 * rng.uniform();
+            let b = 2e-3 + 8e-3 * rng.uniform();
+            let scale = 10f64.powf(-4.5 + 2.5 * rng.uniform());
+            let xi = scale * (rng.uniform() - 0.5);
+            let eta = scale * (rng.uniform() - 0.5);
+            let phi = if k % 2 == 0 {
+                0.0
+            } else {
+                2.0 * (rng.uniform() - 0.5)
+            };
+            let r = strips(G, mu, n, a, b, xi, eta, phi, Some(1600));
+            let err = |f: &CreepForces| (f.fx - r.fx).abs().max((f.fy - r.fy).abs()) / (mu * n);
+            let new = err(&fastsim(G, mu, n, a, b, xi, eta, phi));
+            let plain = err(&strips(G, mu, n, a, b, xi, eta, phi, Some(ELEMENTS)));
+            if phi == 0.0 {
+                spin_free = spin_free.max(new);
+                plain_spin_free = plain_spin_free.max(plain);
+            } else {
+                assert!(new <= plain + 2e-4, "{new} vs plain {plain}");
+                spinning = spinning.max(new);
+            }
+        }
+        assert!(spin_free < 1e-5, "without spin: {spin_free}");
+        assert!(
+            plain_spin_free > 10.0 * spin_free,
+            "plain {plain_spin_free}"
+        );
+        assert!(spinning < 5e-2, "with spin: {spinning}");
+    }
+
+    /// Contract: without spin a strip adheres over u_s = 2·a_y − |w|/k from its
+    /// leading edge (the traction |w|·u meets the bound k·u·(2·a_y − u)), and
+    /// not at all once |w| ≥ 2·k·a_y (computed here by hand, not by the solver).
+    #[test]
+    fn adhesion_length_without_spin_is_the_closed_form() {
+        let (k, ay): (f64, f64) = (2e9, 5e-3);
+        for w in [1e5, 1e6, 1e7, 1.9e7, 2.1e7] {
+            let (wx, c) = (0.6 * w, 0.8 * w);
+            let want: f64 = (2.0 * ay - w / k).max(0.0);
+            let got = adhesion_length(k, ay, wx, c, 0.0);
+            assert!((got - want).abs() < 1e-12, "w {w}: {got} vs {want}");
         }
     }
 
