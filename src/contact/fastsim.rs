@@ -267,8 +267,9 @@ mod tests {
 
     /// Contract: the closed-form adhering front only removes discretisation
     /// error. Against the plain algorithm marched from the leading edge in 1600
-    /// elements per strip (the converged simplified theory, to about 1e-7 of
-    /// μN), over seeded patches and creepages from adhesion to full sliding:
+    /// elements per strip (the simplified theory converged to about 1e-6 of μN
+    /// without spin and 5e-5 with it, its first-order slide), over seeded
+    /// patches and creepages from adhesion to full sliding:
     /// without spin (the traction's direction is fixed, so adhesion is the only
     /// place elements err) within 1e-5 of μN, where the plain 20-element
     /// algorithm errs by up to a few 1e-4; with spin (±1 1/m) never more than
