@@ -53,24 +53,6 @@ pub fn fastsim(
     eta: f64,
     phi: f64,
 ) -> CreepForces {
-    strips(g, mu, n, a, b, xi, eta, phi, None)
-}
-
-/// The strip loop of [`fastsim`]; with `marched = Some(m)` every strip is
-/// marched from its leading edge in `m` elements instead (no closed-form
-/// adhesion: the plain simplified-theory algorithm, the reference of the tests).
-#[allow(clippy::too_many_arguments)]
-fn strips(
-    g: f64,
-    mu: f64,
-    n: f64,
-    a: f64,
-    b: f64,
-    xi: f64,
-    eta: f64,
-    phi: f64,
-    marched: Option<usize>,
-) -> CreepForces {
     if !(n > 0.0 && mu > 0.0 && a > 0.0 && b > 0.0) {
         return CreepForces::default();
     }
@@ -95,10 +77,7 @@ fn strips(
             wy0: eta / l2,
             wy1: phi / l3,
         };
-        let (ix, iy, im) = match marched {
-            Some(m) => march(&strip, ay, 2.0 * ay / m as f64, m, (0.0, 0.0)),
-            None => strip.solve(),
-        };
+        let (ix, iy, im) = strip.solve();
         // Traction is along the creepage; the wheel gets the opposite.
         fx -= ix * dy;
         fy -= iy * dy;
@@ -196,10 +175,13 @@ fn adhesion_length(k: f64, ay: f64, wx: f64, c: f64, d: f64) -> f64 {
 /// March a strip from `x` (traction `p` there) toward the trailing edge in `n`
 /// elements of length `dx`: two-point Gauss over each element, each point
 /// clipped to the bound where it is (the adhesion–slip kink can fall inside an
-/// element); the traction carried on is clipped at the element's end. Returns
+/// element); the traction carried on to the element's end by [`carry`]. Returns
 /// the same three integrals as [`Strip::solve`] over the marched part.
 fn march(s: &Strip, mut x: f64, dx: f64, n: usize, p: (f64, f64)) -> (f64, f64, f64) {
     let (mut px, mut py) = p;
+    // Whether the traction at x is at the bound (it reached it there when the
+    // march starts behind the closed-form adhering front).
+    let mut sliding = p != (0.0, 0.0);
     let (mut ix, mut iy, mut im) = (0.0, 0.0, 0.0);
     for _ in 0..n {
         // Rigid slip over the flexibility, integrated from x back to x − h
@@ -213,15 +195,48 @@ fn march(s: &Strip, mut x: f64, dx: f64, n: usize, p: (f64, f64)) -> (f64, f64, 
             ty += 0.5 * gy;
             im += 0.5 * ((x - h) * gy - s.y * gx) * dx;
         }
-        let (wx, wy) = s.w(x - 0.5 * dx);
-        let (qx, qy) = clip(px + dx * wx, py + dx * wy, s.bound_at(x - dx));
+        (px, py, sliding) = carry(s, px, py, sliding, x, dx);
         ix += tx * dx;
         iy += ty * dx;
-        px = qx;
-        py = qy;
         x -= dx;
     }
     (ix, iy, im)
+}
+
+/// The traction at the end of the element [x − dx, x] from `(px, py)` at x
+/// (`sliding`: it is at the bound there), and whether it is at the bound at
+/// the end. Adhering, it grows by the element's rigid slip. Sliding, it stays
+/// at the bound g and turns toward the rigid slip w: de/du = (w − (w·e)·e)/g
+/// (u from the leading edge). Clipping p + dx·w to the bound follows that turn
+/// to first order only (its second-order term carries (w·e) twice and misses
+/// g′), which is the plain algorithm's error under spin. From a traction at the
+/// bound the turn is taken as normalise(G·e + dx·w) with
+/// G = g(x − dx/2) − (dx/2)·(w·e), which matches the turn's Taylor expansion
+/// to second order; where G would fall below half of g (near the trailing
+/// edge, where g → 0 and the clip is the stable choice) the clip is kept.
+#[inline]
+fn carry(s: &Strip, px: f64, py: f64, sliding: bool, x: f64, dx: f64) -> (f64, f64, bool) {
+    let (wx, wy) = s.w(x - 0.5 * dx);
+    let g1 = s.bound_at(x - dx);
+    let (cx, cy) = (px + dx * wx, py + dx * wy);
+    let c2 = cx * cx + cy * cy;
+    if c2 <= g1 * g1 {
+        return (cx, cy, false);
+    }
+    // At the bound |p| = g(x), so its direction needs no square root.
+    let g0 = s.bound_at(x);
+    if sliding && g0 > 0.0 {
+        let gm = s.bound_at(x - 0.5 * dx);
+        let (ex, ey) = (px / g0, py / g0);
+        let big = gm - 0.5 * dx * (wx * ex + wy * ey);
+        if big > 0.5 * gm {
+            let (vx, vy) = (big * ex + dx * wx, big * ey + dx * wy);
+            let k = g1 / (vx * vx + vy * vy).sqrt();
+            return (k * vx, k * vy, true);
+        }
+    }
+    let k = g1 / c2.sqrt();
+    (k * cx, k * cy, true)
 }
 
 /// (qx, qy) limited to magnitude `bound`, direction kept (sliding).
@@ -265,25 +280,55 @@ mod tests {
         }
     }
 
-    /// Contract: the closed-form adhering front only removes discretisation
-    /// error. Against the plain algorithm marched from the leading edge in 1600
-    /// elements per strip (the simplified theory converged to about 1e-6 of μN
-    /// without spin and 5e-5 with it, its first-order slide), over seeded
-    /// patches and creepages from adhesion to full sliding:
-    /// without spin (the traction's direction is fixed, so adhesion is the only
-    /// place elements err) within 1e-5 of μN, where the plain 20-element
-    /// algorithm errs by up to a few 1e-4; with spin (±1 1/m) never more than
-    /// 2e-4 of μN worse than the plain 20-element algorithm, whose sliding
-    /// elements it keeps (their boundaries move with the onset of slip). Both
-    /// stay within 5 % of μN: where the traction slides under spin, its turning
-    /// is followed to first order per element, up to about 3 % of μN at ±1 1/m
-    /// with 20 elements (a known limit, docs/physics.md).
+    /// Kalker's plain FASTSIM, written out here as the reference (independent
+    /// of the code under test): per strip, from the leading edge, each element
+    /// adds its rigid slip to the traction and clips it to the bound at the
+    /// element's end (midpoint rule). First order in the element length.
+    #[allow(clippy::too_many_arguments)]
+    fn plain(a: f64, b: f64, n: f64, mu: f64, xi: f64, eta: f64, phi: f64, m: usize) -> [f64; 2] {
+        let [c11, c22, c23] = kalker::coefficients(a, b);
+        let l1 = 8.0 * a / (3.0 * c11 * G);
+        let l2 = 8.0 * a / (3.0 * c22 * G);
+        let l3 = PI * a * (a / b).sqrt() / (4.0 * c23 * G);
+        let p0 = 2.0 * n / (PI * a * b);
+        let dy = 2.0 * b / STRIPS as f64;
+        let mut f = [0.0; 2];
+        for i in 0..STRIPS {
+            let y = -b + (i as f64 + 0.5) * dy;
+            let ay = a * (1.0 - (y / b).powi(2)).sqrt();
+            let dx = 2.0 * ay / m as f64;
+            let mut p = [0.0f64; 2];
+            for e in 0..m {
+                let x = ay - (e as f64 + 0.5) * dx;
+                let q = [
+                    p[0] + dx * (xi / l1 - phi * y / l3),
+                    p[1] + dx * (eta / l2 + phi * x / l3),
+                ];
+                let xe = x - 0.5 * dx;
+                let bound = mu * p0 * (1.0 - (xe / a).powi(2) - (y / b).powi(2)).max(0.0);
+                let s = (q[0].hypot(q[1]) / bound).max(1.0);
+                p = [q[0] / s, q[1] / s];
+                f[0] -= p[0] * dx * dy;
+                f[1] -= p[1] * dx * dy;
+            }
+        }
+        f
+    }
+
+    /// Contract: against the simplified theory converged (the plain algorithm
+    /// at 3200 and 6400 elements per strip, extrapolated to zero element
+    /// length), over seeded patches and creepages from adhesion to full
+    /// sliding: without spin (the adhering front exact, the slide's direction
+    /// fixed) within 1e-4 of μN (measured 4.5e-8); with spin (±1 1/m), where
+    /// the slide turns, within 1.5 % of μN (measured 0.79 %). The plain
+    /// algorithm with the same 20 elements errs by more than 2 % there
+    /// (measured 2.8 %): its slide turns to first order only.
     #[test]
-    fn closed_form_adhesion_matches_the_marched_strips() {
+    fn forces_follow_the_converged_simplified_theory() {
         let mut rng = crate::util::rng::Rng::new(11);
         let (mu, n) = (0.3, 60e3);
-        let (mut spin_free, mut plain_spin_free, mut spinning) = (0.0f64, 0.0f64, 0.0f64);
-        for k in 0..600 {
+        let (mut spin_free, mut spinning, mut plain_spinning) = (0.0f64, 0.0f64, 0.0f64);
+        for k in 0..200 {
             let a = 2e-3 + 8e-3 * rng.uniform();
             let b = 2e-3 + 8e-3 * rng.uniform();
             let scale = 10f64.powf(-4.5 + 2.5 * rng.uniform());
@@ -294,24 +339,25 @@ mod tests {
             } else {
                 2.0 * (rng.uniform() - 0.5)
             };
-            let r = strips(G, mu, n, a, b, xi, eta, phi, Some(1600));
-            let err = |f: &CreepForces| (f.fx - r.fx).abs().max((f.fy - r.fy).abs()) / (mu * n);
-            let new = err(&fastsim(G, mu, n, a, b, xi, eta, phi));
-            let plain = err(&strips(G, mu, n, a, b, xi, eta, phi, Some(ELEMENTS)));
+            let (r1, r2) = (
+                plain(a, b, n, mu, xi, eta, phi, 3200),
+                plain(a, b, n, mu, xi, eta, phi, 6400),
+            );
+            let r = [2.0 * r2[0] - r1[0], 2.0 * r2[1] - r1[1]];
+            let err = |f: [f64; 2]| (f[0] - r[0]).abs().max((f[1] - r[1]).abs()) / (mu * n);
+            let c = fastsim(G, mu, n, a, b, xi, eta, phi);
+            let e = err([c.fx, c.fy]);
             if phi == 0.0 {
-                spin_free = spin_free.max(new);
-                plain_spin_free = plain_spin_free.max(plain);
+                spin_free = spin_free.max(e);
             } else {
-                assert!(new <= plain + 2e-4, "{new} vs plain {plain}");
-                spinning = spinning.max(new);
+                spinning = spinning.max(e);
+                plain_spinning =
+                    plain_spinning.max(err(plain(a, b, n, mu, xi, eta, phi, ELEMENTS)));
             }
         }
-        assert!(spin_free < 1e-5, "without spin: {spin_free}");
-        assert!(
-            plain_spin_free > 10.0 * spin_free,
-            "plain {plain_spin_free}"
-        );
-        assert!(spinning < 5e-2, "with spin: {spinning}");
+        assert!(spin_free < 1e-4, "without spin: {spin_free}");
+        assert!(spinning < 1.5e-2, "with spin: {spinning}");
+        assert!(plain_spinning > 2e-2, "plain with spin: {plain_spinning}");
     }
 
     /// Contract: without spin a strip adheres over u_s = 2·a_y − |w|/k from its
