@@ -276,7 +276,12 @@ pub fn to_text(c: &Comparison) -> String {
         }
         let mut notes = Vec::new();
         if let Some([lo, hi]) = a.range_kmh {
-            notes.push(format!("{} km/h", hi - lo));
+            // The lowest is what a speed limit over these cases would take.
+            if hi > lo || a.derails_in_some_only {
+                notes.push(format!("{} km/h, lowest {lo}", hi - lo));
+            } else {
+                notes.push(format!("{} km/h", hi - lo));
+            }
         }
         if a.derails_in_some_only {
             notes.push("derails in some only".into());
