@@ -1081,7 +1081,8 @@ fn a_panicking_run_is_a_named_run_error_and_the_journal_survives() {
 /// equal (no differing cell, no spread); a monotone and a non-monotone sweep
 /// differ in exactly the cells run in both where the closed-form verdicts
 /// differ, each angle's critical speeds are those of the sweeps' own
-/// `boundary.csv`, and the spread is their range; each sweep's grid row per
+/// `boundary.csv`, and the spread is their range, the text naming the lowest
+/// where they differ; each sweep's grid row per
 /// angle marks exactly the closed-form derailing speeds; a sweep that derails at its
 /// lowest speed reports its speeds as `at_or_below`. A directory without
 /// `grid.csv` is an input error (exit 2) that names the file.
@@ -1197,6 +1198,22 @@ fn compare_reports_the_cells_that_differ() {
             let expected: Vec<bool> = speeds.iter().map(|&v| kind.derails(theta, v)).collect();
             assert_eq!(derails, expected, "{theta}° {kind:?}: {row}");
         }
+    }
+
+    // The text names, on each angle's line where the sweeps differ, the lowest
+    // of their critical speeds (and says nothing of it where they agree).
+    let o = derail(&["compare", a.to_str().unwrap(), c.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout).to_string();
+    for (i, ang) in diff["angles"].as_array().unwrap().iter().enumerate() {
+        let line = text
+            .lines()
+            .find(|l| {
+                l.trim_start()
+                    .starts_with(&format!("{}°", ang["angle_deg"].as_f64().unwrap()))
+            })
+            .unwrap_or_else(|| panic!("no line for {ang} in {text}"));
+        let lowest = format!("lowest {}", ba[i].min(bc[i]));
+        assert_eq!(line.contains(&lowest), ba[i] != bc[i], "{line}");
     }
 
     // A sweep whose lowest speed derails already: its speeds are bounds.
