@@ -22,7 +22,8 @@ use std::f64::consts::PI;
 
 /// Strips across the patch.
 pub const STRIPS: usize = 20;
-/// Elements along each strip.
+/// Elements along a whole strip (the marched part of a strip gets as many
+/// elements as its share of them, at least one).
 pub const ELEMENTS: usize = 20;
 
 /// Two-point Gauss abscissae on [0, 1].
@@ -37,8 +38,8 @@ const GAUSS: [f64; 2] = [0.211_324_865_405_187_1, 0.788_675_134_594_812_9];
 /// adhesion the traction is a quadratic in the distance from the leading edge,
 /// which is also all that two-point Gauss elements would integrate, exactly).
 /// From there on the strip is marched in elements of at most 2·a_y/[`ELEMENTS`]
-/// ([`march`]), which follows the sliding traction's turning under spin and any
-/// return to adhesion. At the small creepages of running on the tread most of
+/// ([`march`]), which follows the sliding traction's turning under spin (to
+/// second order per element, [`carry`]) and any return to adhesion. At the small creepages of running on the tread most of
 /// each strip adheres, so most of the marching is skipped.
 /// Never inlined: it keeps the small laws' dispatch in `creep_forces` small.
 #[inline(never)]
