@@ -34,13 +34,14 @@ const GAUSS: [f64; 2] = [0.211_324_865_405_187_1, 0.788_675_134_594_812_9];
 /// friction `mu`, creepages `xi`, `eta` and spin `phi` (1/m). Allocation-free.
 ///
 /// Each strip adheres from its leading edge until the traction first meets the
-/// bound; that stretch is integrated in closed form ([`adhesion_length`]: in
+/// bound; that stretch is integrated in closed form (`adhesion_length`: in
 /// adhesion the traction is a quadratic in the distance from the leading edge,
 /// which is also all that two-point Gauss elements would integrate, exactly).
 /// From there on the strip is marched in elements of at most 2·a_y/[`ELEMENTS`]
-/// ([`march`]), which follows the sliding traction's turning under spin (to
-/// second order per element, [`carry`]) and any return to adhesion. At the small creepages of running on the tread most of
-/// each strip adheres, so most of the marching is skipped.
+/// (`march`), which follows the sliding traction's turning under spin (to
+/// second order per element, `carry`) and any return to adhesion. At the small
+/// creepages of running on the tread most of each strip adheres, so most of
+/// the marching is skipped.
 /// Never inlined: it keeps the small laws' dispatch in `creep_forces` small.
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
