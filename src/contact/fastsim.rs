@@ -226,8 +226,8 @@ fn carry(s: &Strip, px: f64, py: f64, sliding: bool, x: f64, dx: f64) -> (f64, f
         return (cx, cy, false);
     }
     // At the bound |p| = g(x), so its direction needs no square root.
-    let g0 = s.bound_at(x);
-    if sliding && g0 > 0.0 {
+    let g0 = if sliding { s.bound_at(x) } else { 0.0 };
+    if g0 > 0.0 {
         let gm = s.bound_at(x - 0.5 * dx);
         let (ex, ey) = (px / g0, py / g0);
         let big = gm - 0.5 * dx * (wx * ex + wy * ey);

@@ -382,8 +382,8 @@ impl GeometryTable {
     ) -> Option<usize> {
         const MAX_VALS: usize = 8 * MAX_PATCHES;
         // (s, h, corner, corner weight), sorted by s. Stack lists that are not
-        // filled first: a zeroed array of candidates (2.8 kB) cost as much as a
-        // Newton iteration on every mixed-cell query.
+        // filled first: zeroing an array of 32 candidates (2.8 kB) on every
+        // mixed-cell query was 5 % of a collision run's instructions.
         let mut vals = ArrayVec::<(f64, f64, u8, f64), MAX_VALS>::new();
         for (ci, &(i, w)) in corners.iter().enumerate() {
             let c = &self.nodes[i];

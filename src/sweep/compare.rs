@@ -276,12 +276,12 @@ pub fn to_text(c: &Comparison) -> String {
         }
         let mut notes = Vec::new();
         if let Some([lo, hi]) = a.range_kmh {
+            let mut spread = format!("{} km/h", hi - lo);
             // The lowest is what a speed limit over these cases would take.
             if hi > lo || a.derails_in_some_only {
-                notes.push(format!("{} km/h, lowest {lo}", hi - lo));
-            } else {
-                notes.push(format!("{} km/h", hi - lo));
+                let _ = write!(spread, ", lowest {lo}");
             }
+            notes.push(spread);
         }
         if a.derails_in_some_only {
             notes.push("derails in some only".into());

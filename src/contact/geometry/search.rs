@@ -352,8 +352,8 @@ fn may_hold_minimum(gaps: &[f64], slopes: &[f64], k: usize) -> bool {
 
 /// Steps 2 and 3, detect and refine, cell by cell along the profile: the rims'
 /// candidates first and last, every detection refined (a detection next to the
-/// last refined minimum skipped, a repeat of it merged). Returns how many
-/// candidates `cand` holds.
+/// last refined minimum skipped, a repeat of it merged), pushed onto `cand` in
+/// the order found (at most its capacity).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn detect_and_refine(
