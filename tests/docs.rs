@@ -495,6 +495,24 @@ fn json_keys_are_the_documented_ones() {
         "--json",
     ]);
     errors.extend(check_json(&doc, "compare", &compare));
+    let ensemble = derail(&[
+        "ensemble",
+        "--scenario",
+        "scenarios/en15227-obstacle.toml",
+        "--vary",
+        "obstacle.lateral_offset_m=0,0.001",
+        "--angles",
+        "30:30:5",
+        "--speeds",
+        "60:60:10",
+        "--set",
+        "run.duration_s=0.2",
+        "--force",
+        "--out-dir",
+        path_str(&dir.join("ensemble")),
+        "--json",
+    ]);
+    errors.extend(check_json(&doc, "ensemble", &ensemble));
     assert!(
         errors.is_empty(),
         "docs/commands.md:\n{}",

@@ -31,6 +31,7 @@ pub mod contact;
 pub mod crash_test;
 pub mod critical_speed;
 pub mod doe;
+pub mod ensemble;
 pub mod equilibrium;
 pub mod merge;
 pub mod modes;
@@ -128,6 +129,8 @@ pub enum Command {
     Merge(merge::Args),
     /// Finished sweeps side by side: critical speeds, modes and the cells that differ.
     Compare(compare::Args),
+    /// One sweep per combination of varied scenario keys: derailed fraction per cell, spread of critical speeds.
+    Ensemble(ensemble::Args),
     /// Inspect an MCAP run log: topics, counts, time range, summary check, CSV, recovery.
     Replay(replay::Args),
     /// One collision with the obstacle at an angle and speed: verdict, maxima, energy, MCAP.
@@ -162,6 +165,7 @@ pub fn dispatch(cmd: Command) -> anyhow::Result<()> {
         Command::Sweep(a) => sweep::run(a),
         Command::Merge(a) => merge::run(a),
         Command::Compare(a) => compare::run(a),
+        Command::Ensemble(a) => ensemble::run(a),
         Command::Replay(a) => replay::run(a),
         Command::Run(a) => run::run(a),
         Command::Contact(a) => contact::run(a),

@@ -4,7 +4,7 @@
 use crate::cli::progress::Bar;
 use crate::error::Error;
 use crate::sweep::grid::Shard;
-use crate::sweep::store::{self, Cache, Journal, Manifest};
+use crate::sweep::store::{self, Cache, Journal, Manifest, SweepResult};
 use crate::sweep::synthetic::{SyntheticKind, SyntheticRunner};
 use crate::sweep::{execute, CellRunner, Context, Plan};
 use crate::util::input_files::{recording, InputFile};
@@ -71,9 +71,9 @@ pub struct Args {
 }
 
 /// The runner, its name for the manifest, and the input files it read.
-type Runner = (String, Box<dyn CellRunner>, Vec<InputFile>);
+pub(crate) type Runner = (String, Box<dyn CellRunner>, Vec<InputFile>);
 
-fn runner(args: &Args) -> crate::Result<Runner> {
+pub(crate) fn runner(args: &Args) -> crate::Result<Runner> {
     if let Some(name) = &args.synthetic {
         let kind = SyntheticKind::parse(name)?;
         let r = SyntheticRunner {
@@ -117,9 +117,59 @@ fn resume_cache(dir: &Path, manifest: &Manifest) -> crate::Result<(Cache, usize)
     Ok((cache, n))
 }
 
+/// A finished sweep and how it went (what `derail sweep` prints).
+pub(crate) struct Finished {
+    /// The plan it ran.
+    pub plan: Plan,
+    /// Its results (also written to the directory).
+    pub result: SweepResult,
+    /// Runs taken from `--resume`'s finished files and journal.
+    pub reused: usize,
+    /// Of those, from the journal of an interrupted run.
+    pub journaled: usize,
+    /// Wall time, s.
+    pub wall_s: f64,
+    /// Worker threads.
+    pub threads: usize,
+}
+
 /// Run the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let (runner_name, runner, inputs) = runner(&args)?;
+    let f = execute_sweep(&args, None)?;
+    let result = &f.result;
+    let runs = result.grid.len() + result.refine.len();
+    outln!(
+        "sweep {}: {} angles, {} runs ({} grid, {} refinement; {} reused{}), {:.2} s wall on {} {}",
+        f.plan.manifest.runner,
+        result.boundaries.len(),
+        runs,
+        result.grid.len(),
+        result.refine.len(),
+        f.reused,
+        if f.journaled > 0 {
+            format!(", {} from the journal", f.journaled)
+        } else {
+            String::new()
+        },
+        f.wall_s,
+        f.threads,
+        if f.threads == 1 { "thread" } else { "threads" }
+    );
+    for b in &result.boundaries {
+        outln!("  {:>6}°  {}", b.angle_deg, b.note);
+    }
+    outln!("results in {}", args.out.display());
+    Ok(())
+}
+
+/// The sweep `args` asks for, run into `args.out` (with `runner` if already
+/// built: `derail ensemble` checks every member's scenario before it starts
+/// the first), its files written.
+pub(crate) fn execute_sweep(args: &Args, runner: Option<Runner>) -> anyhow::Result<Finished> {
+    let (runner_name, runner, inputs) = match runner {
+        Some(r) => r,
+        None => self::runner(args)?,
+    };
     if args.threads == Some(0) {
         return Err(Error::input("--threads", "-", "must be at least 1").into());
     }
@@ -192,27 +242,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     crate::sweep::write_results(dir, &result)?;
     journal.remove()?;
     let runs = result.grid.len() + result.refine.len();
-    let reused = cache.len().min(runs);
-    outln!(
-        "sweep {}: {} angles, {} runs ({} grid, {} refinement; {} reused{}), {:.2} s wall on {} {}",
-        plan.manifest.runner,
-        result.boundaries.len(),
-        runs,
-        result.grid.len(),
-        result.refine.len(),
-        reused,
-        if journaled > 0 {
-            format!(", {journaled} from the journal")
-        } else {
-            String::new()
-        },
-        wall.elapsed().as_secs_f64(),
+    Ok(Finished {
+        plan,
+        reused: cache.len().min(runs),
+        journaled,
+        wall_s: wall.elapsed().as_secs_f64(),
         threads,
-        if threads == 1 { "thread" } else { "threads" }
-    );
-    for b in &result.boundaries {
-        outln!("  {:>6}°  {}", b.angle_deg, b.note);
-    }
-    outln!("results in {}", dir.display());
-    Ok(())
+        result,
+    })
 }

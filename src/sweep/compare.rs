@@ -4,6 +4,7 @@
 //! key changed (`--set`), a perturbation that should not matter, or a tighter
 //! integration tolerance. Reads only the files a sweep writes; writes nothing.
 
+use super::grid::distinct;
 use super::store::{self, Run, BOUNDARY_CSV, GRID, REFINE};
 use crate::criteria::Mode;
 use crate::error::{Error, Result};
@@ -142,59 +143,57 @@ fn outcome_char(r: &Run) -> &'static str {
 
 /// Compare finished sweeps (at least two).
 pub fn compare(sweeps: &[SweepFiles]) -> Comparison {
-    let mut angles: Vec<f64> = sweeps
-        .iter()
-        .flat_map(|s| s.boundary.iter().map(|(a, _)| *a))
-        .collect();
-    angles.sort_by(f64::total_cmp);
-    angles.dedup();
-    let angles = angles
-        .into_iter()
-        .map(|a| {
-            let critical: Vec<Option<Critical>> = sweeps
-                .iter()
-                .map(|s| {
-                    s.boundary
-                        .iter()
-                        .find(|(b, _)| *b == a)
-                        .map(|(_, c)| c.clone())
-                })
-                .collect();
-            let present: Vec<&Critical> = critical.iter().flatten().collect();
-            let speeds: Vec<f64> = present
-                .iter()
-                .filter_map(|c| c.critical_speed_kmh)
-                .collect();
-            let range_kmh = (!speeds.is_empty()).then(|| {
-                [
-                    speeds.iter().copied().fold(f64::INFINITY, f64::min),
-                    speeds.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-                ]
-            });
-            let rows: Vec<Vec<&Run>> = sweeps
-                .iter()
-                .map(|s| s.grid.iter().filter(|r| r.angle_deg == a).collect())
-                .collect();
-            let grid_outcomes = rows
-                .iter()
-                .map(|row| row.iter().map(|r| outcome_char(r)).collect())
-                .collect();
-            let grid_speeds_kmh = rows
-                .iter()
-                .find(|row| !row.is_empty())
-                .map(|row| row.iter().map(|r| r.speed_kmh).collect())
-                .unwrap_or_default();
-            AngleComparison {
-                angle_deg: a,
-                grid_outcomes,
-                grid_speeds_kmh,
-                derails_in_some_only: !speeds.is_empty() && speeds.len() < present.len(),
-                modes_differ: present.windows(2).any(|w| w[0].mode != w[1].mode),
-                critical,
-                range_kmh,
-            }
-        })
-        .collect();
+    let angles = distinct(
+        sweeps
+            .iter()
+            .flat_map(|s| s.boundary.iter().map(|(a, _)| *a)),
+    )
+    .into_iter()
+    .map(|a| {
+        let critical: Vec<Option<Critical>> = sweeps
+            .iter()
+            .map(|s| {
+                s.boundary
+                    .iter()
+                    .find(|(b, _)| *b == a)
+                    .map(|(_, c)| c.clone())
+            })
+            .collect();
+        let present: Vec<&Critical> = critical.iter().flatten().collect();
+        let speeds: Vec<f64> = present
+            .iter()
+            .filter_map(|c| c.critical_speed_kmh)
+            .collect();
+        let range_kmh = (!speeds.is_empty()).then(|| {
+            [
+                speeds.iter().copied().fold(f64::INFINITY, f64::min),
+                speeds.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            ]
+        });
+        let rows: Vec<Vec<&Run>> = sweeps
+            .iter()
+            .map(|s| s.grid.iter().filter(|r| r.angle_deg == a).collect())
+            .collect();
+        let grid_outcomes = rows
+            .iter()
+            .map(|row| row.iter().map(|r| outcome_char(r)).collect())
+            .collect();
+        let grid_speeds_kmh = rows
+            .iter()
+            .find(|row| !row.is_empty())
+            .map(|row| row.iter().map(|r| r.speed_kmh).collect())
+            .unwrap_or_default();
+        AngleComparison {
+            angle_deg: a,
+            grid_outcomes,
+            grid_speeds_kmh,
+            derails_in_some_only: !speeds.is_empty() && speeds.len() < present.len(),
+            modes_differ: present.windows(2).any(|w| w[0].mode != w[1].mode),
+            critical,
+            range_kmh,
+        }
+    })
+    .collect();
     let mut common_cells = 0;
     let mut differing_cells = Vec::new();
     if let Some((first, rest)) = sweeps.split_first() {

@@ -132,6 +132,23 @@ impl Shard {
     }
 }
 
+/// The distinct values of `v`, ascending (the angles or speeds a set of runs
+/// covers).
+pub fn distinct(v: impl IntoIterator<Item = f64>) -> Vec<f64> {
+    let mut v: Vec<f64> = v.into_iter().collect();
+    v.sort_by(f64::total_cmp);
+    v.dedup();
+    v
+}
+
+/// The smallest spacing between the distinct values of `v` (a grid's step, for
+/// the cells of a plot); infinite with fewer than two.
+pub fn spacing(v: &[f64]) -> f64 {
+    v.windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::INFINITY, f64::min)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

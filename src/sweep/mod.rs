@@ -19,6 +19,7 @@
 pub mod boundary;
 pub mod collision;
 pub mod compare;
+pub mod ensemble;
 pub mod grid;
 pub mod outcome;
 pub mod plot;

@@ -149,6 +149,32 @@ impl CellOutcome {
 }
 
 #[cfg(test)]
+impl CellOutcome {
+    /// A run with this verdict and mode and every other field zero or none (unit
+    /// tests of the sweep's bookkeeping, which reads only those two).
+    pub(crate) fn for_tests(derailed: bool, mode: Mode) -> CellOutcome {
+        CellOutcome {
+            derailed,
+            mode,
+            max_dc: None,
+            max_wlrr: None,
+            max_lift_mm: 0.0,
+            max_lateral_mm: 0.0,
+            absorbed_train_j: 0.0,
+            absorbed_obstacle_j: 0.0,
+            friction_j: 0.0,
+            damping_j: 0.0,
+            wheel_rail_j: 0.0,
+            balance_error_rel: 0.0,
+            derail_time_s: None,
+            simulated_s: 0.0,
+            stopped_early: false,
+            wall_s: 0.0,
+        }
+    }
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
 

@@ -10,6 +10,7 @@
 //! rendered ([`crate::output::png`]): the same picture, as fully labelled.
 
 use super::boundary::Censoring;
+use super::grid::{distinct, spacing};
 use super::store::SweepResult;
 use crate::criteria::Mode;
 use crate::error::Result;
@@ -41,18 +42,10 @@ struct Scene {
     at_or_below: Vec<(f64, f64)>,
 }
 
-fn step(v: &mut Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v.dedup();
-    v.windows(2)
-        .map(|w| w[1] - w[0])
-        .fold(f64::INFINITY, f64::min)
-}
-
 fn scene(r: &SweepResult) -> Scene {
-    let mut xs: Vec<f64> = r.grid.iter().map(|g| g.angle_deg).collect();
-    let mut ys: Vec<f64> = r.grid.iter().map(|g| g.speed_kmh).collect();
-    let (dx, dy) = (step(&mut xs), step(&mut ys));
+    let xs = distinct(r.grid.iter().map(|g| g.angle_deg));
+    let ys = distinct(r.grid.iter().map(|g| g.speed_kmh));
+    let (dx, dy) = (spacing(&xs), spacing(&ys));
     let cell_w = if dx.is_finite() { dx } else { 5.0 };
     let cell_h = if dy.is_finite() { dy } else { 10.0 };
     let span = |v: &[f64], w: f64| match (v.first(), v.last()) {

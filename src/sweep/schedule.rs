@@ -220,24 +220,7 @@ mod tests {
     use crate::criteria::Mode;
 
     fn outcome(derailed: bool) -> CellOutcome {
-        CellOutcome {
-            derailed,
-            mode: if derailed { Mode::Jumping } else { Mode::None },
-            max_dc: None,
-            max_wlrr: None,
-            max_lift_mm: 0.0,
-            max_lateral_mm: 0.0,
-            absorbed_train_j: 0.0,
-            absorbed_obstacle_j: 0.0,
-            friction_j: 0.0,
-            damping_j: 0.0,
-            wheel_rail_j: 0.0,
-            balance_error_rel: 0.0,
-            derail_time_s: None,
-            simulated_s: 0.0,
-            stopped_early: false,
-            wall_s: 0.0,
-        }
+        CellOutcome::for_tests(derailed, if derailed { Mode::Jumping } else { Mode::None })
     }
 
     fn state(angles: usize, speeds: usize) -> State {

@@ -131,7 +131,13 @@ pub const OWNED: [&str; 10] = [
 /// Remove what a sweep owns in `dir` (see [`OWNED`]), including their
 /// `.partial` leftovers.
 pub fn clear_owned(dir: &Path) -> Result<()> {
-    for name in OWNED {
+    remove_named(dir, &OWNED)
+}
+
+/// Remove the files and directories `names` in `dir` and their `.partial`
+/// leftovers (what a command owns there; anything else is left alone).
+pub fn remove_named(dir: &Path, names: &[&str]) -> Result<()> {
+    for name in names {
         for p in [dir.join(name), dir.join(format!("{name}.partial"))] {
             let r = if p.is_dir() {
                 std::fs::remove_dir_all(&p)
