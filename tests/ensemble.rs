@@ -206,18 +206,28 @@ fn an_ensemble_is_its_members_sweeps_counted() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("different ensemble"));
 }
 
-/// Contract: a bad value in any member (here the last), a single member, a key
+/// Contract: a bad value in any member (here the last), a single member, more
+/// members than the limit, a key
 /// varied twice, or a key both varied and `--set`, is an input error (exit 2)
 /// naming the key, and the output directory is never created.
 #[test]
 fn bad_ensembles_are_refused_before_anything_is_written() {
     let root = Scratch::new("ensemble-bad");
     let out = root.join("never");
-    let cases: [(&[&str], &str); 4] = [
+    let cases: [(&[&str], &str); 5] = [
         (&["--vary", "obstacle.mass_kg=15000,-5"], "obstacle.mass_kg"),
         (
             &["--vary", "obstacle.mass_kg=15000"],
             "at least two members",
+        ),
+        (
+            &[
+                "--vary",
+                "obstacle.mass_kg=1:40:1",
+                "--vary",
+                "obstacle.friction=0:0.3:0.01",
+            ],
+            "1240 members",
         ),
         (
             &[

@@ -81,6 +81,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .into());
         }
     }
+    let count = vary
+        .iter()
+        .fold(1usize, |n, v| n.saturating_mul(v.values.len()));
+    if count > ensemble::MAX_MEMBERS {
+        return Err(Error::input(
+            "--vary",
+            "-",
+            format!(
+                "{count} members (every combination of the values); at most {} (each is a whole sweep)",
+                ensemble::MAX_MEMBERS
+            ),
+        )
+        .into());
+    }
     let members = ensemble::members(&vary);
     if members.len() < 2 {
         return Err(Error::input(

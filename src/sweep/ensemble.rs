@@ -56,16 +56,31 @@ pub struct Vary {
 }
 
 impl Vary {
-    /// Parse `KEY=V1,V2,…`. Commas inside `[…]`, `{…}` or quotes belong to a
-    /// value (a TOML array or string), not to the list.
+    /// Parse `KEY=V1,V2,…` or `KEY=FROM:TO:STEP` (numbers, as `--speeds`).
+    /// Commas inside `[…]`, `{…}` or quotes belong to a value (a TOML array or
+    /// string), not to the list.
     pub fn parse(spec: &str) -> Result<Vary> {
         let bad = |why: &str| Error::input("--vary", spec, why.to_string());
         let (key, list) = spec
             .split_once('=')
-            .ok_or_else(|| bad("expected KEY=V1,V2,… (values are TOML)"))?;
+            .ok_or_else(|| bad("expected KEY=V1,V2,… or KEY=FROM:TO:STEP (values are TOML)"))?;
         let key = key.trim();
         if key.is_empty() {
             return Err(bad("the key is empty"));
+        }
+        if !list.contains([',', '"', '\'', '[', '{']) && list.matches(':').count() == 2 {
+            let values: Vec<String> = super::grid::Range::parse(&format!("--vary {key}"), list)?
+                .values()
+                .into_iter()
+                .map(num)
+                .collect();
+            if values.len() > MAX_MEMBERS {
+                return Err(bad(&format!("more than {MAX_MEMBERS} values")));
+            }
+            return Ok(Vary {
+                key: key.to_string(),
+                values,
+            });
         }
         let mut values = Vec::new();
         let (mut depth, mut quote, mut start) = (0i32, None::<char>, 0usize);
@@ -100,6 +115,9 @@ impl Vary {
         })
     }
 }
+
+/// At most this many members (every one is a whole sweep).
+pub const MAX_MEMBERS: usize = 1000;
 
 /// One member: its label, the `--set`s it adds to the base sweep, its directory
 /// (relative to the ensemble's).
@@ -604,9 +622,18 @@ mod tests {
         let v = Vary::parse("obstacle.lateral_offset_m=-0.005, 0,0.005").unwrap();
         assert_eq!(v.key, "obstacle.lateral_offset_m");
         assert_eq!(v.values, ["-0.005", "0", "0.005"]);
+        let r = Vary::parse("obstacle.mass_kg=10000:20000:2500").unwrap();
+        assert_eq!(r.values, ["10000", "12500", "15000", "17500", "20000"]);
         let a = Vary::parse("x.y=[1, 2],\"a,b\",[3]").unwrap();
         assert_eq!(a.values, ["[1, 2]", "\"a,b\"", "[3]"]);
-        for bad in ["novalue", "=1,2", "k=1,,2", "k=1,1"] {
+        for bad in [
+            "novalue",
+            "=1,2",
+            "k=1,,2",
+            "k=1,1",
+            "k=3:1:1",
+            "k=0:1e9:1e-3",
+        ] {
             assert!(Vary::parse(bad).is_err(), "{bad} accepted");
         }
         let m = members(&[
