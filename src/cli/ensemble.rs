@@ -187,18 +187,26 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     ensemble::write_plan(dir, &plan)?;
     let mut results = Vec::with_capacity(plan.members.len());
     let n = plan.members.len();
+    let wall = std::time::Instant::now();
+    let (mut runs, mut reused) = (0, 0);
     for (i, (m, r)) in plan.members.iter().zip(runners).enumerate() {
         eprintln!("member {}/{n} ({}): {}", i + 1, m.dir, m.label);
         let f = execute_sweep(&member_args(m), Some(r))?;
+        runs += f.result.grid.len() + f.result.refine.len();
+        reused += f.reused;
         results.push(f.result);
     }
+    let wall_s = wall.elapsed().as_secs_f64();
     let result = ensemble::combine(&plan, &results);
     ensemble::write(dir, &result)?;
     if args.json {
         outln!("{}", ensemble::json(&result)?.trim_end());
     } else {
         outln!("{}", ensemble::to_text(&result).trim_end());
-        outln!("results in {}", dir.display());
+        outln!(
+            "\n{n} member sweeps, {runs} runs ({reused} reused), {wall_s:.2} s wall; results in {}",
+            dir.display()
+        );
     }
     Ok(())
 }
