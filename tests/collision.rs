@@ -204,6 +204,9 @@ struct Watch {
     max_lateral_ratio: f64,
     max_yaw_ratio: f64,
     passed_through: Option<String>,
+    /// Deepest a nose point inside the obstacle's footprint got behind the
+    /// solid core's start, m.
+    max_core_depth: f64,
     /// (t, train centre-of-mass x, obstacle x) from 0.5 s on.
     track: Vec<(f64, f64, f64)>,
 }
@@ -253,6 +256,8 @@ impl Observer for Watch {
                     .deformed(smp, z[l.absorber(smp.region)], z[l.structure()]);
                 let q = tf.point(&p);
                 let fd = &f.field;
+                let e = fd.penetration(q.x, q.y, q.z).min(q.x - fd.core_start);
+                self.max_core_depth = self.max_core_depth.max(e);
                 if q.x > fd.depth && q.y.abs() < 0.5 * fd.width && q.z > 0.0 && q.z < fd.height {
                     self.passed_through = Some(format!(
                         "t = {}: nose point {q:?} beyond the obstacle's back face",
@@ -365,7 +370,7 @@ fn symmetric_impact_has_no_lateral_force_or_yaw_moment() {
 /// ~100 mm and the offset decides where it lands) give mirror-image runs. Over
 /// the first 0.15 s (the impact, before anything lifts off) the energies
 /// absorbed by train and obstacle agree within 1e-12 relative: only the order
-/// of the arithmetic differs. Over 0.3 s (a wheel lifted above 50 mm), where the
+/// of the arithmetic differs. Over 0.4 s (a wheel lifted above 50 mm), where the
 /// impact's contact switches have amplified that rounding to about 1e-6, each
 /// wheel's largest lift and lateral displacement equal those of its mirror wheel
 /// (left ↔ right) within 1e-3 relative + 1 µm. Any handedness of the model
@@ -390,7 +395,7 @@ fn offsets_to_either_side_give_mirror_image_runs() {
     assert!(a.absorbed_train_j > 1e6, "{}", a.absorbed_train_j);
     assert!(rel(a.absorbed_train_j, b.absorbed_train_j) < 1e-12);
     assert!(rel(a.absorbed_obstacle_j, b.absorbed_obstacle_j) < 1e-12);
-    let (left, right) = pair(0.3);
+    let (left, right) = pair(0.4);
     let mirror = |id: &str| {
         if let Some(p) = id.strip_suffix(".left") {
             format!("{p}.right")
@@ -421,7 +426,10 @@ fn offsets_to_either_side_give_mirror_image_runs() {
 /// Contract (no pass-through): at 0°, 15°, 30° and 45°, at 110 and 250 km/h,
 /// no point of the nose ever gets beyond the obstacle's back face inside its
 /// footprint: the obstacle is pushed ahead, carried, or deflected clear of the
-/// car.
+/// car. And the solid core holds: no nose point is ever more than 0.25 m (a
+/// quarter of the 1 m core) inside intact core material, where it is held
+/// elastically until the core yields at its pressure (before the core pushed
+/// back by depth, the nose crept 0.85 m into the core at 45°/250 km/h).
 #[test]
 fn the_nose_never_passes_through_the_obstacle() {
     for angle in [0.0, 15.0, 30.0, 45.0] {
@@ -432,6 +440,11 @@ fn the_nose_never_passes_through_the_obstacle() {
                 w.passed_through.is_none(),
                 "{angle}°, {kmh} km/h: {:?}",
                 w.passed_through
+            );
+            assert!(
+                w.max_core_depth < 0.25,
+                "{angle}°, {kmh} km/h: {} m into the core",
+                w.max_core_depth
             );
         }
     }

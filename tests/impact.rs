@@ -41,6 +41,7 @@ fn params(mu: f64) -> InterfaceParams {
         reg_s_per_kg: 5e-9,
         v_reg_min: 1e-3,
         activation: 0.03,
+        core_rate: 250.0,
     }
 }
 
@@ -524,4 +525,98 @@ fn a_push_into_the_side_crushes_the_side() {
     let side = d.field.max_side_depth();
     assert!((side - 0.2).abs() < 2e-3, "side crushed {side}");
     assert!((d.work - d.absorbed).abs() < 1e-3 * d.work);
+}
+
+/// A flat plate covering the whole face driven in at 1 m/s to `x0` (the field
+/// committed after each 1 ms step, as in the flat-plate test), then, as a body of
+/// 10 t moving at `v0`, pushed by the constant force `push` (N, along +x) into
+/// the obstacle held still: semi-implicit Euler at `dt` for `steps` steps, the
+/// field committed after each. Returns the front's position and velocity and
+/// the force on the plate along x at the end, and the deepest face crush.
+fn push_plate(push: f64, x0: f64, v0: f64, dt: f64, steps: usize) -> (f64, f64, f64, f64) {
+    let mut d = Drive::new(
+        nose(
+            vec![[0.0, 0.0], [4.2, 0.0]],
+            vec![[0.0, 0.0], [2.0, 0.0]],
+            None,
+        ),
+        params(0.0),
+    );
+    let ob = obstacle(0.0);
+    let n = (x0 / 1e-3).round() as usize;
+    for k in 0..n {
+        let x_mid = (k as f64 + 0.5) * 1e-3;
+        d.step(&car_at(x_mid, 1.0), &car_at(x_mid + 0.5e-3, 1.0), &ob, 1e-3);
+    }
+    let mass = 1.0e4;
+    let cg = Vector3::new(1.25, 0.0, 1.75);
+    let a = [0.0];
+    let crush = FrontCrush {
+        absorbers: &a,
+        structure: 0.0,
+    };
+    let (mut x, mut v) = (n as f64 * 1e-3, v0);
+    let mut fx = 0.0;
+    for _ in 0..steps {
+        let car = car_at(x, v);
+        evaluate(
+            &d.nose,
+            &d.field,
+            &d.params,
+            &car,
+            &ob,
+            &cg,
+            &crush,
+            &mut d.scratch,
+            &mut d.out,
+        );
+        fx = d.out.force_on_train.x;
+        v += (push + fx) / mass * dt;
+        x += v * dt;
+        commit(
+            &d.nose,
+            &mut d.field,
+            &car_at(x, v),
+            &ob,
+            &cg,
+            &crush,
+            &d.scratch,
+        );
+    }
+    (x, v, fx, d.field.max_depth())
+}
+
+/// Contract (the solid core): behind the core's start (1.6 m: the 1.5 m
+/// crushable depth plus the one-cell pressure ramp) the core pushes back by how
+/// far the plate is in, so a plate pushed by 10 MN, below the core's 52.5 MN
+/// strength (5 MPa over the 10.5 m² face), comes to rest e = F·reg/κ
+/// = 1e7 × 5e-9 / 250 = 0.2 mm behind it (within 2 %) and the face is never
+/// crushed past it: no creep (the rate law alone crept at F·reg = 5 cm/s). Pushed
+/// by 80 MN the core yields: after 10 ms the plate is more than 0.1 m in, the
+/// face crushed behind the core's start, against the core's 52.5 MN (within 1 %).
+#[test]
+fn the_solid_core_holds_below_its_strength_and_yields_above_it() {
+    let start = field().core_start;
+    assert!((start - 1.6).abs() < 1e-12);
+    // In the ramp in front of the core it creeps at F·reg = 5 cm/s (the
+    // layer's rate law) and reaches the core after 0.1 s.
+    let (x, v, fx, crushed) = push_plate(1.0e7, 1.595, 0.5, 2e-5, 25_000);
+    let e = 1.0e7 * params(0.0).reg_s_per_kg / params(0.0).core_rate;
+    assert!(
+        ((x - start) - e).abs() < 0.02 * e,
+        "at rest {} m behind the core's start, expected {e}",
+        x - start
+    );
+    assert!(v.abs() < 1e-6, "still moving at {v} m/s");
+    assert!((fx + 1.0e7).abs() < 1e-3 * 1.0e7, "force {fx}");
+    assert!(crushed <= start + 1e-12, "face crushed to {crushed}");
+    let (x, v, fx, crushed) = push_plate(8.0e7, 1.595, 0.5, 2e-5, 500);
+    assert!(
+        v > 0.5 && crushed > start + 0.1,
+        "x {x} v {v} crushed {crushed}"
+    );
+    assert!(
+        (fx + 5.25e7).abs() < 0.01 * 5.25e7,
+        "yielding core pushes with {fx}"
+    );
 }

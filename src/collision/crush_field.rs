@@ -28,8 +28,10 @@
 //! stages only read it. Crush is local and permanent: the region the nose went
 //! through takes the nose's shape (its tangent plane, at the grid's resolution)
 //! and keeps it; the rest of the face is untouched, so a nose that has dug in is
-//! held by the walls of its own pocket. In the solid core the tangent plane is
-//! not carried past the point: no core is removed that no nose point reached.
+//! held by the walls of its own pocket. The face is crushed no deeper than the
+//! core's start unless the core yielded there (`record_held`; the sides and top
+//! not at all behind it): the core holds a nose point by how far it is in (see
+//! `interface`), and the tangent plane is never carried past the point.
 
 use crate::error::Result;
 use crate::util::table::Extrapolation;
@@ -53,6 +55,11 @@ pub struct CrushField {
     pub depth: f64,
     /// Crushable depth (the core begins behind it), m.
     pub crushable: f64,
+    /// Where the core's full pressure begins (the crushable depth plus the
+    /// one-cell pressure ramp), m: the deepest the face is ever crushed. A nose
+    /// point behind it is pressed into the solid core, which pushes back by how
+    /// far it is in (see `interface`), instead of being crushed away.
+    pub core_start: f64,
     /// Cells across the width.
     pub ny: usize,
     /// Cells up the height.
@@ -376,6 +383,7 @@ impl CrushField {
             height,
             depth,
             crushable,
+            core_start: crushable + ramp,
             ny,
             nz,
             hy: width / ny as f64,
@@ -501,6 +509,14 @@ impl CrushField {
     /// point still in front of the crushed surface changes at most the nodes its
     /// tangent plane reaches behind it, as on the impacted face).
     pub fn record(&mut self, q: &[f64; 3], n: &[f64; 3]) {
+        self.record_held(q, n, 0.0);
+    }
+
+    /// [`CrushField::record`] for a point the solid core holds elastically up to
+    /// `hold` m behind its start: the face is crushed into the core only where
+    /// the point is deeper than that (the core yielded there), and then to the
+    /// point's depth less `hold`. A hold of 0 is a core that yields at once.
+    pub fn record_held(&mut self, q: &[f64; 3], n: &[f64; 3], hold: f64) {
         let (x, y, z) = (q[0], q[1], q[2]);
         let b = 0.5 * self.edge_band();
         if x <= 0.0 || x >= self.depth || y.abs() >= 0.5 * self.width + b || z <= 0.0 {
@@ -521,10 +537,13 @@ impl CrushField {
         match best.1 {
             None => {
                 let nx = n[0].max(1e-3);
-                self.splat(x, y, z, -n[1] / nx, -n[2] / nx);
+                let reach = self.core_start.max(x - hold);
+                self.splat_to(x, y, z, -n[1] / nx, -n[2] / nx, reach);
             }
             Some(k) => {
-                if self.sides[k].inward_depth(q) > 0.0 {
+                // Through a side or the top into the core: held there, not
+                // crushed (the sides do not yield into the core).
+                if self.sides[k].inward_depth(q) > 0.0 && x <= self.core_start {
                     let limit = if k == 2 { self.height } else { self.width };
                     self.sides[k].splat(q, n, limit);
                 }
@@ -606,12 +625,22 @@ impl CrushField {
     /// reach past the point (up to slope × cell, 0.2 m) would remove core
     /// material no nose point has pushed through, without its resistance.
     pub fn splat(&mut self, x: f64, y: f64, z: f64, gy: f64, gz: f64) {
+        self.splat_to(x, y, z, gy, gz, x);
+    }
+
+    /// [`CrushField::splat`] that crushes the core at most to depth `reach`
+    /// (the crushable layer and the pressure ramp in front of the core's start
+    /// follow the point as before).
+    fn splat_to(&mut self, x: f64, y: f64, z: f64, gy: f64, gz: f64, reach: f64) {
         if !self.on_face(y, z) {
             return;
         }
         let gy = gy.clamp(-MAX_SPLAT_SLOPE, MAX_SPLAT_SLOPE);
         let gz = gz.clamp(-MAX_SPLAT_SLOPE, MAX_SPLAT_SLOPE);
-        let limit = self.depth.min(x.max(self.crushable));
+        let limit = self
+            .depth
+            .min(x.max(self.crushable))
+            .min(reach.max(self.core_start));
         self.face.raise_plane(&[x, y, z], gy, gz, limit);
     }
 

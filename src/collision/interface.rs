@@ -29,7 +29,21 @@
 //! along it), up to the regularisation's creep: while a train element flows,
 //! the obstacle still crushes at v_reg·F/Y ≈ F·`reg_s_per_kg`.
 //!
-//! **Energy.** Every force here is dissipative. The normal work Σ f·v_n splits
+//! **Solid core.** Behind the core's start (the crushable depth plus the
+//! pressure ramp, [`CrushField::core_start`]) a sample pushes with
+//! y·clamp((u + κ·e)/v_reg, 0, 1), e being how far it is inside intact core
+//! material: the core pushes back by depth as well as by rate, so a load below
+//! its strength is held at rest (e = F·`reg_s_per_kg`/κ) instead of creeping in
+//! at F·`reg_s_per_kg` as the rate law alone lets it (0.38 m/s under the
+//! structure's 4 MN). κ = 1/(4·dt) at the design step makes that spring
+//! critically damped by the regularisation's damper. The face is crushed into
+//! the core only where a sample is deeper than the depth at which its push-back
+//! alone reaches the full core pressure (`hold`, the core yielded there), and
+//! then to that lag; a sample held in the core pushes while it recedes slower
+//! than κ·e (the spring's energy comes back).
+//!
+//! **Energy.** Every force here is dissipative except the core's push-back,
+//! whose stored energy is returned on unloading (counted with the obstacle). The normal work Σ f·v_n splits
 //! exactly into the obstacle's Σ f·u, each absorber's ȧ_r·Σ_r f·n_x and the
 //! structure's ṡ·Σ f·n_x; friction work goes to friction.
 //!
@@ -61,6 +75,9 @@ pub struct InterfaceParams {
     pub v_reg_min: f64,
     /// Activation depth in front of the crushed surface, m.
     pub activation: f64,
+    /// κ of the solid core, 1/s: a sample e behind the core's start approaches
+    /// as if by κ·e more (see the module's "Solid core").
+    pub core_rate: f64,
 }
 
 /// The front end's crush: absorber stroke per region and structure stroke, m.
@@ -96,6 +113,13 @@ pub struct ContactPoint {
     vt: Vector3<f64>,
     y: f64,
     area: f64,
+    /// The solid core's push-back as an approach speed, m/s: κ times how far
+    /// the sample is behind the core's start (0 outside the core).
+    core: f64,
+    /// How far behind the core's start the core holds this sample elastically
+    /// before it yields (the depth at which its push-back alone reaches the
+    /// full core pressure), m; set by `evaluate` for the commit.
+    hold: f64,
 }
 
 /// What one region of the nose feels.
@@ -365,12 +389,15 @@ pub fn evaluate_among(
     let mut t_region = [0.0f64; MAX_REGIONS];
     for c in front.iter_mut() {
         let u = c.vn - c.nx * rate[c.region];
-        c.y *= (u / v_reg).clamp(0.0, 1.0);
+        c.y *= ((u + c.core) / v_reg).clamp(0.0, 1.0);
+        if params.core_rate > 0.0 {
+            c.hold = ((v_reg - u) / params.core_rate).max(0.0);
+        }
         t_region[c.region] += c.y * c.nx;
         out.power_obstacle += c.y * u;
     }
     for c in body.iter_mut() {
-        c.y *= (c.vn / v_reg).min(1.0);
+        c.y *= ((c.vn + c.core) / v_reg).clamp(0.0, 1.0);
         q_body += c.y * c.vn;
     }
     if sdot > 0.0 {
@@ -509,11 +536,15 @@ impl PairKinematics {
         if e <= -eps {
             return None;
         }
+        // Behind the core's start (and inside the material) the core pushes
+        // back by how far the sample is in.
+        let core = params.core_rate * e.min(q.x - field.core_start).max(0.0);
         // Receding samples (about half of those inside) first: the pressure
-        // look-up is dearer than the speed.
+        // look-up is dearer than the speed. A sample in the core pushes while
+        // its push-back exceeds its recession.
         let v_rel = self.v0 + self.w.cross(p);
         let vn = n.dot(&v_rel);
-        if vn <= 0.0 {
+        if vn + core <= 0.0 {
             return None;
         }
         let pressure = field.pressure(q.x);
@@ -532,6 +563,8 @@ impl PairKinematics {
             // The full crush force; `evaluate` applies the regularisation.
             y: pressure * area * w,
             area,
+            core,
+            hold: 0.0,
         })
     }
 
@@ -560,11 +593,11 @@ impl PairKinematics {
 }
 
 /// The x-force Σ f·n_x of `points` (one region's) when their region recedes at
-/// `rr`: each pushes with y·clamp((v_n − n_x·rr)/v_reg, 0, 1).
+/// `rr`: each pushes with y·clamp((v_n + κe − n_x·rr)/v_reg, 0, 1).
 fn x_force(points: &[ContactPoint], rr: f64, v_reg: f64) -> f64 {
     points
         .iter()
-        .map(|c| c.y * c.nx * ((c.vn - c.nx * rr) / v_reg).clamp(0.0, 1.0))
+        .map(|c| c.y * c.nx * ((c.vn + c.core - c.nx * rr) / v_reg).clamp(0.0, 1.0))
         .sum()
 }
 
@@ -574,7 +607,7 @@ fn upper_rate(points: &[ContactPoint]) -> f64 {
     points
         .iter()
         .filter(|c| c.nx > 0.0)
-        .map(|c| c.vn / c.nx)
+        .map(|c| (c.vn + c.core) / c.nx)
         .fold(0.0, f64::max)
 }
 
@@ -684,6 +717,6 @@ pub fn commit(
         let (p, n, _) = nose.deformed(s, crush.absorbers[s.region], crush.structure);
         let q = tf.point(&p);
         let n = tf.direction(&n);
-        field.record(&[q.x, q.y, q.z], &[n.x, n.y, n.z]);
+        field.record_held(&[q.x, q.y, q.z], &[n.x, n.y, n.z], c.hold);
     }
 }

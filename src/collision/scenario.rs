@@ -322,6 +322,10 @@ impl Scenario {
             reg_s_per_kg: DT_DESIGN / m_red,
             v_reg_min: 1e-3,
             activation: 0.3 * field.hy.min(field.hz),
+            // The core's push-back κ·e against the regularisation's damper:
+            // κ = 1/(4·dt) makes the pair critically damped at the design step
+            // (stiffness κ/reg, damping 1/reg, mass m_red: ζ = 1/(2·√(κ·dt))).
+            core_rate: 0.25 / DT_DESIGN,
         };
         let run = spec.run.clone();
         ctx.positive("run.duration_s", run.duration_s)?;
