@@ -43,9 +43,9 @@
 //! than κ·e (the spring's energy comes back).
 //!
 //! **Energy.** Every force here is dissipative except the core's push-back,
-//! whose stored energy is returned on unloading (counted with the obstacle). The normal work Σ f·v_n splits
-//! exactly into the obstacle's Σ f·u, each absorber's ȧ_r·Σ_r f·n_x and the
-//! structure's ṡ·Σ f·n_x; friction work goes to friction.
+//! whose stored energy is returned on unloading (booked with the obstacle). The
+//! normal work Σ f·v_n splits exactly into the obstacle's Σ f·u, each absorber's
+//! ȧ_r·Σ_r f·n_x and the structure's ṡ·Σ f·n_x; friction work goes to friction.
 //!
 //! Everything is a pure function of the kinematics, the front-end crush states
 //! and the committed crush field; [`commit`] updates the field after a completed
