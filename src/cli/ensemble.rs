@@ -3,7 +3,7 @@
 //! of members that derail and per angle the spread of their critical speeds
 //! (logic and files in `crate::sweep::ensemble`).
 
-use crate::cli::sweep::{execute_sweep, runner, Args as SweepArgs, Runner};
+use crate::cli::sweep::{execute_sweep, manifest, runner, Args as SweepArgs, Runner};
 use crate::error::Error;
 use crate::sweep::ensemble::{self, EnsemblePlan, Vary};
 use std::path::PathBuf;
@@ -140,19 +140,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     // The grid (the same for every member) and every member's scenario are
     // checked before the directory is touched: a bad value in the last member
     // is refused up front.
-    crate::sweep::Plan::from_manifest(&crate::sweep::store::Manifest {
-        format: 1,
-        runner: String::new(),
-        angles: args.angles.clone(),
-        speeds: args.speeds.clone(),
-        refine_kmh: args.refine_kmh,
-        start_kmh: args.start_kmh,
-        mcap: "none".into(),
-        early_stop: !args.no_early_stop,
-        shard: None,
-        sets: vec![],
-        inputs: vec![],
-    })?;
+    crate::sweep::Plan::from_manifest(&manifest(
+        &member_args(&plan.members[0]),
+        String::new(),
+        vec![],
+    )?)?;
     let mut runners: Vec<Runner> = Vec::with_capacity(plan.members.len());
     for m in &plan.members {
         runners.push(runner(&member_args(m)).map_err(|e| member_error(e, &m.label))?);

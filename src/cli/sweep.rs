@@ -162,6 +162,32 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// What the sweep `args` asks for is (`runner` and `inputs` as the runner
+/// names and records them); `Plan::from_manifest` validates it.
+pub(crate) fn manifest(
+    args: &Args,
+    runner: String,
+    inputs: Vec<InputFile>,
+) -> crate::Result<Manifest> {
+    let shard = match &args.shard {
+        Some(s) => Some(Shard::parse(s)?).filter(|s| s.count > 1),
+        None => None,
+    };
+    Ok(Manifest {
+        format: 1,
+        runner,
+        angles: args.angles.clone(),
+        speeds: args.speeds.clone(),
+        refine_kmh: args.refine_kmh,
+        start_kmh: args.start_kmh,
+        mcap: args.mcap.clone(),
+        early_stop: !args.no_early_stop,
+        shard: shard.map(|s| s.spelling()),
+        sets: args.sets.clone(),
+        inputs,
+    })
+}
+
 /// The sweep `args` asks for, run into `args.out` (with `runner` if already
 /// built: `derail ensemble` checks every member's scenario before it starts
 /// the first), its files written.
@@ -173,23 +199,7 @@ pub(crate) fn execute_sweep(args: &Args, runner: Option<Runner>) -> anyhow::Resu
     if args.threads == Some(0) {
         return Err(Error::input("--threads", "-", "must be at least 1").into());
     }
-    let shard = match &args.shard {
-        Some(s) => Some(Shard::parse(s)?).filter(|s| s.count > 1),
-        None => None,
-    };
-    let manifest = Manifest {
-        format: 1,
-        runner: runner_name,
-        angles: args.angles.clone(),
-        speeds: args.speeds.clone(),
-        refine_kmh: args.refine_kmh,
-        start_kmh: args.start_kmh,
-        mcap: args.mcap.clone(),
-        early_stop: !args.no_early_stop,
-        shard: shard.map(|s| s.spelling()),
-        sets: args.sets.clone(),
-        inputs,
-    };
+    let manifest = manifest(args, runner_name, inputs)?;
     let plan = Plan::from_manifest(&manifest)?;
     let dir = &args.out;
     // Checked before the directory is touched: nothing is written on refusal.

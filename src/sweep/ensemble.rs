@@ -69,14 +69,12 @@ impl Vary {
             return Err(bad("the key is empty"));
         }
         if !list.contains([',', '"', '\'', '[', '{']) && list.matches(':').count() == 2 {
+            // How many members that makes is checked over all keys together.
             let values: Vec<String> = super::grid::Range::parse(&format!("--vary {key}"), list)?
                 .values()
                 .into_iter()
                 .map(num)
                 .collect();
-            if values.len() > MAX_MEMBERS {
-                return Err(bad(&format!("more than {MAX_MEMBERS} values")));
-            }
             return Ok(Vary {
                 key: key.to_string(),
                 values,
@@ -289,10 +287,11 @@ pub fn combine(plan: &EnsemblePlan, sweeps: &[SweepResult]) -> EnsembleResult {
             .filter_map(|s| s.boundaries.iter().find(|b| b.angle_deg == a))
             .collect();
         let critical_kmh: Vec<Option<f64>> = of.iter().map(|b| b.critical_speed_kmh).collect();
+        // (speed, boundary) of the member with the lowest critical speed.
         let lowest = of
             .iter()
-            .filter(|b| b.critical_speed_kmh.is_some())
-            .min_by(|x, y| x.critical_speed_kmh.total_cmp_opt(&y.critical_speed_kmh));
+            .filter_map(|b| b.critical_speed_kmh.map(|v| (v, b)))
+            .min_by(|x, y| x.0.total_cmp(&y.0));
         let mut sorted: Vec<f64> = critical_kmh
             .iter()
             .map(|c| c.unwrap_or(f64::INFINITY))
@@ -308,8 +307,8 @@ pub fn combine(plan: &EnsemblePlan, sweeps: &[SweepResult]) -> EnsembleResult {
             members: of.len(),
             derailing_members: critical_kmh.iter().flatten().count(),
             modes: of.iter().map(|b| b.mode.as_str().to_string()).collect(),
-            lowest_kmh: lowest.and_then(|b| b.critical_speed_kmh),
-            lowest_at_or_below: lowest.is_some_and(|b| b.censored == Censoring::AtOrBelow),
+            lowest_kmh: lowest.map(|(v, _)| v),
+            lowest_at_or_below: lowest.is_some_and(|(_, b)| b.censored == Censoring::AtOrBelow),
             half_kmh: half,
             highest_kmh: critical_kmh.iter().flatten().copied().reduce(f64::max),
             critical_kmh,
@@ -320,18 +319,6 @@ pub fn combine(plan: &EnsemblePlan, sweeps: &[SweepResult]) -> EnsembleResult {
         plan: plan.clone(),
         angles,
         cells,
-    }
-}
-
-/// Ordering of optional speeds where `None` (no derailment) is above every speed.
-trait TotalCmpOpt {
-    fn total_cmp_opt(&self, other: &Self) -> std::cmp::Ordering;
-}
-
-impl TotalCmpOpt for Option<f64> {
-    fn total_cmp_opt(&self, other: &Self) -> std::cmp::Ordering {
-        self.unwrap_or(f64::INFINITY)
-            .total_cmp(&other.unwrap_or(f64::INFINITY))
     }
 }
 
@@ -450,9 +437,7 @@ pub fn to_text(r: &EnsembleResult) -> String {
 
 /// `ensemble.json`: the plan, the angles and the cells.
 pub fn json(r: &EnsembleResult) -> Result<String> {
-    let mut text = serde_json::to_string_pretty(r).map_err(|e| Error::Run(e.to_string()))?;
-    text.push('\n');
-    Ok(text)
+    super::store::pretty_json(r)
 }
 
 const NONE_DERAIL: &str = "#cfe8cf";
@@ -467,16 +452,8 @@ const HIGHEST: &str = "#7f8c8d";
 /// and the lowest, half and highest critical speed per angle (lines broken at
 /// angles without one).
 pub fn svg(r: &EnsembleResult) -> String {
-    let step = |v: Vec<f64>, default: f64| {
-        let d = spacing(&v);
-        if d.is_finite() {
-            d
-        } else {
-            default
-        }
-    };
-    let w = step(distinct(r.cells.iter().map(|c| c.angle_deg)), 5.0);
-    let h = step(distinct(r.cells.iter().map(|c| c.speed_kmh)), 10.0);
+    let w = spacing(&distinct(r.cells.iter().map(|c| c.angle_deg)), 5.0);
+    let h = spacing(&distinct(r.cells.iter().map(|c| c.speed_kmh)), 10.0);
     let bin = |lo: f64, hi: f64| -> Vec<(f64, f64)> {
         r.cells
             .iter()
@@ -535,18 +512,12 @@ pub fn write(dir: &Path, r: &EnsembleResult) -> Result<()> {
 
 /// Write the plan (`ensemble-plan.json`).
 pub fn write_plan(dir: &Path, p: &EnsemblePlan) -> Result<()> {
-    let mut text = serde_json::to_string_pretty(p).map_err(|e| Error::Run(e.to_string()))?;
-    text.push('\n');
-    write_atomic(&dir.join(PLAN), text.as_bytes())
+    write_atomic(&dir.join(PLAN), super::store::pretty_json(p)?.as_bytes())
 }
 
 /// Read the plan an ensemble directory holds.
 pub fn read_plan(dir: &Path) -> Result<EnsemblePlan> {
-    let path = dir.join(PLAN);
-    let what = path.display().to_string();
-    let text =
-        std::fs::read_to_string(&path).map_err(|e| Error::input(&what, "-", e.to_string()))?;
-    serde_json::from_str(&text).map_err(|e| Error::input(&what, "-", e.to_string()))
+    super::store::read_json(&dir.join(PLAN))
 }
 
 /// Remove what an ensemble owns in `dir` (see [`OWNED`]), with `.partial`

@@ -142,11 +142,17 @@ pub fn distinct(v: impl IntoIterator<Item = f64>) -> Vec<f64> {
 }
 
 /// The smallest spacing between the distinct values of `v` (a grid's step, for
-/// the cells of a plot); infinite with fewer than two.
-pub fn spacing(v: &[f64]) -> f64 {
-    v.windows(2)
+/// the cells of a plot); `fallback` with fewer than two.
+pub fn spacing(v: &[f64], fallback: f64) -> f64 {
+    let d = v
+        .windows(2)
         .map(|w| w[1] - w[0])
-        .fold(f64::INFINITY, f64::min)
+        .fold(f64::INFINITY, f64::min);
+    if d.is_finite() {
+        d
+    } else {
+        fallback
+    }
 }
 
 #[cfg(test)]

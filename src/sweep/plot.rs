@@ -45,9 +45,7 @@ struct Scene {
 fn scene(r: &SweepResult) -> Scene {
     let xs = distinct(r.grid.iter().map(|g| g.angle_deg));
     let ys = distinct(r.grid.iter().map(|g| g.speed_kmh));
-    let (dx, dy) = (spacing(&xs), spacing(&ys));
-    let cell_w = if dx.is_finite() { dx } else { 5.0 };
-    let cell_h = if dy.is_finite() { dy } else { 10.0 };
+    let (cell_w, cell_h) = (spacing(&xs, 5.0), spacing(&ys, 10.0));
     let span = |v: &[f64], w: f64| match (v.first(), v.last()) {
         (Some(a), Some(b)) => (a - w / 2.0, b + w / 2.0),
         _ => (0.0, 1.0),

@@ -216,17 +216,18 @@ pub struct SweepResult {
 /// for the sweep's files and its callers.
 pub use crate::output::write_atomic;
 
-/// Write the manifest.
-pub fn write_manifest(dir: &Path, m: &Manifest) -> Result<()> {
-    let mut text = serde_json::to_string_pretty(m).map_err(|e| Error::Run(e.to_string()))?;
+/// `v` as pretty JSON with a final newline (the form of every JSON file the
+/// sweep and the ensemble write).
+pub fn pretty_json<T: Serialize + ?Sized>(v: &T) -> Result<String> {
+    let mut text = serde_json::to_string_pretty(v).map_err(|e| Error::Run(e.to_string()))?;
     text.push('\n');
-    write_atomic(&dir.join(MANIFEST), text.as_bytes())
+    Ok(text)
 }
 
-/// Read a manifest.
-pub fn read_manifest(dir: &Path) -> Result<Manifest> {
-    let path = dir.join(MANIFEST);
-    let text = std::fs::read_to_string(&path)
+/// Read a JSON file the sweep or the ensemble wrote; an unreadable or
+/// malformed one is an input error naming the file and the key path.
+pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
+    let text = std::fs::read_to_string(path)
         .map_err(|e| Error::input(path.display().to_string(), "-", e.to_string()))?;
     let de = &mut serde_json::Deserializer::from_str(&text);
     serde_path_to_error::deserialize(de).map_err(|e| {
@@ -236,6 +237,16 @@ pub fn read_manifest(dir: &Path) -> Result<Manifest> {
             e.inner().to_string(),
         )
     })
+}
+
+/// Write the manifest.
+pub fn write_manifest(dir: &Path, m: &Manifest) -> Result<()> {
+    write_atomic(&dir.join(MANIFEST), pretty_json(m)?.as_bytes())
+}
+
+/// Read a manifest.
+pub fn read_manifest(dir: &Path) -> Result<Manifest> {
+    read_json(&dir.join(MANIFEST))
 }
 
 /// The append-as-you-go journal of finished runs.
@@ -509,9 +520,7 @@ pub fn boundary_json(r: &SweepResult) -> Result<String> {
         "non_monotone_angles_deg": r.boundaries.iter().filter(|b| b.non_monotone).map(|b| b.angle_deg).collect::<Vec<_>>(),
         "angles": r.boundaries,
     });
-    let mut text = serde_json::to_string_pretty(&v).map_err(|e| Error::Run(e.to_string()))?;
-    text.push('\n');
-    Ok(text)
+    pretty_json(&v)
 }
 
 /// Write every final data file (grid, refinement, boundary CSV and JSON, timing);
