@@ -122,10 +122,10 @@ impl Drive {
         }
     }
 
-    /// One step: evaluate at the midpoint pose, integrate work and energies,
-    /// advance the absorber, commit at the end pose.
-    fn step(&mut self, car_mid: &BodyKin, car_end: &BodyKin, obstacle: &BodyKin, dt: f64) {
-        let cg = Vector3::new(1.25, 0.0, 1.75);
+    /// The interface at the car pose `car` (the obstacle's face centre 1.25 m
+    /// in front of its CG, 1.75 m below it) with the current absorber stroke,
+    /// into `self.out`.
+    fn evaluate_at(&mut self, car: &BodyKin, obstacle: &BodyKin) {
         let a = [self.absorber];
         let crush = FrontCrush {
             absorbers: &a,
@@ -135,18 +135,17 @@ impl Drive {
             &self.nose,
             &self.field,
             &self.params,
-            car_mid,
+            car,
             obstacle,
-            &cg,
+            &Self::CG_IN_FACE,
             &crush,
             &mut self.scratch,
             &mut self.out,
         );
-        self.work -= self.out.force_on_train.dot(&(car_mid.v - obstacle.v)) * dt;
-        self.absorbed +=
-            (self.out.power_obstacle + self.out.power_absorbers[0] + self.out.power_structure) * dt;
-        self.friction += self.out.power_friction * dt;
-        self.absorber += self.out.rate_absorbers[0] * dt;
+    }
+
+    /// Commit the last evaluation's contacts with the car at pose `car`.
+    fn commit_at(&mut self, car: &BodyKin, obstacle: &BodyKin) {
         let a = [self.absorber];
         let crush = FrontCrush {
             absorbers: &a,
@@ -155,12 +154,27 @@ impl Drive {
         commit(
             &self.nose,
             &mut self.field,
-            car_end,
+            car,
             obstacle,
-            &cg,
+            &Self::CG_IN_FACE,
             &crush,
             &self.scratch,
         );
+    }
+
+    /// The obstacle's CG in its face frame, m.
+    const CG_IN_FACE: Vector3<f64> = Vector3::new(1.25, 0.0, 1.75);
+
+    /// One step: evaluate at the midpoint pose, integrate work and energies,
+    /// advance the absorber, commit at the end pose.
+    fn step(&mut self, car_mid: &BodyKin, car_end: &BodyKin, obstacle: &BodyKin, dt: f64) {
+        self.evaluate_at(car_mid, obstacle);
+        self.work -= self.out.force_on_train.dot(&(car_mid.v - obstacle.v)) * dt;
+        self.absorbed +=
+            (self.out.power_obstacle + self.out.power_absorbers[0] + self.out.power_structure) * dt;
+        self.friction += self.out.power_friction * dt;
+        self.absorber += self.out.rate_absorbers[0] * dt;
+        self.commit_at(car_end, obstacle);
     }
 }
 
@@ -549,39 +563,14 @@ fn push_plate(push: f64, x0: f64, v0: f64, dt: f64, steps: usize) -> (f64, f64, 
         d.step(&car_at(x_mid, 1.0), &car_at(x_mid + 0.5e-3, 1.0), &ob, 1e-3);
     }
     let mass = 1.0e4;
-    let cg = Vector3::new(1.25, 0.0, 1.75);
-    let a = [0.0];
-    let crush = FrontCrush {
-        absorbers: &a,
-        structure: 0.0,
-    };
     let (mut x, mut v) = (n as f64 * 1e-3, v0);
     let mut fx = 0.0;
     for _ in 0..steps {
-        let car = car_at(x, v);
-        evaluate(
-            &d.nose,
-            &d.field,
-            &d.params,
-            &car,
-            &ob,
-            &cg,
-            &crush,
-            &mut d.scratch,
-            &mut d.out,
-        );
+        d.evaluate_at(&car_at(x, v), &ob);
         fx = d.out.force_on_train.x;
         v += (push + fx) / mass * dt;
         x += v * dt;
-        commit(
-            &d.nose,
-            &mut d.field,
-            &car_at(x, v),
-            &ob,
-            &cg,
-            &crush,
-            &d.scratch,
-        );
+        d.commit_at(&car_at(x, v), &ob);
     }
     (x, v, fx, d.field.max_depth())
 }
