@@ -214,8 +214,11 @@ fn profiles() -> &'static Path {
 /// exits 0 with one JSON object on stdout (a row per kernel: the reference,
 /// search, table, table or search, Hertz, four creep laws, wheel, wheelset and
 /// the two mesh baselines; the search row has its errors), progress lines on
-/// stderr; the text form prints the same kernels. The shipped profile files
-/// give the same pose classes.
+/// stderr; the text form prints the same kernels. The wheel kernel is also timed
+/// wheel by wheel on the on-rail classes (centred, tread, two-point, flange: both
+/// wheels of 8 poses each, 64 wheels), and the split by geometry (full cell,
+/// mixed cell, search) and by class each count every one of them once. The
+/// shipped profile files give the same pose classes.
 #[test]
 fn bench_contact_runs_on_the_defaults() {
     let o = derail()
@@ -252,6 +255,32 @@ fn bench_contact_runs_on_the_defaults() {
     );
     assert!(v["kernels"][1]["position_error_mm"]["max"].is_number());
     assert_eq!(v["classes"].as_array().unwrap().len(), 6);
+    let w = &v["wheel_on_rail"];
+    assert_eq!(w["wheels"], 64, "{w}");
+    assert!(w["median_ns"].as_f64().unwrap() > 0.0, "{w}");
+    let count = |list: &serde_json::Value, key: &str| -> u64 {
+        list.as_array()
+            .unwrap()
+            .iter()
+            .map(|g| g[key].as_u64().unwrap())
+            .sum()
+    };
+    assert_eq!(count(&w["by_geometry"], "wheels"), 64, "{w}");
+    let classes: Vec<(&str, u64)> = w["by_class"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| (c[0].as_str().unwrap(), c[1].as_u64().unwrap()))
+        .collect();
+    assert_eq!(
+        classes,
+        [
+            ("centred", 16),
+            ("tread", 16),
+            ("two-point", 16),
+            ("flange", 16)
+        ]
+    );
 
     let o = derail()
         .args(["bench-contact", "--quick", "--budget-s", "0.2", "--wheel"])
@@ -269,6 +298,7 @@ fn bench_contact_runs_on_the_defaults() {
         );
     }
     assert!(text.contains("two-point"), "{text}");
+    assert!(text.contains("# wheel on the rail"), "{text}");
 }
 
 /// Contract: bad input exits with code 2, nothing on stdout and one `error:`

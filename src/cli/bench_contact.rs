@@ -197,6 +197,26 @@ pub fn format_report(r: &BenchReport) -> String {
         stat(&m.depth_error_mm),
         stat(&m.vertices_depth_error_mm)
     );
+    let w = &r.wheel_on_rail;
+    let shares: Vec<String> = w
+        .by_geometry
+        .iter()
+        .map(|g| format!("{} {} wheels {} ns", g.geometry, g.wheels, num(g.median_ns)))
+        .collect();
+    let by_class: Vec<String> = w
+        .by_class
+        .iter()
+        .map(|(c, n, m)| format!("{c} {n} wheels {} ns", num(*m)))
+        .collect();
+    let _ = writeln!(
+        s,
+        "# wheel on the rail ({}), timed wheel by wheel: median {} ns over {} wheels; by geometry: {}; by class: {}",
+        w.classes.join(", "),
+        num(w.median_ns),
+        w.wheels,
+        shares.join(", "),
+        by_class.join(", ")
+    );
     let _ = writeln!(
         s,
         "# contact table: covers {:.0} % of the wheels (built in {:.2} s)",

@@ -26,9 +26,11 @@
 //! side do not enter the statistics.
 
 pub mod mesh;
+mod per_wheel;
 mod poses;
 mod stats;
 
+pub use per_wheel::{GeometryShare, PerWheel};
 pub use poses::{
     pose_set, reference_wheels, BenchPose, PoseClass, CLASSES, MAX_DRAWS, MAX_OVERLAP, SPEED,
 };
@@ -163,6 +165,8 @@ pub struct BenchReport {
     pub classes: Vec<ClassRow>,
     /// One row per kernel.
     pub kernels: Vec<KernelRow>,
+    /// The wheel kernel timed wheel by wheel on the on-rail poses.
+    pub wheel_on_rail: PerWheel,
     /// Share of all wheels the contact table answered.
     pub table_coverage: f64,
     /// Time the contact table took to build, s.
@@ -468,6 +472,7 @@ pub fn run(
         t,
         "evaluate_wheel: geometry, Hertz, creep, ground, rail side".into(),
     ));
+    let wheel_on_rail = per_wheel::time_on_rail(model, &poses);
 
     timing("wheelset", progress);
     let mut ws = WheelsetContact::default();
@@ -553,6 +558,7 @@ pub fn run(
         budget_s: cfg.budget.as_secs_f64(),
         classes,
         kernels: rows,
+        wheel_on_rail,
         table_coverage: coverage,
         table_build_s,
         mesh: MeshInfo {

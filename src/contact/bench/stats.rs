@@ -64,7 +64,7 @@ pub fn time_calls(budget: Duration, n: usize, mut call: impl FnMut(usize)) -> Ti
 }
 
 /// Median of `v` (NaN when empty); sorts `v`.
-fn median(v: &mut [f64]) -> f64 {
+pub(super) fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
