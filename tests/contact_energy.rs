@@ -470,15 +470,15 @@ impl Entry {
 /// The right wheel moved from `a`, where it has no rail patch (checked), to
 /// `b` at orientation `q` in `steps` steps ([`walk_path`]): every step balances
 /// the change of the stored energy against the work of the contact force within
-/// 1 J + 1 % of the stored energy, and `each(k, patch)` sees each step k with
-/// the deepest normal approach of the wheel's patches and the first step that
-/// had one, if any.
+/// 1 J + `step_share` of the stored energy, and `each(k, patch)` sees each step k
+/// with the deepest normal approach of the wheel's patches and the first step
+/// that had one, if any.
 fn walk_into_rail(
     wr: &WheelRailModel,
-    a: Vector3<f64>,
-    b: Vector3<f64>,
+    (a, b): (Vector3<f64>, Vector3<f64>),
     q: UnitQuaternion<f64>,
     steps: usize,
+    step_share: f64,
     mut each: impl FnMut(usize, Option<(f64, usize)>),
 ) -> Entry {
     let right = Side::Right as usize;
@@ -489,7 +489,7 @@ fn walk_into_rail(
     let (mut deepest, mut entered) = (0.0f64, None);
     let (_, total, u_max) = walk_path(wr, a, b, q, steps, |k, c, mismatch, u0, u1| {
         assert!(
-            mismatch.abs() < 1.0 + 0.01 * u1.max(u0),
+            mismatch.abs() < 1.0 + step_share * u1.max(u0),
             "step {k}: {u0} J -> {u1} J, mismatch {mismatch} J"
         );
         let depth = c.wheels[right]
@@ -677,7 +677,7 @@ fn a_wheel_below_the_head_meets_the_wall_not_the_flank() {
     let b = centre + Vector3::new(0.0, 1.2e-3, 0.0);
     let steps = 16_000;
     let dx = (b - a) / steps as f64;
-    walk_into_rail(&wr, a, b, q, steps, |k, patch| {
+    walk_into_rail(&wr, (a, b), q, steps, 0.01, |k, patch| {
         if let Some((p, k0)) = patch {
             let moved = (k - k0 + 1) as f64 * dx.norm();
             assert!(p <= moved + 20e-6, "step {k}: depth {p} m after {moved} m");
@@ -687,6 +687,79 @@ fn a_wheel_below_the_head_meets_the_wall_not_the_flank() {
         "below the head",
         0.5e-3,
         "the path must reach into the wall",
+        0.02,
+    );
+}
+
+/// Contract: a minimum of the gap in the sliver between a wheel's rim and the end
+/// of the rail's range — the flange back beside the rail's field side, where the
+/// gap falls 15 mm within 0.2 mm of profile and rises again in the last 30 µm
+/// before the locus leaves the rail — is found by the production search as by the
+/// brute-force reference (every 0.1 mm wheel node a scan node), and the contact it
+/// makes grows from nothing. The pose is the one logged where the 3 s run at
+/// 45°/210 km/h gained 0.08 % of its energy in one blow (left wheel of car2.ws4
+/// at 0.738 s, mirrored onto the right wheel: the wheelset rolled 1.8°, 140 mm
+/// beside the track and 132 mm low, its flange back against the field side of
+/// the rail). Moved sideways toward the rail at that attitude from 2 mm before
+/// that pose (clear) to 0.5 mm before it (the flange back 1 mm deep; friction and
+/// damping off): at every 100th pose the production search's deepest patch has
+/// the reference's depth within 1 % + 1 µm (on this steep face 1 µm of profile is
+/// 100 µm of height, so the refines' 0.5 µm tolerance shows in the depth), the contact
+/// appears less than 50 µm deep, no step of 0.5 µm mismatches its stored energy
+/// against the work of its force by more than 1 J + 2 %, and the path balances
+/// within 2 % (measured: 0.85 %; single steps jitter by up to ±1.2 % with
+/// alternating sign where the depth carries the refine's tolerance, as for the
+/// flange back on the head's corner below). Before, the refine in the rim's cell lost the minimum (its bracket
+/// end beyond the rail was halved toward the rim and stepped over the 30 µm in
+/// which the slope turns), and it appeared 3.3 mm deep, with 19 MN, once the
+/// motion had carried the wheel there.
+#[test]
+fn a_minimum_between_the_rim_and_the_rail_end_is_found_and_grows_from_nothing() {
+    use derail::contact::geometry::{
+        reference_search, search_wheel, GeomPatch, PoseFrame, MAX_PATCHES,
+    };
+    let mut spec = WheelRailSpec::default();
+    spec.wheel.nominal_radius_mm = 430.0;
+    let wr = conservative_model_of(spec);
+    let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+        0.11595790793837357,
+        -0.06527663802770654,
+        0.9910725582281779,
+        -0.008240657826337277,
+    ));
+    let logged = Vector3::new(0.0, -0.14045420453699065, 0.2977923043488677);
+    let a = logged - Vector3::new(0.0, 2e-3, 0.0);
+    let b = logged - Vector3::new(0.0, 0.5e-3, 0.0);
+    let steps = 3_000;
+    let dx = (b - a) / steps as f64;
+    let rot = q.to_rotation_matrix().into_inner();
+    let deepest_of = |g: &[GeomPatch]| g.iter().map(|p| p.penetration).reduce(f64::max);
+    walk_into_rail(&wr, (a, b), q, steps, 0.02, |k, patch| {
+        if k % 100 == 0 {
+            let fr = PoseFrame::new(a + dx * k as f64, &rot);
+            let mut ga = [GeomPatch::default(); MAX_PATCHES];
+            let mut gb = [GeomPatch::default(); MAX_PATCHES];
+            let na = search_wheel(&wr.geometry, Side::Right, &fr, f64::INFINITY, &mut ga);
+            let nb = reference_search(&wr.geometry, Side::Right, &fr, f64::INFINITY, &mut gb);
+            match (deepest_of(&ga[..na]), deepest_of(&gb[..nb])) {
+                (Some(x), Some(y)) => assert!(
+                    (x - y).abs() < 1e-2 * y + 1e-6,
+                    "step {k}: search depth {x} m, reference {y} m"
+                ),
+                (None, None) => {}
+                (x, y) => panic!("step {k}: search {x:?}, reference {y:?}"),
+            }
+        }
+        if let Some((d, k0)) = patch {
+            if k0 == k {
+                assert!(d < 50e-6, "step {k}: the contact appears {d} m deep");
+            }
+        }
+    })
+    .check(
+        "rim and rail end",
+        0.9e-3,
+        "the path must reach 1 mm into the rail",
         0.02,
     );
 }
@@ -734,7 +807,7 @@ fn a_minimum_at_the_end_of_the_rail_is_found_and_grows_from_nothing() {
             .copied()
             .max_by(|x, y| x.penetration.total_cmp(&y.penetration))
     };
-    walk_into_rail(&wr, a, b, q, steps, |k, patch| {
+    walk_into_rail(&wr, (a, b), q, steps, 0.01, |k, patch| {
         if k % 100 == 0 {
             let fr = PoseFrame::new(a + dx * k as f64, &rot);
             let mut ga = [GeomPatch::default(); MAX_PATCHES];

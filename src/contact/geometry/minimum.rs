@@ -368,10 +368,16 @@ pub(crate) fn patch_of_minimum(
     patch
 }
 
-/// A bracket end for a Newton refine on g′ = 0: `e`, pulled back toward `to` by
-/// halving (at most 10 times) while it lies off the rail (or wheel) or g′(e) lacks
-/// the sign `sign` (beyond a neighbouring extremum), so a narrow basin still gets a
-/// valid bracket; `None` when no such point is found.
+/// A bracket end for a Newton refine on g′ = 0: `e`, pulled back toward `to` (a
+/// point on wheel and rail) by halving (at most 10 times) while it lies off the
+/// rail (or wheel) or g′(e) lacks the sign `sign` (beyond a neighbouring
+/// extremum), so a narrow basin still gets a valid bracket; `None` when no such
+/// point is found. Where `e` lies off the rail, the point just inside the rail's
+/// end (located by bisection between `to` and `e`) is tried first: a minimum can
+/// lie in a sliver before the end that the halving steps over (beside the rail's
+/// field side, the flange back falls 15 mm within 0.2 mm of profile and rises
+/// again in the last 30 µm before the locus leaves the rail; missed, that minimum
+/// appeared 3 mm deep at once, with 19 MN, when a scan node fell into it).
 #[inline]
 fn bracket_end(
     g: &TrackGeometry,
@@ -381,15 +387,53 @@ fn bracket_end(
     to: f64,
     sign: f64,
 ) -> Option<f64> {
+    let mut probed = false;
     for _ in 0..10 {
-        if let Some((d, _)) = gap_d(g, f, sigma, e) {
-            if d * sign > 0.0 {
-                return Some(e);
+        match gap_d(g, f, sigma, e) {
+            Some((d, _)) if d * sign > 0.0 => return Some(e),
+            Some(_) => {}
+            // Once: the end nearest `to` is the one a halving could step over.
+            None if !probed => {
+                probed = true;
+                if let Some(inside) = last_valid_toward(g, f, sigma, to, e) {
+                    if gap_d(g, f, sigma, inside).is_some_and(|(d, _)| d * sign > 0.0) {
+                        return Some(inside);
+                    }
+                }
             }
+            None => {}
         }
         e = 0.5 * (e + to);
     }
     None
+}
+
+/// Bisections that locate where the contact locus leaves the wheel or the rail
+/// between a valid point and one beyond (to 2⁻¹⁶ of their distance: 15 nm over a
+/// 1 mm cell, 0.1 µm over a mixed cell's widest bracket).
+const VALID_END_BISECTIONS: usize = 16;
+
+/// The last point from `valid` toward `beyond` at which the gap's slope exists (on
+/// wheel and rail), by bisection; `None` when `valid` itself is not.
+#[inline]
+fn last_valid_toward(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    valid: f64,
+    beyond: f64,
+) -> Option<f64> {
+    gap_d(g, f, sigma, valid)?;
+    let (mut on, mut off) = (valid, beyond);
+    for _ in 0..VALID_END_BISECTIONS {
+        let m = 0.5 * (on + off);
+        if gap_d(g, f, sigma, m).is_some() {
+            on = m;
+        } else {
+            off = m;
+        }
+    }
+    Some(on)
 }
 
 /// The highest maximum (value, position) of the gap strictly between two minima at
