@@ -4,7 +4,9 @@
 //! deep penetration along which the contact must be conservative. Expected values
 //! come from conservation of energy, an elastic impact and the ground's spring law.
 
-use derail::contact::{Side, WheelRailModel, WheelRailSpec, WheelsetContact, WheelsetKinematics};
+use derail::contact::{
+    GeomPatch, Side, WheelRailModel, WheelRailSpec, WheelsetContact, WheelsetKinematics,
+};
 use derail::dynamics::energy::ledger;
 use derail::dynamics::forward::derivative;
 use derail::dynamics::{step_size, ExternalForces, Integrator, Method};
@@ -467,6 +469,35 @@ impl Entry {
     }
 }
 
+/// The deepest patch of the right wheel at `frame`, by the production search and
+/// by the brute-force reference (every 0.1 mm wheel node a scan node).
+fn deepest_by_search_and_reference(
+    wr: &WheelRailModel,
+    frame: &derail::contact::geometry::PoseFrame,
+) -> (Option<GeomPatch>, Option<GeomPatch>) {
+    use derail::contact::geometry::{reference_search, search_wheel, MAX_PATCHES};
+    let deepest = |g: &[GeomPatch]| {
+        g.iter()
+            .copied()
+            .max_by(|x, y| x.penetration.total_cmp(&y.penetration))
+    };
+    let mut ga = [GeomPatch::default(); MAX_PATCHES];
+    let mut gb = [GeomPatch::default(); MAX_PATCHES];
+    let na = search_wheel(&wr.geometry, Side::Right, frame, f64::INFINITY, &mut ga);
+    let nb = reference_search(&wr.geometry, Side::Right, frame, f64::INFINITY, &mut gb);
+    (deepest(&ga[..na]), deepest(&gb[..nb]))
+}
+
+/// For [`walk_into_rail`]'s steps: the contact, at the step it first appears,
+/// is less than 50 µm deep.
+fn assert_born_shallow(k: usize, patch: Option<(f64, usize)>) {
+    if let Some((d, k0)) = patch {
+        if k0 == k {
+            assert!(d < 50e-6, "step {k}: the contact appears {d} m deep");
+        }
+    }
+}
+
 /// The right wheel moved from `a`, where it has no rail patch (checked), to
 /// `b` at orientation `q` in `steps` steps ([`walk_path`]): every step balances
 /// the change of the stored energy against the work of the contact force within
@@ -715,9 +746,7 @@ fn a_wheel_below_the_head_meets_the_wall_not_the_flank() {
 /// motion had carried the wheel there.
 #[test]
 fn a_minimum_between_the_rim_and_the_rail_end_is_found_and_grows_from_nothing() {
-    use derail::contact::geometry::{
-        reference_search, search_wheel, GeomPatch, PoseFrame, MAX_PATCHES,
-    };
+    use derail::contact::geometry::PoseFrame;
     let mut spec = WheelRailSpec::default();
     spec.wheel.nominal_radius_mm = 430.0;
     let wr = conservative_model_of(spec);
@@ -733,28 +762,21 @@ fn a_minimum_between_the_rim_and_the_rail_end_is_found_and_grows_from_nothing() 
     let steps = 3_000;
     let dx = (b - a) / steps as f64;
     let rot = q.to_rotation_matrix().into_inner();
-    let deepest_of = |g: &[GeomPatch]| g.iter().map(|p| p.penetration).reduce(f64::max);
     walk_into_rail(&wr, (a, b), q, steps, 0.02, |k, patch| {
         if k % 100 == 0 {
             let fr = PoseFrame::new(a + dx * k as f64, &rot);
-            let mut ga = [GeomPatch::default(); MAX_PATCHES];
-            let mut gb = [GeomPatch::default(); MAX_PATCHES];
-            let na = search_wheel(&wr.geometry, Side::Right, &fr, f64::INFINITY, &mut ga);
-            let nb = reference_search(&wr.geometry, Side::Right, &fr, f64::INFINITY, &mut gb);
-            match (deepest_of(&ga[..na]), deepest_of(&gb[..nb])) {
+            match deepest_by_search_and_reference(&wr, &fr) {
                 (Some(x), Some(y)) => assert!(
-                    (x - y).abs() < 1e-2 * y + 1e-6,
-                    "step {k}: search depth {x} m, reference {y} m"
+                    (x.penetration - y.penetration).abs() < 1e-2 * y.penetration + 1e-6,
+                    "step {k}: search depth {} m, reference {} m",
+                    x.penetration,
+                    y.penetration
                 ),
                 (None, None) => {}
                 (x, y) => panic!("step {k}: search {x:?}, reference {y:?}"),
             }
         }
-        if let Some((d, k0)) = patch {
-            if k0 == k {
-                assert!(d < 50e-6, "step {k}: the contact appears {d} m deep");
-            }
-        }
+        assert_born_shallow(k, patch);
     })
     .check(
         "rim and rail end",
@@ -784,9 +806,7 @@ fn a_minimum_between_the_rim_and_the_rail_end_is_found_and_grows_from_nothing() 
 /// field corner, not along the flank it pushes through: see docs/validation.md.)
 #[test]
 fn a_minimum_at_the_end_of_the_rail_is_found_and_grows_from_nothing() {
-    use derail::contact::geometry::{
-        reference_search, search_wheel, GeomPatch, PoseFrame, MAX_PATCHES,
-    };
+    use derail::contact::geometry::PoseFrame;
     let mut spec = WheelRailSpec::default();
     spec.wheel.nominal_radius_mm = 430.0;
     let wr = conservative_model_of(spec);
@@ -802,19 +822,10 @@ fn a_minimum_at_the_end_of_the_rail_is_found_and_grows_from_nothing() {
     let steps = 7_800;
     let dx = (b - a) / steps as f64;
     let rot = q.to_rotation_matrix().into_inner();
-    let deepest_of = |g: &[GeomPatch]| {
-        g.iter()
-            .copied()
-            .max_by(|x, y| x.penetration.total_cmp(&y.penetration))
-    };
     walk_into_rail(&wr, (a, b), q, steps, 0.01, |k, patch| {
         if k % 100 == 0 {
             let fr = PoseFrame::new(a + dx * k as f64, &rot);
-            let mut ga = [GeomPatch::default(); MAX_PATCHES];
-            let mut gb = [GeomPatch::default(); MAX_PATCHES];
-            let na = search_wheel(&wr.geometry, Side::Right, &fr, f64::INFINITY, &mut ga);
-            let nb = reference_search(&wr.geometry, Side::Right, &fr, f64::INFINITY, &mut gb);
-            match (deepest_of(&ga[..na]), deepest_of(&gb[..nb])) {
+            match deepest_by_search_and_reference(&wr, &fr) {
                 (Some(x), Some(y)) => {
                     assert!(
                         (x.s_wheel - y.s_wheel).abs() < 1e-6
@@ -830,11 +841,7 @@ fn a_minimum_at_the_end_of_the_rail_is_found_and_grows_from_nothing() {
                 (x, y) => panic!("step {k}: search {x:?}, reference {y:?}"),
             }
         }
-        if let Some((d, k0)) = patch {
-            if k0 == k {
-                assert!(d < 50e-6, "step {k}: the contact appears {d} m deep");
-            }
-        }
+        assert_born_shallow(k, patch);
     })
     .check(
         "rail end",

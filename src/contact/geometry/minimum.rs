@@ -395,7 +395,7 @@ fn bracket_end(
             // Once: the end nearest `to` is the one a halving could step over.
             None if !probed => {
                 probed = true;
-                if let Some(inside) = last_valid_toward(g, f, sigma, to, e) {
+                if let Some(inside) = last_valid_toward(g, f, sigma, to, e, VALID_END_BISECTIONS) {
                     if gap_d(g, f, sigma, inside).is_some_and(|(d, _)| d * sign > 0.0) {
                         return Some(inside);
                     }
@@ -414,18 +414,20 @@ fn bracket_end(
 const VALID_END_BISECTIONS: usize = 16;
 
 /// The last point from `valid` toward `beyond` at which the gap's slope exists (on
-/// wheel and rail), by bisection; `None` when `valid` itself is not.
+/// wheel and rail), by `bisections` bisections; `None` when `valid` itself is
+/// not. Also the search's rail-end detection.
 #[inline]
-fn last_valid_toward(
+pub(crate) fn last_valid_toward(
     g: &TrackGeometry,
     f: &PoseFrame,
     sigma: f64,
     valid: f64,
     beyond: f64,
+    bisections: usize,
 ) -> Option<f64> {
     gap_d(g, f, sigma, valid)?;
     let (mut on, mut off) = (valid, beyond);
-    for _ in 0..VALID_END_BISECTIONS {
+    for _ in 0..bisections {
         let m = 0.5 * (on + off);
         if gap_d(g, f, sigma, m).is_some() {
             on = m;

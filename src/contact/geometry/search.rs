@@ -6,8 +6,8 @@
 //! The contact table (`contact::table`) shares the refine, weight and patch steps.
 
 use super::minimum::{
-    fade_weight, gap_max_from_values, merge_coinciding, patch_of_minimum, refine_minimum,
-    select_deepest, Candidate, FULL_WEIGHT_PROMINENCE, SAME_MINIMUM,
+    fade_weight, gap_max_from_values, last_valid_toward, merge_coinciding, patch_of_minimum,
+    refine_minimum, select_deepest, Candidate, FULL_WEIGHT_PROMINENCE, SAME_MINIMUM,
 };
 use super::scan::{on_rail_range, scan, SCAN_CHUNK};
 use super::{gap_at, gap_d, GeomPatch, PoseFrame, MAX_PATCHES};
@@ -320,15 +320,7 @@ fn detect_at_rail_end(
     if g_on + d_on * (s_off - s_on) > TANGENT_NEAR {
         return None;
     }
-    let (mut on, mut off) = (s_on, s_off);
-    for _ in 0..RAIL_END_BISECTIONS {
-        let m = 0.5 * (on + off);
-        if gap_d(g, f, sigma, m).is_some() {
-            on = m;
-        } else {
-            off = m;
-        }
-    }
+    let on = last_valid_toward(g, f, sigma, s_on, s_off, RAIL_END_BISECTIONS)?;
     let (slope, _) = gap_d(g, f, sigma, on)?;
     if slope * toward <= 0.0 {
         return None;
