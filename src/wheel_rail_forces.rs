@@ -142,10 +142,14 @@ pub fn contact_rate(
     let v_roll = k.v.x.abs().max(contact.min_speed);
     for p in w.patches() {
         if p.hertz.normal_force > 0.0 {
-            stiff += p.stiffness;
-            damp += contact.damping * p.hertz.normal_force;
+            // The force acts along `push` (|push| ≥ cos γ, above 1 on a curved
+            // corner at millimetre approaches): stiffness and damping along its
+            // direction scale with |push|².
+            let push2 = p.geom.push.norm_squared();
+            stiff += p.stiffness * push2;
+            damp += contact.damping * p.hertz.normal_force * push2;
             speed = speed.max(p.approach_rate.abs());
-            inv_m = inv_m.max(inv_mass(&p.point, &p.geom.normal));
+            inv_m = inv_m.max(inv_mass(&p.point, &(p.geom.push / push2.sqrt())));
             if contact.friction > 0.0 {
                 let [c11, c22, _] = crate::contact::kalker::coefficients(p.hertz.a, p.hertz.b);
                 let lin =

@@ -242,8 +242,9 @@ fn kin(
 /// Contract: no contact law creates energy. For 400 seeded random wheelset states
 /// near and on the rail (lateral ±10 mm, yaw ±30 mrad, roll ±10 mrad, penetrations
 /// up to ~0.3 mm, random velocity and spin perturbations, contact damping on), for
-/// SHE, Polach and Coulomb: the power of every patch's tangential force and spin
-/// moment on the wheel, computed here from the wheel's rigid-body velocity at the
+/// SHE, Polach and Coulomb: the power of every patch's tangential force (its force
+/// less the normal force along the approach's gradient `push`) and spin moment on
+/// the wheel, computed here from the wheel's rigid-body velocity at the
 /// contact point, is ≤ 0; the normal damping power is ≤ 0; and the reported
 /// dissipation equals minus those powers (≥ 0).
 #[test]
@@ -275,9 +276,10 @@ fn no_contact_law_creates_energy() {
                     seen += 1;
                     let vp = v + w.cross(&(p.point - k.position));
                     let n = p.geom.normal;
-                    let ft = p.force - n * p.normal_force;
+                    // The normal force acts along the approach's gradient (`push`).
+                    let ft = p.force - p.geom.push * p.normal_force;
                     let p_tan = ft.dot(&vp) + p.creep.mz * w.dot(&n);
-                    let p_damp = (p.normal_force - p.hertz.normal_force) * vp.dot(&n);
+                    let p_damp = (p.normal_force - p.hertz.normal_force) * vp.dot(&p.geom.push);
                     let scale = 1.0 + p.normal_force * (1.0 + vp.norm());
                     assert!(
                         p_tan <= 1e-9 * scale,

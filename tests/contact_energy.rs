@@ -722,6 +722,76 @@ fn a_wheel_below_the_head_meets_the_wall_not_the_flank() {
     );
 }
 
+/// Contract: a patch's normal force acts along minus the gradient of its approach
+/// (`GeomPatch::push`), so pushing a wheel into the rail stores no more energy
+/// than the push did work. The pose is the one logged at 45°/210 km/h, 0.066 s
+/// (right wheel of car1.ws1 shoved into its rail's gauge face): held at that
+/// height and moved sideways, its flange root and flange meet the 60E1 gauge
+/// corner, the rail point moves along the corner and the contact angle falls
+/// from 70° to 54° as the approach grows to 7 mm.
+/// - At 6.8, 8, 9, 10 and 12 mm of shift, `push` of the deepest patch equals the
+///   central difference (±0.1 µm) of its approach in the wheel's lateral and
+///   vertical position within 1 % (+ 0.002). The normal alone is 26–39 % short
+///   of it sideways from 8 mm on.
+/// - Pushed from 5 to 10 and to 12.9 mm (20 000 steps, friction and damping off),
+///   the stored energy at the end exceeds the work put in by less than 1 % of
+///   it. With the force along the normal it exceeded it by 27 % and 33 %: the
+///   approach −g·cos γ changes through cos γ as the rail point moves along the
+///   corner, and that part did no work. (What the path still loses, 6 %, is the
+///   fade-in of the flange root's minimum as it hands over to the flange.)
+#[test]
+fn the_normal_force_is_the_gradient_of_the_approach_on_the_gauge_corner() {
+    use derail::contact::geometry::{search_wheel, PoseFrame, MAX_PATCHES};
+    let mut spec = WheelRailSpec::default();
+    spec.wheel.nominal_radius_mm = 430.0;
+    let wr = conservative_model_of(spec);
+    let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+        -0.23646217987049203,
+        7.765626459994581e-06,
+        -0.9716406840051082,
+        0.0001364429395208117,
+    ));
+    let rot = q.to_rotation_matrix().into_inner();
+    let z = 0.42984611339729634;
+    let deepest = |p: Vector3<f64>| -> Option<GeomPatch> {
+        let f = PoseFrame::new(p, &rot);
+        let mut g = [GeomPatch::default(); MAX_PATCHES];
+        let n = search_wheel(&wr.geometry, Side::Right, &f, f64::INFINITY, &mut g);
+        g[..n]
+            .iter()
+            .copied()
+            .max_by(|a, b| a.penetration.total_cmp(&b.penetration))
+    };
+    for y in [-6.8e-3, -8e-3, -9e-3, -10e-3, -12e-3] {
+        let p = Vector3::new(0.0, y, z);
+        let c = deepest(p).expect("in contact");
+        let h = 1e-7;
+        let depth = |dp: Vector3<f64>| deepest(p + dp).map_or(0.0, |x| x.penetration);
+        let grad = Vector3::new(
+            0.0,
+            (depth(Vector3::new(0.0, h, 0.0)) - depth(Vector3::new(0.0, -h, 0.0))) / (2.0 * h),
+            (depth(Vector3::new(0.0, 0.0, h)) - depth(Vector3::new(0.0, 0.0, -h))) / (2.0 * h),
+        );
+        let err = (c.push + grad).norm();
+        assert!(
+            err < 0.01 * grad.norm() + 2e-3,
+            "y {y}: push {:?}, minus the approach's gradient {:?}",
+            c.push,
+            -grad
+        );
+    }
+    let q_path = q;
+    for end_y in [-10e-3, -12.9e-3] {
+        let a = Vector3::new(0.0, -5e-3, z);
+        let b = Vector3::new(0.0, end_y, z);
+        let (_, total, u_max) = walk_path(&wr, a, b, q_path, 20_000, |_, _, _, _, _| {});
+        assert!(
+            total < 0.01 * u_max,
+            "to {end_y} m: {total} J more stored than worked in, of {u_max} J"
+        );
+    }
+}
+
 /// Contract: a minimum of the gap in the sliver between a wheel's rim and the end
 /// of the rail's range — the flange back beside the rail's field side, where the
 /// gap falls 15 mm within 0.2 mm of profile and rises again in the last 30 µm

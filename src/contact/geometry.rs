@@ -71,6 +71,14 @@ pub struct GeomPatch {
     pub rail_point: Vector3<f64>,
     /// Unit normal of the rail surface, pointing into the wheel.
     pub normal: Vector3<f64>,
+    /// Direction of the normal force on the wheel per unit of Hertz force: minus
+    /// the gradient of the approach in the wheel's translation (the approach's
+    /// potential is then exact). Along `normal` on a straight stretch of rail
+    /// profile; where the rail point moves along a curved corner as the wheel
+    /// moves, the approach −g·cos γ also changes through cos γ, and this is
+    /// steeper sideways than `normal` (by tens of per cent at millimetre
+    /// approaches on the gauge corner).
+    pub push: Vector3<f64>,
     /// Contact angle (normal from vertical), rad; positive when the normal points
     /// toward the track centre (flange side).
     pub contact_angle: f64,
@@ -179,6 +187,18 @@ pub(crate) fn gap_at(
 /// of the locus are formed (the Newton iterations need nothing else).
 #[inline]
 pub(crate) fn gap_d(g: &TrackGeometry, f: &PoseFrame, sigma: f64, s: f64) -> Option<(f64, f64)> {
+    gap_d_locus(g, f, sigma, s).map(|(g1, g2, _)| (g1, g2))
+}
+
+/// [`gap_d`] and the side-local lateral rate of the locus point along the profile,
+/// dℓ/ds (for the approach's gradient in [`minimum::patch_of_minimum`]).
+#[inline(always)]
+pub(crate) fn gap_d_locus(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    s: f64,
+) -> Option<(f64, f64, f64)> {
     let w = g.wheel.eval_hermite(s)?;
     let (r, r1, r2) = (w[0], w[1], w[2]);
     let alpha = (sigma * r1 * f.kx).clamp(-0.999, 0.999);
@@ -200,7 +220,7 @@ pub(crate) fn gap_d(g: &TrackGeometry, f: &PoseFrame, sigma: f64, s: f64) -> Opt
     let (l1, l2) = (sigma * p1y, sigma * p2y);
     let g1 = p1z - z[1] * l1;
     let g2 = p2z - z[2] * l1 * l1 - z[1] * l2;
-    Some((g1, g2))
+    Some((g1, g2, l1))
 }
 
 /// Search the contact patches of the wheel on `side`; writes up to `MAX_PATCHES`

@@ -356,7 +356,7 @@ impl GeometryTable {
                 continue;
             }
             // Made as in the search, wall bound included (on the rail it never binds).
-            out[count] = patch_of_minimum(g, sigma, &min, -gap);
+            out[count] = patch_of_minimum(g, f, sigma, &min, -gap);
             count += 1;
         }
         Some(count)
@@ -447,7 +447,7 @@ impl GeometryTable {
         let mut count = 0;
         for i in 0..kept {
             if used[i] {
-                out[count] = patch_of_minimum(g, sigma, &mins[i], depth[i]);
+                out[count] = patch_of_minimum(g, f, sigma, &mins[i], depth[i]);
                 count += 1;
             }
         }

@@ -387,7 +387,8 @@ impl WheelRailModel {
         let r = point - f.c;
         let vp = v + w.cross(&r);
         let nrm = gp.normal;
-        let pen_rate = -vp.dot(&nrm);
+        // The approach's rate: its gradient is −push.
+        let pen_rate = -vp.dot(&gp.push);
         let n_force = if self.damping > 0.0 {
             (hz.normal_force * (1.0 + self.damping * pen_rate)).max(0.0)
         } else {
@@ -411,7 +412,7 @@ impl WheelRailModel {
             eta,
             phi,
         );
-        let force = nrm * n_force + t1 * cf.fx + t2 * cf.fy;
+        let force = gp.push * n_force + t1 * cf.fx + t2 * cf.fy;
         let dissipation = -speed * (cf.fx * xi + cf.fy * eta + cf.mz * phi)
             + (n_force - hz.normal_force) * pen_rate;
         Patch {

@@ -279,11 +279,40 @@ fn newton_extremum(
     Refined::OutOfIterations(s)
 }
 
+/// Minus the gradient of a minimum's approach δ = −g·cos γ in the wheel's
+/// translation (track frame), or `None` where the gap's curvature along the
+/// profile is not positive. Vertically it is cos γ, as for the normal. Sideways
+/// (side-local ℓ) the rail point moves too: by the implicit function theorem on
+/// g′(s*) = 0 the minimum's place moves by ds*/dℓ = z″·ℓ_s/g″ per unit of the
+/// wheel's lateral motion, so the rail point by dℓ*/dy = 1 + z″·ℓ_s²/g″, and
+/// cos γ = (1 + z′²)^(−1/2) changes by −z′·z″·cos³γ per unit of ℓ. So
+/// −∂δ/∂y = −z′·cos γ + g·(−z′·z″·cos³γ)·dℓ*/dy, the first term the normal's.
+/// (Rotations are left to the point force's lever arm.)
+#[inline]
+fn approach_push(
+    g: &TrackGeometry,
+    f: &PoseFrame,
+    sigma: f64,
+    m: &Candidate,
+    cos_g: f64,
+) -> Option<Vector3<f64>> {
+    let (_, g2, l1) = super::gap_d_locus(g, f, sigma, m.s)?;
+    if !(g2 > 0.0) {
+        return None;
+    }
+    let (z1, z2) = (m.rail[1], m.rail[2]);
+    let dcos_dl = -z1 * z2 * cos_g * cos_g * cos_g;
+    let dl_dy = 1.0 + z2 * l1 * l1 / g2;
+    let lateral = -z1 * cos_g + m.gap * dcos_dl * dl_dy;
+    Some(Vector3::new(0.0, sigma * lateral, cos_g))
+}
+
 /// The patch of a penetrating minimum `m` whose faded-in depth is `depth` (m, > 0):
 /// contact point, normal, angle, curvatures. Its depth is bounded by the wheel
 /// point's distance to the nearer wall under the head's sides (see below).
 pub(crate) fn patch_of_minimum(
     g: &TrackGeometry,
+    f: &PoseFrame,
     sigma: f64,
     m: &Candidate,
     depth: f64,
@@ -304,12 +333,14 @@ pub(crate) fn patch_of_minimum(
     let kr_y = -rz[2] * cos_g * cos_g * cos_g;
     let ca = 0.5 * kw_x;
     let cb = (0.5 * (kw_y + kr_y)).max(1e-3 * ca);
+    let normal = Vector3::new(0.0, -sigma * rail_slope * cos_g, cos_g);
     let mut patch = GeomPatch {
         s_wheel: s,
         l_rail: sigma * p.y,
         wheel_point: p,
         rail_point: Vector3::new(p.x, p.y, rz[0]),
-        normal: Vector3::new(0.0, -sigma * rail_slope * cos_g, cos_g),
+        normal,
+        push: approach_push(g, f, sigma, m, cos_g).unwrap_or(normal),
         contact_angle: rail_slope.atan(),
         penetration: depth * cos_g,
         weight: depth / -gap,
@@ -359,6 +390,8 @@ pub(crate) fn patch_of_minimum(
             let l_wall = if on_gauge { g.rail.u0 } else { g.rail.u1() };
             patch.penetration = d * patch.weight;
             patch.normal = Vector3::new(0.0, sigma * nl, nz);
+            // The distance to the wall is exact: its gradient is the normal.
+            patch.push = patch.normal;
             patch.contact_angle = (-nl).atan2(nz);
             patch.rail_point = Vector3::new(p.x, sigma * l_wall, p.z - dz);
             // A flat wall: no rail curvature across.

@@ -109,7 +109,7 @@ pub(crate) fn search_on_grid<const N: usize>(
         &mut depth[..nc],
     );
     // Emit.
-    emit(g, sigma, &cand[..nc], &depth[..nc], keep_faded_out, out)
+    emit(g, f, sigma, &cand[..nc], &depth[..nc], keep_faded_out, out)
 }
 
 /// The scan nodes to search: the grid restricted to the range of s whose locus
@@ -541,6 +541,7 @@ fn weigh<const N: usize>(
 #[inline(always)]
 fn emit(
     g: &TrackGeometry,
+    f: &PoseFrame,
     sigma: f64,
     cand: &[Candidate],
     depth: &[f64],
@@ -559,7 +560,7 @@ fn emit(
         if !used[i] {
             continue;
         }
-        out[m] = patch_of_minimum(g, sigma, &cand[i], depth[i]);
+        out[m] = patch_of_minimum(g, f, sigma, &cand[i], depth[i]);
         m += 1;
     }
     count
