@@ -363,8 +363,8 @@ fn recover_resynchronises_past_a_corrupt_chunk_and_reports_trailing_bytes() {
         .contains("after the end magic"));
 }
 
-/// Contract: the collision run's own MCAP log (default scenario, 40°, 67.5 km/h,
-/// which derails in about 0.3 s and stops early) satisfies the replay contract:
+/// Contract: the collision run's own MCAP log (default scenario, 40°, 70 km/h,
+/// which derails by climbing in about 0.23 s and stops early) satisfies the replay contract:
 /// replay recomputes a derailed verdict from the logged wheel series and every
 /// field agrees with the summary the run stored, the per-wheelset verdict
 /// included. The first derailed wheelset climbs while its unloaded partner
@@ -383,8 +383,8 @@ fn replay_agrees_with_a_real_collision_log() {
     runner.duration_s = Some(0.5);
     let again = dir.join("again.mcap");
     let s = std::thread::scope(|scope| {
-        let other = scope.spawn(|| runner.summary(40.0, 67.5, Some(&again)).unwrap());
-        let s = runner.summary(40.0, 67.5, Some(&path)).unwrap();
+        let other = scope.spawn(|| runner.summary(40.0, 70.0, Some(&again)).unwrap());
+        let s = runner.summary(40.0, 70.0, Some(&path)).unwrap();
         other.join().unwrap();
         s
     });
