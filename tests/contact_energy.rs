@@ -475,17 +475,37 @@ fn deepest_by_search_and_reference(
     wr: &WheelRailModel,
     frame: &derail::contact::geometry::PoseFrame,
 ) -> (Option<GeomPatch>, Option<GeomPatch>) {
-    use derail::contact::geometry::{reference_search, search_wheel, MAX_PATCHES};
-    let deepest = |g: &[GeomPatch]| {
-        g.iter()
-            .copied()
-            .max_by(|x, y| x.penetration.total_cmp(&y.penetration))
-    };
-    let mut ga = [GeomPatch::default(); MAX_PATCHES];
+    use derail::contact::geometry::{reference_search, MAX_PATCHES};
     let mut gb = [GeomPatch::default(); MAX_PATCHES];
-    let na = search_wheel(&wr.geometry, Side::Right, frame, f64::INFINITY, &mut ga);
     let nb = reference_search(&wr.geometry, Side::Right, frame, f64::INFINITY, &mut gb);
-    (deepest(&ga[..na]), deepest(&gb[..nb]))
+    (deepest_by_search(wr, frame), deepest_of(&gb[..nb]))
+}
+
+/// The deepest patch of the right wheel at `frame` by the production search.
+fn deepest_by_search(
+    wr: &WheelRailModel,
+    frame: &derail::contact::geometry::PoseFrame,
+) -> Option<GeomPatch> {
+    use derail::contact::geometry::{search_wheel, MAX_PATCHES};
+    let mut g = [GeomPatch::default(); MAX_PATCHES];
+    let n = search_wheel(&wr.geometry, Side::Right, frame, f64::INFINITY, &mut g);
+    deepest_of(&g[..n])
+}
+
+/// The deepest of `patches` (largest normal approach).
+fn deepest_of(patches: &[GeomPatch]) -> Option<GeomPatch> {
+    patches
+        .iter()
+        .copied()
+        .max_by(|x, y| x.penetration.total_cmp(&y.penetration))
+}
+
+/// The default scenario's wheels (S1002 at 430 mm on 60E1) in a conservative
+/// model ([`conservative_model_of`]).
+fn scenario_wheels_conservative() -> WheelRailModel {
+    let mut spec = WheelRailSpec::default();
+    spec.wheel.nominal_radius_mm = 430.0;
+    conservative_model_of(spec)
 }
 
 /// For [`walk_into_rail`]'s steps: the contact, at the step it first appears,
@@ -693,10 +713,7 @@ fn rims_are_clear_in_service() {
 /// moving with the wheel and the path drifts: see docs/validation.md.)
 #[test]
 fn a_wheel_below_the_head_meets_the_wall_not_the_flank() {
-    // The default scenario's wheels: S1002 at 430 mm on 60E1.
-    let mut spec = WheelRailSpec::default();
-    spec.wheel.nominal_radius_mm = 430.0;
-    let wr = conservative_model_of(spec);
+    let wr = scenario_wheels_conservative();
     let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
         -0.7235326743264954,
         -0.23708757006946538,
@@ -741,10 +758,8 @@ fn a_wheel_below_the_head_meets_the_wall_not_the_flank() {
 ///   fade-in of the flange root's minimum as it hands over to the flange.)
 #[test]
 fn the_normal_force_is_the_gradient_of_the_approach_on_the_gauge_corner() {
-    use derail::contact::geometry::{search_wheel, PoseFrame, MAX_PATCHES};
-    let mut spec = WheelRailSpec::default();
-    spec.wheel.nominal_radius_mm = 430.0;
-    let wr = conservative_model_of(spec);
+    use derail::contact::geometry::PoseFrame;
+    let wr = scenario_wheels_conservative();
     let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
         -0.23646217987049203,
         7.765626459994581e-06,
@@ -753,15 +768,7 @@ fn the_normal_force_is_the_gradient_of_the_approach_on_the_gauge_corner() {
     ));
     let rot = q.to_rotation_matrix().into_inner();
     let z = 0.42984611339729634;
-    let deepest = |p: Vector3<f64>| -> Option<GeomPatch> {
-        let f = PoseFrame::new(p, &rot);
-        let mut g = [GeomPatch::default(); MAX_PATCHES];
-        let n = search_wheel(&wr.geometry, Side::Right, &f, f64::INFINITY, &mut g);
-        g[..n]
-            .iter()
-            .copied()
-            .max_by(|a, b| a.penetration.total_cmp(&b.penetration))
-    };
+    let deepest = |p: Vector3<f64>| deepest_by_search(&wr, &PoseFrame::new(p, &rot));
     for y in [-6.8e-3, -8e-3, -9e-3, -10e-3, -12e-3] {
         let p = Vector3::new(0.0, y, z);
         let c = deepest(p).expect("in contact");
@@ -780,11 +787,10 @@ fn the_normal_force_is_the_gradient_of_the_approach_on_the_gauge_corner() {
             -grad
         );
     }
-    let q_path = q;
     for end_y in [-10e-3, -12.9e-3] {
         let a = Vector3::new(0.0, -5e-3, z);
         let b = Vector3::new(0.0, end_y, z);
-        let (_, total, u_max) = walk_path(&wr, a, b, q_path, 20_000, |_, _, _, _, _| {});
+        let (_, total, u_max) = walk_path(&wr, a, b, q, 20_000, |_, _, _, _, _| {});
         assert!(
             total < 0.01 * u_max,
             "to {end_y} m: {total} J more stored than worked in, of {u_max} J"
@@ -817,9 +823,7 @@ fn the_normal_force_is_the_gradient_of_the_approach_on_the_gauge_corner() {
 #[test]
 fn a_minimum_between_the_rim_and_the_rail_end_is_found_and_grows_from_nothing() {
     use derail::contact::geometry::PoseFrame;
-    let mut spec = WheelRailSpec::default();
-    spec.wheel.nominal_radius_mm = 430.0;
-    let wr = conservative_model_of(spec);
+    let wr = scenario_wheels_conservative();
     let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
         0.11595790793837357,
         -0.06527663802770654,
@@ -877,9 +881,7 @@ fn a_minimum_between_the_rim_and_the_rail_end_is_found_and_grows_from_nothing() 
 #[test]
 fn a_minimum_at_the_end_of_the_rail_is_found_and_grows_from_nothing() {
     use derail::contact::geometry::PoseFrame;
-    let mut spec = WheelRailSpec::default();
-    spec.wheel.nominal_radius_mm = 430.0;
-    let wr = conservative_model_of(spec);
+    let wr = scenario_wheels_conservative();
     let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
         -0.6462291292085421,
         0.08713798114725442,

@@ -77,7 +77,9 @@ pub struct GeomPatch {
     /// profile; where the rail point moves along a curved corner as the wheel
     /// moves, the approach −g·cos γ also changes through cos γ, and this is
     /// steeper sideways than `normal` (by tens of per cent at millimetre
-    /// approaches on the gauge corner).
+    /// approaches on the gauge corner, and without bound as the contact turns
+    /// conformal, g″ → 0: up to 19 times the normal's length under load in
+    /// critical collision runs; a known limit, see docs/validation.md).
     pub push: Vector3<f64>,
     /// Contact angle (normal from vertical), rad; positive when the normal points
     /// toward the track centre (flange side).

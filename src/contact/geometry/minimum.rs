@@ -287,7 +287,9 @@ fn newton_extremum(
 /// wheel's lateral motion, so the rail point by dℓ*/dy = 1 + z″·ℓ_s²/g″, and
 /// cos γ = (1 + z′²)^(−1/2) changes by −z′·z″·cos³γ per unit of ℓ. So
 /// −∂δ/∂y = −z′·cos γ + g·(−z′·z″·cos³γ)·dℓ*/dy, the first term the normal's.
-/// (Rotations are left to the point force's lever arm.)
+/// (Rotations are left to the point force's lever arm.) The second term grows as
+/// 1/g″ near conformity, where −g·cos γ stops being a good distance: a known
+/// limit (docs/validation.md, "The push near conformity").
 #[inline]
 fn approach_push(
     g: &TrackGeometry,
