@@ -168,7 +168,8 @@ fn the_approach_is_the_depth_in_the_rail_from_tread_to_flange_root() {
 /// flange, lateral shifts 6.5–10.5 mm at the height of the 6.5 mm equilibrium
 /// and 0.3–1.5 mm below it. Printed per pose: approach, true depth, the contact
 /// point's and the deepest point's ℓ, |push| and its angle from the depth's
-/// gradient. Results are in docs/validation.md ("The push near conformity").
+/// gradient. Results are in docs/validation.md ("The approach against the true
+/// depth").
 #[test]
 #[ignore]
 fn measure_the_approach_against_the_depth_on_the_flange() {
